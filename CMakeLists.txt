@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.18)
+project(sphimpact LANGUAGES CXX)
+
+option(SPHIMPACT_BUILD_PYTHON "Build the pybind11 extension sphimpact._core" OFF)
+option(SPHIMPACT_BUILD_TESTS "Build the GoogleTest unit tests of the C++ core" OFF)
+option(SPHIMPACT_ARCH_NATIVE "Compile for this machine's CPU (-march=native); not portable" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 3.3 CONFIG QUIET)
+if(NOT TARGET Eigen3::Eigen)
+  message(FATAL_ERROR "Eigen 3 not found. Install it: Debian/Ubuntu `apt-get install libeigen3-dev` "
+                      "(or run `make test`, which installs it).")
+endif()
+find_package(OpenMP COMPONENTS CXX)
+
+# The core is header-only templates plus a few translation units.
+add_library(sphimpact_core STATIC
+  cpp/sphimpact/kernels/Kernels.cpp
+  cpp/sphimpact/neighbours/CellList.cpp
+  cpp/sphimpact/solver/Simulation.cpp)
+target_include_directories(sphimpact_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+target_link_libraries(sphimpact_core PUBLIC Eigen3::Eigen)
+target_compile_options(sphimpact_core PUBLIC -Wall -Wextra)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(sphimpact_core PUBLIC OpenMP::OpenMP_CXX)
+endif()
+if(SPHIMPACT_ARCH_NATIVE)
+  target_compile_options(sphimpact_core PUBLIC -march=native)
+endif()
+
+if(SPHIMPACT_BUILD_PYTHON)
+  find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core
+    cpp/bindings/module.cpp
+    cpp/bindings/kernels.cpp
+    cpp/bindings/neighbours.cpp
+    cpp/bindings/materials.cpp
+    cpp/bindings/solver.cpp)
+  target_link_libraries(_core PRIVATE sphimpact_core)
+  install(TARGETS _core LIBRARY DESTINATION sphimpact)
+endif()
+
+if(SPHIMPACT_BUILD_TESTS)
+  find_package(GTest QUIET)
+  if(NOT GTest_FOUND)
+    message(FATAL_ERROR "GoogleTest not found. Install it: Debian/Ubuntu `apt-get install libgtest-dev`.")
+  endif()
+  enable_testing()
+  add_executable(sphimpact_cpp_tests
+    tests/cpp/test_kernels.cpp
+    tests/cpp/test_neighbours.cpp
+    tests/cpp/test_materials.cpp
+    tests/cpp/test_solver.cpp)
+  target_link_libraries(sphimpact_cpp_tests PRIVATE sphimpact_core GTest::gtest_main)
+  include(GoogleTest)
+  gtest_discover_tests(sphimpact_cpp_tests)
+endif()

@@ -1,0 +1,65 @@
+# The two README commands: `make demo` and `make test`. Each installs what is missing (Debian
+# packages via apt-get, sudo when not root; a .venv with the package and its test extras), then runs.
+# A second run skips what is done; C++ changes rebuild incrementally (persistent build directory).
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := .make
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+SYS_PKGS := g++ libeigen3-dev libgtest-dev
+CORE_SRC := $(shell find cpp -name '*.h' -o -name '*.cpp') CMakeLists.txt pyproject.toml
+CPP_TEST_SRC := $(wildcard tests/cpp/*.cpp)
+BUILD_TOOLS := scikit-build-core pybind11 cmake ninja
+
+.PHONY: demo test test-cpp test-python validate bench clean install
+
+demo: $(STAMP)/install
+	$(PY) -m sphimpact run oscillating-plate --out results/oscillating-plate
+	@echo "demo: figures and data in results/oscillating-plate/ (tip_deflection.png, summary.json, results.h5, results.xdmf)"
+
+test: test-cpp test-python
+
+test-cpp: $(STAMP)/cpp-tests
+	$(VENV)/bin/ctest --test-dir build/cpp-tests --output-on-failure
+
+test-python: $(STAMP)/install
+	$(PY) -m pytest -m "not validate" -q
+
+validate: $(STAMP)/install
+	$(PY) -m pytest -m validate -q
+
+install: $(STAMP)/install
+
+$(STAMP)/sysdeps:
+	@mkdir -p $(STAMP)
+	@missing=""; for p in $(SYS_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing system packages:$$missing"; \
+	  $(SUDO) apt-get update -q && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -q $$missing; \
+	fi
+	@touch $@
+
+$(PY):
+	python3 -m venv $(VENV)
+
+$(STAMP)/build-tools: | $(PY)
+	@mkdir -p $(STAMP)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q $(BUILD_TOOLS)
+	@touch $@
+
+# Editable install without build isolation: the build directory (build/<wheel tag>) keeps its
+# CMake cache between runs, so only what changed is recompiled.
+$(STAMP)/install: $(STAMP)/sysdeps $(STAMP)/build-tools $(CORE_SRC)
+	$(PY) -m pip install -q --no-build-isolation -e ".[test]" \
+	  --config-settings=cmake.define.SPHIMPACT_ARCH_NATIVE=ON
+	@touch $@
+
+$(STAMP)/cpp-tests: $(STAMP)/sysdeps $(STAMP)/build-tools $(CORE_SRC) $(CPP_TEST_SRC)
+	$(VENV)/bin/cmake -S . -B build/cpp-tests -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja) \
+	  -DSPHIMPACT_BUILD_TESTS=ON -DSPHIMPACT_ARCH_NATIVE=ON -DCMAKE_BUILD_TYPE=Release > /dev/null
+	$(VENV)/bin/cmake --build build/cpp-tests
+	@touch $@
+
+clean:
+	rm -rf build $(STAMP) results

@@ -1,0 +1,209 @@
+// The Simulation classes (2D and 3D). Particle fields come out as copies (get) or as views that pin
+// the particle arrays (view): while any view or slice of one is alive, adding particles raises.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "sphimpact/solver/Simulation.h"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace py = pybind11;
+using namespace sphimpact;
+
+namespace {
+
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using IntArray = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
+
+template <int Dim>
+py::array field_array(Simulation<Dim>& sim, const std::string& name, bool copy, py::handle base) {
+  auto& p = sim.particles();
+  const std::size_t n = p.n;
+  if (name == "kind" || name == "body" || name == "id") {
+    if (!copy) throw std::invalid_argument("integer fields are available as copies only");
+    if (name == "id") return py::array_t<std::int64_t>(static_cast<py::ssize_t>(n), p.id.data());
+    const auto& v = name == "kind" ? p.kind : p.body;
+    return py::array_t<std::int32_t>(static_cast<py::ssize_t>(n), v.data());
+  }
+  auto f = p.field(name);
+  const py::ssize_t N = static_cast<py::ssize_t>(n), C = f.components;
+  double* data = f.data->data();
+  // Component-major storage: shape (n, C) with strides (8, 8 n) views it without a copy.
+  std::vector<py::ssize_t> shape = C == 1 ? std::vector<py::ssize_t>{N} : std::vector<py::ssize_t>{N, C};
+  std::vector<py::ssize_t> strides = C == 1 ? std::vector<py::ssize_t>{8}
+                                            : std::vector<py::ssize_t>{8, static_cast<py::ssize_t>(8 * n)};
+  if (copy) {
+    py::array_t<double> out(shape);
+    double* o = out.mutable_data();
+    for (py::ssize_t i = 0; i < N; ++i)
+      for (py::ssize_t c = 0; c < C; ++c) o[i * C + c] = data[c * N + i];
+    return std::move(out);
+  }
+  return py::array_t<double>(shape, strides, data, base);
+}
+
+template <int Dim>
+void set_field(Simulation<Dim>& sim, const std::string& name, DoubleArray values) {
+  static const std::vector<std::string> writable = {"position", "velocity", "prescribed_velocity", "mass",
+                                                    "density", "deviatoric_stress", "internal_energy"};
+  if (std::find(writable.begin(), writable.end(), name) == writable.end())
+    throw std::invalid_argument("field '" + name + "' is not writable (writable: position, velocity, "
+                                "prescribed_velocity, mass, density, deviatoric_stress, internal_energy)");
+  auto& p = sim.particles();
+  auto f = p.field(name);
+  const py::ssize_t N = static_cast<py::ssize_t>(p.n), C = f.components;
+  const bool ok = (C == 1 && values.ndim() == 1 && values.shape(0) == N) ||
+                  (values.ndim() == 2 && values.shape(0) == N && values.shape(1) == C);
+  if (!ok)
+    throw std::invalid_argument("field '" + name + "' needs shape (" + std::to_string(N) +
+                                (C == 1 ? ")" : ", " + std::to_string(C) + ")"));
+  const double* v = values.data();
+  for (py::ssize_t i = 0; i < N * C; ++i)
+    if (!std::isfinite(v[i])) throw std::invalid_argument("field '" + name + "' must be finite");
+  for (py::ssize_t i = 0; i < N; ++i)
+    for (py::ssize_t c = 0; c < C; ++c) (*f.data)[c * N + i] = v[i * C + c];
+  sim.state_modified();
+}
+
+template <int Dim>
+void bind_simulation(py::module_& m, const char* name) {
+  using S = Simulation<Dim>;
+  py::class_<S>(m, name)
+      .def(py::init<const SolverOptions&>(), py::arg("options"))
+      .def("add_body",
+           [](S& s, const std::string& name, DoubleArray positions, py::object volumes, py::object velocities,
+              py::object kinds, const ElasticParameters& material) {
+             if (positions.ndim() != 2 || positions.shape(1) != Dim)
+               throw std::invalid_argument("positions must have shape (n, " + std::to_string(Dim) + ")");
+             const std::size_t n = static_cast<std::size_t>(positions.shape(0));
+             DoubleArray vol, vel;
+             IntArray kd;
+             if (!volumes.is_none()) {
+               vol = volumes.cast<DoubleArray>();
+               if (vol.ndim() != 1 || static_cast<std::size_t>(vol.shape(0)) != n)
+                 throw std::invalid_argument("volumes must have shape (n,)");
+             }
+             if (!velocities.is_none()) {
+               vel = velocities.cast<DoubleArray>();
+               if (vel.ndim() != 2 || static_cast<std::size_t>(vel.shape(0)) != n || vel.shape(1) != Dim)
+                 throw std::invalid_argument("velocities must have shape (n, " + std::to_string(Dim) + ")");
+             }
+             if (!kinds.is_none()) {
+               kd = kinds.cast<IntArray>();
+               if (kd.ndim() != 1 || static_cast<std::size_t>(kd.shape(0)) != n)
+                 throw std::invalid_argument("kinds must have shape (n,)");
+             }
+             return s.add_body(name, n, positions.data(), volumes.is_none() ? nullptr : vol.data(),
+                               velocities.is_none() ? nullptr : vel.data(), kinds.is_none() ? nullptr : kd.data(),
+                               material);
+           },
+           py::arg("name"), py::arg("positions"), py::arg("volumes") = py::none(),
+           py::arg("velocities") = py::none(), py::arg("kinds") = py::none(), py::arg("material"))
+      .def("step", [](S& s, std::size_t n) { py::gil_scoped_release r; s.steps(n); }, py::arg("n") = 1)
+      .def("advance_to", [](S& s, double t, std::size_t max_steps) {
+        py::gil_scoped_release r;
+        return s.advance_to(t, max_steps);
+      }, py::arg("t_end"), py::arg("max_steps"))
+      .def("stable_dt", &S::stable_dt)
+      .def("refresh", &S::refresh)
+      .def("rebuild_neighbours", &S::rebuild_neighbours)
+      .def("energies", [](const S& s) {
+        const Energies e = s.energies();
+        py::dict d;
+        d["kinetic"] = e.kinetic; d["internal"] = e.internal; d["viscous_heat"] = e.viscous_heat;
+        d["artificial_stress_work"] = e.artificial_stress_work; d["external_work"] = e.external_work;
+        d["total"] = e.total();
+        return d;
+      })
+      .def_property_readonly("time", &S::time)
+      .def_property_readonly("last_dt", &S::last_dt)
+      .def_property_readonly("step_count", &S::step_count)
+      .def_property_readonly("rebuild_count", &S::rebuild_count)
+      .def_property_readonly("correction_fallbacks", &S::correction_fallbacks)
+      .def_property_readonly("pair_count", &S::pair_count)
+      .def_property_readonly("n_particles", [](const S& s) { return s.particles().n; })
+      .def_property_readonly("bodies", [](const S& s) {
+        py::list out;
+        for (const Body& b : s.bodies()) {
+          py::dict d;
+          d["name"] = b.name; d["begin"] = b.begin; d["end"] = b.end; d["material"] = b.material;
+          out.append(d);
+        }
+        return out;
+      })
+      .def_property_readonly("options", &S::options)
+      .def("get", [](S& s, const std::string& name) { return field_array<Dim>(s, name, true, py::none()); },
+           py::arg("name"), "A copy of a particle field, shape (n,) or (n, components).")
+      .def("_view", [](S& s, const std::string& name, py::object base) {
+        return field_array<Dim>(s, name, false, base);
+      }, py::arg("name"), py::arg("base"))
+      .def("_pin", [](S& s) { ++s.particles().pins; })
+      .def("_unpin", [](S& s) { --s.particles().pins; })
+      .def_property_readonly("_pins", [](const S& s) { return s.particles().pins; })
+      .def("set", &set_field<Dim>, py::arg("name"), py::arg("values"))
+      .def("state_modified", &S::state_modified)
+      .def("set_pair_factor", &S::set_pair_factor, py::arg("id_a"), py::arg("id_b"), py::arg("factor"))
+      .def("pair_factor", &S::pair_factor, py::arg("id_a"), py::arg("id_b"))
+      .def_property_readonly_static("field_names", [](py::object) { return ParticleStore<Dim>::field_names(); });
+}
+
+}  // namespace
+
+void bind_solver(py::module_& m) {
+  static py::exception<InstabilityError> unstable(m, "InstabilityError", PyExc_RuntimeError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InstabilityError& e) {
+      py::set_error(unstable, e.what());
+    }
+  });
+
+  py::class_<SolverOptions>(m, "SolverOptions")
+      .def(py::init<>())
+      .def_property("plane",
+                    [](const SolverOptions& o) { return o.plane == PlaneKind::Strain ? "strain" : "stress"; },
+                    [](SolverOptions& o, const std::string& s) {
+                      if (s == "strain") o.plane = PlaneKind::Strain;
+                      else if (s == "stress") o.plane = PlaneKind::Stress;
+                      else throw std::invalid_argument("plane must be 'strain' or 'stress', got '" + s + "'");
+                    })
+      .def_property("kernel", [](const SolverOptions& o) { return std::string(kernel_name(o.kernel)); },
+                    [](SolverOptions& o, const std::string& s) { o.kernel = kernel_kind_from_name(s); })
+      .def_readwrite("spacing", &SolverOptions::spacing)
+      .def_readwrite("h_factor", &SolverOptions::h_factor)
+      .def_readwrite("cfl", &SolverOptions::cfl)
+      .def_readwrite("fixed_dt", &SolverOptions::fixed_dt)
+      .def_readwrite("av_alpha", &SolverOptions::av_alpha)
+      .def_readwrite("av_beta", &SolverOptions::av_beta)
+      .def_readwrite("av_eta", &SolverOptions::av_eta)
+      .def_readwrite("as_epsilon", &SolverOptions::as_epsilon)
+      .def_readwrite("as_exponent", &SolverOptions::as_exponent)
+      .def_readwrite("xsph", &SolverOptions::xsph)
+      .def_readwrite("xsph_epsilon", &SolverOptions::xsph_epsilon)
+      .def_readwrite("kernel_correction", &SolverOptions::kernel_correction)
+      .def_readwrite("correction_threshold", &SolverOptions::correction_threshold)
+      .def_readwrite("skin_factor", &SolverOptions::skin_factor)
+      .def_readwrite("speed_limit", &SolverOptions::speed_limit)
+      .def_property_readonly("h", &SolverOptions::h)
+      .def("validate", &SolverOptions::validate);
+
+  bind_simulation<2>(m, "Simulation2D");
+  bind_simulation<3>(m, "Simulation3D");
+
+  m.def("set_num_threads", [](int n) {
+#ifdef _OPENMP
+    omp_set_num_threads(n);
+#endif
+  }, py::arg("n"));
+  m.def("get_max_threads", []() {
+#ifdef _OPENMP
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+  });
+}

@@ -1,0 +1,108 @@
+#pragma once
+// SPH smoothing kernels as small value types. They are template parameters of the pair loops, so
+// W and dW inline into them: no virtual call, no branch on the kernel name per pair.
+//
+// Every kernel is W(r, h) = sigma_d / h^d * w(q), q = r / h, with compact support q < support().
+// dW returns dW/dr (a scalar; the gradient is dW * r_vec / r). Normalisations are chosen so that
+// the integral of W over R^d is 1; the tests check it numerically in 1D, 2D and 3D.
+#include <cmath>
+#include <string>
+
+namespace sphimpact {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Cubic B-spline M4 (Monaghan & Lattanzio 1985), support 2h.
+///   w(q) = 1 - 3/2 q^2 + 3/4 q^3 (0<=q<1),  1/4 (2-q)^3 (1<=q<2),  0 otherwise.
+///   sigma_1 = 2/3, sigma_2 = 10/(7 pi), sigma_3 = 1/pi.
+template <int Dim>
+struct CubicSpline {
+  static constexpr double support() { return 2.0; }
+  static constexpr double sigma() {
+    return Dim == 1 ? 2.0 / 3.0 : (Dim == 2 ? 10.0 / (7.0 * kPi) : 1.0 / kPi);
+  }
+  static double W(double r, double h) {
+    const double q = r / h, f = sigma() / std::pow(h, Dim);
+    if (q < 1.0) return f * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+    if (q < 2.0) { const double t = 2.0 - q; return f * 0.25 * t * t * t; }
+    return 0.0;
+  }
+  static double dW(double r, double h) {
+    const double q = r / h, f = sigma() / std::pow(h, Dim + 1);
+    if (q < 1.0) return f * (-3.0 * q + 2.25 * q * q);
+    if (q < 2.0) { const double t = 2.0 - q; return -f * 0.75 * t * t; }
+    return 0.0;
+  }
+};
+
+/// Wendland C2 (Wendland 1995; Dehnen & Aly 2012), support 2h.
+///   1D: w(q) = (1 - q/2)^3 (1.5 q + 1),  sigma_1 = 5/8
+///   2D, 3D: w(q) = (1 - q/2)^4 (2 q + 1),  sigma_2 = 7/(4 pi), sigma_3 = 21/(16 pi)
+template <int Dim>
+struct WendlandC2 {
+  static constexpr double support() { return 2.0; }
+  static constexpr double sigma() {
+    return Dim == 1 ? 5.0 / 8.0 : (Dim == 2 ? 7.0 / (4.0 * kPi) : 21.0 / (16.0 * kPi));
+  }
+  static double W(double r, double h) {
+    const double q = r / h;
+    if (q >= 2.0) return 0.0;
+    const double t = 1.0 - 0.5 * q, f = sigma() / std::pow(h, Dim);
+    if constexpr (Dim == 1) return f * t * t * t * (1.5 * q + 1.0);
+    else return f * t * t * t * t * (2.0 * q + 1.0);
+  }
+  static double dW(double r, double h) {
+    const double q = r / h;
+    if (q >= 2.0) return 0.0;
+    const double t = 1.0 - 0.5 * q, f = sigma() / std::pow(h, Dim + 1);
+    // d/dq: 1D -3 q t^2;  2D/3D -5 q t^3.
+    if constexpr (Dim == 1) return f * (-3.0 * q * t * t);
+    else return f * (-5.0 * q * t * t * t);
+  }
+};
+
+/// Quintic spline M6 (Schoenberg 1946; Morris 1996), support 3h.
+///   w(q) = (3-q)^5 - 6 (2-q)^5 + 15 (1-q)^5, terms dropped where their bracket is negative.
+///   sigma_1 = 1/120, sigma_2 = 7/(478 pi), sigma_3 = 1/(120 pi).
+template <int Dim>
+struct QuinticSpline {
+  static constexpr double support() { return 3.0; }
+  static constexpr double sigma() {
+    return Dim == 1 ? 1.0 / 120.0 : (Dim == 2 ? 7.0 / (478.0 * kPi) : 1.0 / (120.0 * kPi));
+  }
+  static double W(double r, double h) {
+    const double q = r / h;
+    if (q >= 3.0) return 0.0;
+    const double a = 3.0 - q, b = 2.0 - q, c = 1.0 - q;
+    double w = a * a * a * a * a;
+    if (q < 2.0) w -= 6.0 * b * b * b * b * b;
+    if (q < 1.0) w += 15.0 * c * c * c * c * c;
+    return sigma() / std::pow(h, Dim) * w;
+  }
+  static double dW(double r, double h) {
+    const double q = r / h;
+    if (q >= 3.0) return 0.0;
+    const double a = 3.0 - q, b = 2.0 - q, c = 1.0 - q;
+    double w = -5.0 * a * a * a * a;
+    if (q < 2.0) w += 30.0 * b * b * b * b;
+    if (q < 1.0) w -= 75.0 * c * c * c * c;
+    return sigma() / std::pow(h, Dim + 1) * w;
+  }
+};
+
+/// The kernels known by name; `with_kernel` turns a run-time name into a compile-time type.
+enum class KernelKind { CubicSpline, WendlandC2, Quintic };
+
+KernelKind kernel_kind_from_name(const std::string& name);  // throws std::invalid_argument
+const char* kernel_name(KernelKind kind);
+
+template <int Dim, class F>
+decltype(auto) with_kernel(KernelKind kind, F&& f) {
+  switch (kind) {
+    case KernelKind::CubicSpline: return f(CubicSpline<Dim>{});
+    case KernelKind::WendlandC2: return f(WendlandC2<Dim>{});
+    default: return f(QuinticSpline<Dim>{});
+  }
+}
+
+}  // namespace sphimpact

@@ -1,0 +1,56 @@
+#pragma once
+// Numerical options of the updated-Lagrangian SPH solver. SI units; validated once at set-up.
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "sphimpact/kernels/Kernels.h"
+#include "sphimpact/materials/Elastic.h"
+
+namespace sphimpact {
+
+struct SolverOptions {
+  PlaneKind plane = PlaneKind::Strain;  // 2D only: plane strain or plane stress
+  KernelKind kernel = KernelKind::CubicSpline;
+  double spacing = 0.0;          // m, initial particle spacing dx (also the artificial-stress reference)
+  double h_factor = 1.3;         // smoothing length h = h_factor * spacing
+  double cfl = 0.3;              // dt = cfl * h / max(c + |v|)  (and <= 0.25 sqrt(h / |a|max))
+  double fixed_dt = 0.0;         // s; > 0 replaces the automatic time step
+  double av_alpha = 1.0;         // Monaghan artificial viscosity, linear term
+  double av_beta = 1.0;          // quadratic term
+  double av_eta = 0.1;           // singularity guard, eta^2 h^2 added to r^2
+  double as_epsilon = 0.3;       // Gray-Monaghan artificial stress factor (0 switches it off)
+  double as_exponent = 4.0;      // n in f_ij^n = (W(r_ij) / W(dx))^n
+  bool xsph = false;             // XSPH position smoothing
+  double xsph_epsilon = 0.5;
+  bool kernel_correction = true; // Randles-Libersky / Bonet-Lok gradient correction
+  // Guard of the correction: where det(K)^(1/Dim) of the moment matrix K (1 in the bulk, ~0.5 at a
+  // corner) falls below this, the particle keeps the uncorrected gradient (isolated particles, lines).
+  double correction_threshold = 0.2;
+  double skin_factor = 0.1;      // Verlet skin as a fraction of the kernel support radius
+  double speed_limit = 5.0;      // a particle faster than this many times its sound speed = blow-up
+
+  double h() const { return h_factor * spacing; }
+
+  void validate() const {
+    auto need = [](bool ok, const std::string& what) {
+      if (!ok) throw std::invalid_argument(what);
+    };
+    auto fin = [](double v) { return std::isfinite(v); };
+    need(spacing > 0.0 && fin(spacing), "spacing (dx) must be a finite value > 0 m, got " + std::to_string(spacing));
+    need(h_factor >= 0.8 && h_factor <= 3.0, "h_factor must lie in [0.8, 3.0], got " + std::to_string(h_factor));
+    need(cfl > 0.0 && cfl <= 1.0, "cfl must lie in (0, 1], got " + std::to_string(cfl));
+    need(fixed_dt >= 0.0 && fin(fixed_dt), "fixed_dt must be a finite value >= 0 s (0 = automatic)");
+    need(av_alpha >= 0.0 && fin(av_alpha), "av_alpha must be a finite value >= 0, got " + std::to_string(av_alpha));
+    need(av_beta >= 0.0 && fin(av_beta), "av_beta must be a finite value >= 0, got " + std::to_string(av_beta));
+    need(av_eta > 0.0 && av_eta <= 1.0, "av_eta must lie in (0, 1], got " + std::to_string(av_eta));
+    need(as_epsilon >= 0.0 && as_epsilon <= 1.0, "as_epsilon must lie in [0, 1], got " + std::to_string(as_epsilon));
+    need(as_exponent >= 1.0 && as_exponent <= 8.0, "as_exponent must lie in [1, 8], got " + std::to_string(as_exponent));
+    need(xsph_epsilon >= 0.0 && xsph_epsilon <= 1.0, "xsph_epsilon must lie in [0, 1], got " + std::to_string(xsph_epsilon));
+    need(correction_threshold > 0.0 && correction_threshold < 1.0, "correction_threshold must lie in (0, 1), got " + std::to_string(correction_threshold));
+    need(speed_limit > 0.0 && fin(speed_limit), "speed_limit must be a finite value > 0, got " + std::to_string(speed_limit));
+    need(skin_factor >= 0.0 && skin_factor <= 1.0, "skin_factor must lie in [0, 1], got " + std::to_string(skin_factor));
+  }
+};
+
+}  // namespace sphimpact

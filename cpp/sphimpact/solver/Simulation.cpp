@@ -1,0 +1,537 @@
+#include "sphimpact/solver/Simulation.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace sphimpact {
+
+namespace {
+
+template <int Dim>
+using Vec = Eigen::Matrix<double, Dim, 1>;
+template <int Dim>
+using Mat = Eigen::Matrix<double, Dim, Dim>;
+
+// Symmetric 3x3 <-> stored components (xx, yy, zz, xy[, yz, zx]).
+template <int Dim>
+Eigen::Matrix3d load_sym(const std::vector<double>& f, std::size_t n, std::size_t i) {
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
+  S(0, 0) = f[0 * n + i]; S(1, 1) = f[1 * n + i]; S(2, 2) = f[2 * n + i];
+  S(0, 1) = S(1, 0) = f[3 * n + i];
+  if constexpr (Dim == 3) {
+    S(1, 2) = S(2, 1) = f[4 * n + i];
+    S(2, 0) = S(0, 2) = f[5 * n + i];
+  }
+  return S;
+}
+template <int Dim>
+void store_sym(std::vector<double>& f, std::size_t n, std::size_t i, const Eigen::Matrix3d& S) {
+  f[0 * n + i] = S(0, 0); f[1 * n + i] = S(1, 1); f[2 * n + i] = S(2, 2); f[3 * n + i] = S(0, 1);
+  if constexpr (Dim == 3) { f[4 * n + i] = S(1, 2); f[5 * n + i] = S(2, 0); }
+}
+template <int Dim>
+Mat<Dim> load_mat(const std::vector<double>& f, std::size_t n, std::size_t i) {
+  Mat<Dim> M;
+  for (int a = 0; a < Dim; ++a)
+    for (int b = 0; b < Dim; ++b) M(a, b) = f[(a * Dim + b) * n + i];
+  return M;
+}
+template <int Dim>
+void store_mat(std::vector<double>& f, std::size_t n, std::size_t i, const Mat<Dim>& M) {
+  for (int a = 0; a < Dim; ++a)
+    for (int b = 0; b < Dim; ++b) f[(a * Dim + b) * n + i] = M(a, b);
+}
+template <int Dim>
+Vec<Dim> load_vec(const std::vector<double>& f, std::size_t n, std::size_t i) {
+  Vec<Dim> v;
+  for (int a = 0; a < Dim; ++a) v(a) = f[a * n + i];
+  return v;
+}
+
+template <class F>
+decltype(auto) with_eos(const ElasticParameters& m, F&& f) {
+  if (m.eos == EosKind::MieGruneisen) {
+    const double C = m.mg_sound_speed > 0.0 ? m.mg_sound_speed : std::sqrt(m.bulk_modulus() / m.density);
+    return f(MieGruneisenEos{m.density, C, m.mg_slope, m.mg_gamma});
+  }
+  return f(LinearEos{m.density, m.bulk_modulus()});
+}
+
+}  // namespace
+
+template <int Dim>
+Simulation<Dim>::Simulation(const SolverOptions& options) : opt_(options) {
+  static_assert(Dim == 2 || Dim == 3, "the solver is 2D or 3D");
+  opt_.validate();
+}
+
+template <int Dim>
+int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const double* positions,
+                              const double* volumes, const double* velocities,
+                              const std::int32_t* kinds, const ElasticParameters& material) {
+  material.validate();
+  if (n == 0) throw std::invalid_argument("body '" + name + "' has no particles");
+  for (std::size_t i = 0; i < n * Dim; ++i)
+    if (!std::isfinite(positions[i])) throw std::invalid_argument("positions must be finite");
+  if (volumes)
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(volumes[i] > 0.0) || !std::isfinite(volumes[i]))
+        throw std::invalid_argument("volumes must be finite values > 0 m^" + std::to_string(Dim));
+  if (velocities)
+    for (std::size_t i = 0; i < n * Dim; ++i)
+      if (!std::isfinite(velocities[i])) throw std::invalid_argument("velocities must be finite");
+  if (kinds)
+    for (std::size_t i = 0; i < n; ++i)
+      if (kinds[i] < 0 || kinds[i] > 2)
+        throw std::invalid_argument("kinds must be 0 (free), 1 (fixed) or 2 (prescribed velocity)");
+
+  const std::size_t old = p_.n;
+  p_.append(n);
+  const std::size_t N = p_.n;
+  const int b = static_cast<int>(bodies_.size());
+  const double vol0 = std::pow(opt_.spacing, Dim);
+  const double c0 = material.longitudinal_speed();
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = old + k;
+    for (int a = 0; a < Dim; ++a) {
+      p_.position[a * N + i] = p_.reference_position[a * N + i] = positions[k * Dim + a];
+      const double v = velocities ? velocities[k * Dim + a] : 0.0;
+      p_.velocity[a * N + i] = v;
+      p_.prescribed_velocity[a * N + i] = v;
+    }
+    p_.density[i] = material.density;
+    p_.mass[i] = material.density * (volumes ? volumes[k] : vol0);
+    p_.thickness_ratio[i] = 1.0;
+    p_.sound_speed[i] = c0;
+    p_.kind[i] = kinds ? kinds[k] : 0;
+    if (p_.kind[i] == static_cast<int>(ParticleKind::Fixed))
+      for (int a = 0; a < Dim; ++a) p_.velocity[a * N + i] = 0.0;
+    p_.body[i] = b;
+    for (int a = 0; a < Dim; ++a) p_.correction[(a * Dim + a) * N + i] = 1.0;
+  }
+  bodies_.push_back(Body{name, old, N, material});
+  tau_B_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
+  art_stress_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
+  tau_old_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
+  prescribed_power_.assign(N, 0.0);
+  volume_.assign(N, 0.0);
+  art_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+  art_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+  initialised_ = false;
+  list_valid_ = false;
+  return b;
+}
+
+template <int Dim>
+void Simulation<Dim>::set_pair_factor(std::int64_t id_a, std::int64_t id_b, double f) {
+  factors_.set(id_a, id_b, f);
+  if (list_valid_) factors_.expand(list_, p_.id.data(), pair_f_);
+}
+
+template <int Dim>
+void Simulation<Dim>::rebuild_neighbours() {
+  const double radius = with_kernel<Dim>(opt_.kernel, [](auto k) { return k.support(); }) * opt_.h();
+  build_neighbour_list<Dim>(p_.position.data(), p_.n, radius * (1.0 + opt_.skin_factor),
+                            p_.body.data(), list_);
+  factors_.expand(list_, p_.id.data(), pair_f_);
+  x_at_build_ = p_.position;
+  list_valid_ = true;
+  ++n_rebuilds_;
+}
+
+template <int Dim>
+void Simulation<Dim>::maybe_rebuild() {
+  if (!list_valid_) { rebuild_neighbours(); return; }
+  const double radius = with_kernel<Dim>(opt_.kernel, [](auto k) { return k.support(); }) * opt_.h();
+  const double half_skin = 0.5 * opt_.skin_factor * radius;
+  const std::int64_t N = static_cast<std::int64_t>(p_.n);
+  double max2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max2)
+  for (std::int64_t i = 0; i < N; ++i) {
+    double d2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      const double d = p_.position[a * N + i] - x_at_build_[a * N + i];
+      d2 += d * d;
+    }
+    max2 = std::max(max2, d2);
+  }
+  if (!(max2 < half_skin * half_skin)) rebuild_neighbours();
+}
+
+template <int Dim>
+double Simulation<Dim>::stable_dt() {
+  const std::int64_t N = static_cast<std::int64_t>(p_.n);
+  double smax = 0.0, amax = 0.0, over = 0.0;
+  bool finite = true;
+  const double limit = opt_.speed_limit;
+#pragma omp parallel for schedule(static) reduction(max : smax, amax, over) reduction(&& : finite)
+  for (std::int64_t i = 0; i < N; ++i) {
+    double v2 = 0.0, a2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
+      a2 += p_.acceleration[a * N + i] * p_.acceleration[a * N + i];
+    }
+    const double v = std::sqrt(v2), c = p_.sound_speed[i];
+    finite = finite && std::isfinite(v + c) && std::isfinite(a2);
+    smax = std::max(smax, c + v);
+    amax = std::max(amax, a2);
+    over = std::max(over, v / (limit * c));
+  }
+  if (!finite) check_finite("time-step estimate");
+  if (over > 1.0) {
+    // A particle faster than speed_limit x its sound speed is a blow-up, not physics of this code.
+    for (std::int64_t i = 0; i < N; ++i) {
+      double v2 = 0.0;
+      for (int a = 0; a < Dim; ++a) v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
+      if (std::sqrt(v2) > limit * p_.sound_speed[i]) {
+        std::ostringstream s;
+        s << "simulation unstable at step " << n_steps_ << ", t = " << time_ << " s: particle " << i
+          << " (id " << p_.id[i] << ", body '" << bodies_[p_.body[i]].name << "') moves at " << std::sqrt(v2)
+          << " m/s, more than speed_limit = " << limit << " times its sound speed " << p_.sound_speed[i]
+          << " m/s; last dt = " << last_dt_ << " s. Try a smaller cfl or fixed_dt.";
+        throw InstabilityError(s.str());
+      }
+    }
+  }
+  if (opt_.fixed_dt > 0.0) return opt_.fixed_dt;
+  const double h = opt_.h();
+  double dt = smax > 0.0 ? opt_.cfl * h / smax : std::numeric_limits<double>::infinity();
+  if (amax > 0.0) dt = std::min(dt, 0.25 * std::sqrt(h / std::sqrt(amax)));
+  return dt;
+}
+
+template <int Dim>
+void Simulation<Dim>::check_finite(const char* where) const {
+  const std::size_t N = p_.n;
+  auto report = [&](std::size_t i, const char* field) {
+    std::ostringstream s;
+    s << "simulation unstable at step " << n_steps_ << ", t = " << time_ << " s (" << where
+      << "): particle " << i << " (id " << p_.id[i] << ", body '" << bodies_[p_.body[i]].name
+      << "') has a non-finite " << field << "; last dt = " << last_dt_
+      << " s. Try a smaller cfl, more artificial viscosity, or check the set-up.";
+    throw InstabilityError(s.str());
+  };
+  for (std::size_t i = 0; i < N; ++i) {
+    for (int a = 0; a < Dim; ++a) {
+      if (!std::isfinite(p_.position[a * N + i])) report(i, "position");
+      if (!std::isfinite(p_.velocity[a * N + i])) report(i, "velocity");
+      if (!std::isfinite(p_.acceleration[a * N + i])) report(i, "acceleration");
+    }
+    if (!std::isfinite(p_.density[i]) || !(p_.density[i] > 0.0)) report(i, "or non-positive density");
+    if (!std::isfinite(p_.pressure[i])) report(i, "pressure");
+    if (!std::isfinite(p_.sound_speed[i])) report(i, "sound speed");
+  }
+}
+
+// Pass 1: kernel-correction matrix, velocity gradient, XSPH term; then the material update of
+// density, deviatoric stress, thickness and stress power. With dt = 0 it only refreshes.
+template <int Dim>
+template <class K>
+void Simulation<Dim>::rates(const K& kernel, double dt) {
+  const std::size_t N = p_.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+  const double h = opt_.h();
+  const double rs2 = std::pow(K::support() * h, 2);
+  const double min_det = std::pow(opt_.correction_threshold, Dim);
+  std::size_t fallbacks = 0;
+  // The volumes of this step, V = m / rho at its start: pass 2 must use the very same ones, or the
+  // force is no longer the exact transpose of the gradient (momentum and energy would drift).
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) volume_[ii] = p_.mass[ii] / p_.density[ii];
+
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
+    const Vec<Dim> vi = load_vec<Dim>(p_.velocity, N, i);
+    Mat<Dim> Km = Mat<Dim>::Zero(), Lraw = Mat<Dim>::Zero();
+    Vec<Dim> xsph = Vec<Dim>::Zero();
+    const double rhoi = p_.density[i];
+    for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
+      const std::size_t j = list_.index[q];
+      const Vec<Dim> xji = load_vec<Dim>(p_.position, N, j) - xi;
+      const double r2 = xji.squaredNorm();
+      if (r2 >= rs2 || r2 == 0.0) continue;
+      const double r = std::sqrt(r2);
+      const double f = pair_f_[q];
+      const double Vj = f * volume_[j];
+      const Vec<Dim> gradW = (-kernel.dW(r, h) / r) * xji;  // grad_i W_ij
+      const Vec<Dim> vji = load_vec<Dim>(p_.velocity, N, j) - vi;
+      Km.noalias() += (Vj * xji) * gradW.transpose();
+      Lraw.noalias() += (Vj * vji) * gradW.transpose();
+      if (opt_.xsph)
+        xsph += (f * p_.mass[j] / (0.5 * (rhoi + p_.density[j])) * kernel.W(r, h)) * vji;
+    }
+    Mat<Dim> B = Mat<Dim>::Identity();
+    if (opt_.kernel_correction) {
+      const double det = Km.determinant();
+      if (std::isfinite(det) && det > min_det) B = Km.inverse();
+      else ++fallbacks;
+    }
+    store_mat<Dim>(p_.correction, N, i, B);
+    store_mat<Dim>(p_.velocity_gradient, N, i, Lraw * B);
+    for (int a = 0; a < Dim; ++a) p_.xsph_velocity[a * N + i] = opt_.xsph_epsilon * xsph(a);
+  }
+  n_fallbacks_ = fallbacks;
+
+  // Material update, one body (one material) at a time so the EOS type is fixed inside the loop.
+  const int dim = Dim;
+  for (const Body& body : bodies_) {
+    with_eos(body.material, [&](const auto& eos) {
+      const std::int64_t b0 = static_cast<std::int64_t>(body.begin), b1 = static_cast<std::int64_t>(body.end);
+#pragma omp parallel for schedule(static)
+      for (std::int64_t ii = b0; ii < b1; ++ii) {
+        const std::size_t i = static_cast<std::size_t>(ii);
+        Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+        L.template topLeftCorner<Dim, Dim>() = load_mat<Dim>(p_.velocity_gradient, N, i);
+        MaterialPoint mp;
+        mp.S = load_sym<Dim>(p_.deviatoric_stress, N, i);
+        mp.density = p_.density[i];
+        mp.thickness_ratio = p_.thickness_ratio[i];
+        mp.internal_energy = p_.internal_energy[i];
+        const double rho_old = mp.density;
+        const Mat<Dim> tau_old = load_mat<Dim>(tau_old_, N, i);
+        MaterialResponse r = dt > 0.0
+            ? hypoelastic_update(body.material, eos, dim, opt_.plane, L, dt, mp)
+            : hypoelastic_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
+        // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
+        Mat<Dim> tau = mp.thickness_ratio *
+                       (mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * Mat<Dim>::Identity());
+        if (dt > 0.0) {
+          // Stress power, trapezoidal in tau, on the mid-step density: m de = V tau : D dt.
+          const Mat<Dim> D = 0.5 * (L.template topLeftCorner<Dim, Dim>() +
+                                    L.template topLeftCorner<Dim, Dim>().transpose());
+          const double rho_mid = 0.5 * (rho_old + mp.density);
+          p_.internal_energy[i] += dt * (0.5 * (tau_old + tau)).cwiseProduct(D).sum() / rho_mid;
+        }
+        store_sym<Dim>(p_.deviatoric_stress, N, i, mp.S);
+        p_.density[i] = mp.density;
+        p_.thickness_ratio[i] = mp.thickness_ratio;
+        p_.pressure[i] = r.pressure;
+        p_.sound_speed[i] = r.sound_speed;
+        store_mat<Dim>(tau_old_, N, i, tau);
+        store_mat<Dim>(tau_B_, N, i, tau * load_mat<Dim>(p_.correction, N, i));
+        // Artificial stress (Gray, Monaghan & Swift 2001): R = -eps sum_a max(sigma_a, 0)/rho^2 n_a n_a^T.
+        Mat<Dim> R = Mat<Dim>::Zero();
+        if (opt_.as_epsilon > 0.0) {
+          const Mat<Dim> sig = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * Mat<Dim>::Identity();
+          Eigen::SelfAdjointEigenSolver<Mat<Dim>> es;
+          es.computeDirect(sig);
+          const double inv_rho2 = 1.0 / (mp.density * mp.density);
+          for (int a = 0; a < Dim; ++a) {
+            const double s = es.eigenvalues()(a);
+            if (s > 0.0) R -= (opt_.as_epsilon * s * inv_rho2) * es.eigenvectors().col(a) * es.eigenvectors().col(a).transpose();
+          }
+        }
+        store_mat<Dim>(art_stress_, N, i, R);
+      }
+    });
+  }
+}
+
+// Pass 2: internal forces, accelerations, viscous heating and artificial-stress work.
+template <int Dim>
+template <class K>
+void Simulation<Dim>::forces(const K& kernel, double dt) {
+  const std::size_t N = p_.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+  const double h = opt_.h();
+  const double rs2 = std::pow(K::support() * h, 2);
+  const double eta2 = opt_.av_eta * opt_.av_eta * h * h;
+  const double alpha = opt_.av_alpha, beta = opt_.av_beta;
+  const bool art = opt_.as_epsilon > 0.0;
+  const double inv_wdx = 1.0 / kernel.W(opt_.spacing, h);
+  const double nexp = opt_.as_exponent;
+
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
+    const Vec<Dim> vi = load_vec<Dim>(p_.velocity, N, i);
+    const Mat<Dim> Pi = load_mat<Dim>(tau_B_, N, i);
+    const Mat<Dim> Ri = load_mat<Dim>(art_stress_, N, i);
+    const double Vi = volume_[i];
+    const double rhoi = p_.density[i], ci = p_.sound_speed[i];
+    Vec<Dim> Fstress = Vec<Dim>::Zero(), Fpair = Vec<Dim>::Zero(), Fart = Vec<Dim>::Zero();
+    double visc = 0.0;
+    for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
+      const std::size_t j = list_.index[q];
+      const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
+      const double r2 = xij.squaredNorm();
+      if (r2 >= rs2 || r2 == 0.0) continue;
+      const double r = std::sqrt(r2);
+      const double f = pair_f_[q];
+      const Vec<Dim> gradW = (f * kernel.dW(r, h) / r) * xij;  // f_ij grad_i W_ij
+      const double Vj = volume_[j];
+      Fstress.noalias() += Vj * ((Pi + load_mat<Dim>(tau_B_, N, j)) * gradW);
+      // Monaghan artificial viscosity, acting only between approaching particles.
+      const Vec<Dim> vij = vi - load_vec<Dim>(p_.velocity, N, j);
+      const double vx = vij.dot(xij);
+      double PI = 0.0;
+      if (vx < 0.0) {
+        const double mu = h * vx / (r2 + eta2);
+        const double cbar = 0.5 * (ci + p_.sound_speed[j]);
+        const double rhobar = 0.5 * (rhoi + p_.density[j]);
+        PI = (-alpha * cbar * mu + beta * mu * mu) / rhobar;
+      }
+      const double mj = p_.mass[j];
+      Vec<Dim> pairacc = (-mj * PI) * gradW;
+      visc += 0.5 * mj * PI * vij.dot(gradW);
+      if (art) {
+        const double phi = std::pow(kernel.W(r, h) * inv_wdx, nexp);
+        Fart.noalias() += (mj * phi) * ((Ri + load_mat<Dim>(art_stress_, N, j)) * gradW);
+      }
+      Fpair += pairacc;
+    }
+    const double mi = p_.mass[i];
+    const Vec<Dim> F = Vi * Fstress + mi * (Fpair + Fart);
+    for (int a = 0; a < Dim; ++a) {
+      p_.force[a * N + i] = F(a);
+      p_.acceleration[a * N + i] = F(a) / mi;
+      art_force_[a * N + i] = mi * Fart(a);
+    }
+    if (dt > 0.0) {
+      p_.internal_energy[i] += dt * visc;
+      p_.viscous_heat[i] += dt * visc;
+    }
+  }
+}
+
+template <int Dim>
+void Simulation<Dim>::evaluate(double dt) {
+  with_kernel<Dim>(opt_.kernel, [&](auto k) {
+    rates(k, dt);
+    forces(k, dt);
+  });
+  // Prescribed particles: power fed in by whatever keeps their velocity, -F.v (trapezoidal).
+  const std::size_t N = p_.n;
+  double power_new = 0.0, power_old = 0.0;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (p_.kind[i] != static_cast<int>(ParticleKind::PrescribedVelocity)) continue;
+    double pw = 0.0;
+    for (int a = 0; a < Dim; ++a) pw -= p_.force[a * N + i] * p_.velocity[a * N + i];
+    power_old += prescribed_power_[i];
+    power_new += pw;
+    prescribed_power_[i] = pw;
+  }
+  external_work_ += 0.5 * dt * (power_old + power_new);
+  // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
+  // apart from the internal energy, trapezoidal in the force (the kicks use a^n and a^{n+1}) with
+  // the half-step velocity.
+  if (opt_.as_epsilon > 0.0 && dt > 0.0) {
+    double w = 0.0;
+    for (int a = 0; a < Dim; ++a)
+      for (std::size_t i = 0; i < N; ++i)
+        w += p_.velocity[a * N + i] * (art_force_old_[a * N + i] + art_force_[a * N + i]);
+    as_work_ += 0.5 * dt * w;
+  }
+  art_force_old_ = art_force_;
+}
+
+template <int Dim>
+void Simulation<Dim>::refresh() {
+  if (p_.n == 0) throw std::runtime_error("the simulation has no particles; add a body first");
+  maybe_rebuild();
+  // Stored tau of the start of the next step must match the state: one dt = 0 evaluation.
+  evaluate(0.0);
+  initialised_ = true;
+}
+
+template <int Dim>
+void Simulation<Dim>::step() {
+  if (!initialised_) refresh();
+  advance(checked_dt());
+}
+
+template <int Dim>
+double Simulation<Dim>::checked_dt() {
+  const double dt = stable_dt();
+  if (!(dt > 0.0) || !std::isfinite(dt)) check_finite("time step");
+  if (opt_.fixed_dt == 0.0) {
+    if (first_dt_ == 0.0) first_dt_ = dt;
+    if (dt < 1e-6 * first_dt_) {
+      std::ostringstream s;
+      s << "simulation unstable at step " << n_steps_ << ", t = " << time_ << " s: the stable time step "
+        << dt << " s collapsed below 1e-6 of the first (" << first_dt_ << " s)";
+      throw InstabilityError(s.str());
+    }
+  }
+  return dt;
+}
+
+template <int Dim>
+void Simulation<Dim>::advance(double dt) {
+  const std::size_t N = p_.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+  auto kick = [&](double half) {
+#pragma omp parallel for schedule(static)
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const int k = p_.kind[i];
+      for (int a = 0; a < Dim; ++a) {
+        double& v = p_.velocity[a * N + i];
+        if (k == static_cast<int>(ParticleKind::Free)) v += half * p_.acceleration[a * N + i];
+        else if (k == static_cast<int>(ParticleKind::Fixed)) v = 0.0;
+        else v = p_.prescribed_velocity[a * N + i];
+      }
+    }
+  };
+  kick(0.5 * dt);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    if (p_.kind[i] == static_cast<int>(ParticleKind::Fixed)) continue;
+    for (int a = 0; a < Dim; ++a)
+      p_.position[a * N + i] += dt * (p_.velocity[a * N + i] + p_.xsph_velocity[a * N + i]);
+  }
+  maybe_rebuild();
+  evaluate(dt);
+  kick(0.5 * dt);
+  time_ += dt;
+  last_dt_ = dt;
+  ++n_steps_;
+}
+
+template <int Dim>
+std::size_t Simulation<Dim>::advance_to(double t_end, std::size_t max_steps) {
+  if (!std::isfinite(t_end)) throw std::invalid_argument("t_end must be finite");
+  if (!initialised_) refresh();
+  std::size_t k = 0;
+  while (time_ < t_end && k < max_steps) {
+    const double dt = checked_dt();
+    const double remaining = t_end - time_;
+    if (remaining <= dt) {
+      // Land exactly on t_end (output times); a round-off sliver is not worth a step.
+      if (remaining > 1e-9 * dt) { advance(remaining); ++k; }
+      time_ = t_end;
+      break;
+    }
+    advance(dt);
+    ++k;
+  }
+  return k;
+}
+
+template <int Dim>
+Energies Simulation<Dim>::energies() const {
+  Energies e;
+  const std::size_t N = p_.n;
+  for (std::size_t i = 0; i < N; ++i) {
+    double v2 = 0.0;
+    for (int a = 0; a < Dim; ++a) v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
+    e.kinetic += 0.5 * p_.mass[i] * v2;
+    e.internal += p_.mass[i] * p_.internal_energy[i];
+    e.viscous_heat += p_.mass[i] * p_.viscous_heat[i];
+  }
+  e.artificial_stress_work = as_work_;
+  e.external_work = external_work_;
+  return e;
+}
+
+template class Simulation<2>;
+template class Simulation<3>;
+
+}  // namespace sphimpact

@@ -1,0 +1,128 @@
+#pragma once
+// Updated-Lagrangian SPH for elastic solids (Libersky & Petschek 1991; Gray, Monaghan & Swift 2001),
+// in the variationally consistent form of Bonet & Lok (1999):
+//   velocity gradient  L_i = sum_j f_ij V_j (v_j - v_i) (x) G_ij,  G_ij = B_i grad_i W_ij,
+//   B_i = [ sum_j f_ij V_j (x_j - x_i) (x) grad_i W_ij ]^-1   (identity when correction is off),
+//   internal force     F_i = sum_j f_ij V_i V_j (tau_i B_i + tau_j B_j) grad_i W_ij
+//                             + f_ij m_i m_j ((R_i + R_j) phi_ij^n - Pi_ij I) grad_i W_ij,
+//   internal energy    m_i de_i/dt = V_i tau_i : D_i + viscous heating,
+// with tau = (current / initial thickness) sigma (plane stress; 1 otherwise). Because the force is
+// minus the derivative of the stress power with respect to the velocities, sum F.v + sum m de/dt = 0
+// exactly: energy is conserved up to time integration, linear momentum exactly, and angular
+// momentum exactly where the correction holds (the artificial stress is not central and breaks it
+// at the discretisation level only). The artificial stress's work is tracked as work fed in.
+//
+// Time integration (second order, one rate evaluation per step; kick-drift-kick):
+//   v^{n+1/2} = v^n + dt/2 a^n;  x^{n+1} = x^n + dt (v^{n+1/2} + xsph);  rebuild neighbours if needed;
+//   pass 1 at x^{n+1}, v^{n+1/2}: B, L -> rho, S, e advanced by dt (stress power trapezoidal);
+//   pass 2 at x^{n+1}: forces, viscous heat -> a^{n+1};  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "sphimpact/materials/Elastic.h"
+#include "sphimpact/neighbours/CellList.h"
+#include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/particles/ParticleStore.h"
+#include "sphimpact/solver/Options.h"
+
+namespace sphimpact {
+
+/// A body: a contiguous range of particles with one material. SPH sums never cross bodies
+/// (separate continua; contact between bodies is its own term).
+struct Body {
+  std::string name;
+  std::size_t begin = 0, end = 0;
+  ElasticParameters material;
+};
+
+/// Global energies (J; in 2D J per metre of depth).
+struct Energies {
+  double kinetic = 0.0;
+  double internal = 0.0;        // sum m e: stored elastic energy + all heat
+  double viscous_heat = 0.0;    // part of internal from artificial viscosity
+  double artificial_stress_work = 0.0;  // work done by the artificial-stress forces (numerical)
+  double external_work = 0.0;   // work done on the system by prescribed-velocity particles
+  /// Conserved: kinetic + internal - work fed in (prescribed particles, artificial stress).
+  double total() const { return kinetic + internal - external_work - artificial_stress_work; }
+};
+
+/// Thrown when the run goes unstable; the message says where and when.
+struct InstabilityError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+template <int Dim>
+class Simulation {
+ public:
+  explicit Simulation(const SolverOptions& options);
+
+  /// Add a body of n particles. positions, velocities: row-major n x Dim (velocities may be null:
+  /// at rest); volumes: n values in m^Dim (null: spacing^Dim each); kinds: n ParticleKind values
+  /// (null: all free). Prescribed-velocity particles keep their initial velocity. Returns its index.
+  int add_body(const std::string& name, std::size_t n, const double* positions, const double* volumes,
+               const double* velocities, const std::int32_t* kinds, const ElasticParameters& material);
+
+  void step();                                      // one step, automatic or fixed dt
+  void steps(std::size_t count) { for (std::size_t k = 0; k < count; ++k) step(); }
+  /// Step until time() reaches t_end (the last step is shortened to land on it) or max_steps.
+  std::size_t advance_to(double t_end, std::size_t max_steps);
+  double stable_dt();                               // the dt the next step would take
+
+  Energies energies() const;
+  double time() const { return time_; }
+  double last_dt() const { return last_dt_; }
+  std::size_t step_count() const { return n_steps_; }
+  std::size_t rebuild_count() const { return n_rebuilds_; }
+  std::size_t correction_fallbacks() const { return n_fallbacks_; }
+  std::size_t pair_count() const { return list_.size(); }
+  const SolverOptions& options() const { return opt_; }
+  const std::vector<Body>& bodies() const { return bodies_; }
+  ParticleStore<Dim>& particles() { return p_; }
+  const ParticleStore<Dim>& particles() const { return p_; }
+  const NeighbourList& neighbours() const { return list_; }
+
+  /// Damage factor of the pair of particles with these ids (1 intact, 0 broken).
+  void set_pair_factor(std::int64_t id_a, std::int64_t id_b, double f);
+  double pair_factor(std::int64_t id_a, std::int64_t id_b) const { return factors_.get(id_a, id_b); }
+  /// Rebuild the neighbour list now (normally done when particles moved more than skin / 2).
+  void rebuild_neighbours();
+  /// Call after particle fields were written from outside: the next step rebuilds neighbours and
+  /// re-evaluates the rates before moving.
+  void state_modified() { initialised_ = false; list_valid_ = false; }
+  /// Recompute pressure, sound speed, correction and accelerations of the current state (after
+  /// fields were changed from outside, e.g. an initial stress); time does not advance.
+  void refresh();
+
+ private:
+  template <class K> void rates(const K& kernel, double dt);   // pass 1 + material update
+  template <class K> void forces(const K& kernel, double dt);  // pass 2
+  void evaluate(double dt);
+  void advance(double dt);  // one kick-drift-kick step of exactly dt
+  double checked_dt();      // stable_dt(), stopping with a diagnosis if it collapsed
+  void maybe_rebuild();
+  void check_finite(const char* where) const;
+
+  SolverOptions opt_;
+  ParticleStore<Dim> p_;
+  std::vector<Body> bodies_;
+  NeighbourList list_;
+  std::vector<double> pair_f_;        // damage factor per list entry
+  PairFactors factors_;
+  std::vector<double> x_at_build_;    // positions when the list was built
+  std::vector<double> tau_B_;         // per particle Dim*Dim: tau_i B_i (pass 2 input)
+  std::vector<double> art_stress_;    // per particle Dim*Dim: R_i (already divided by rho^2)
+  std::vector<double> tau_old_;       // per particle Dim*Dim: tau at the start of the step
+  std::vector<double> art_force_, art_force_old_;  // per particle Dim: artificial-stress force now / before
+  std::vector<double> volume_;        // per particle: m / rho at the start of the step (both passes)
+  std::vector<double> prescribed_power_;  // per particle: -F.v of prescribed particles, last evaluation
+  bool initialised_ = false;
+  bool list_valid_ = false;
+  double time_ = 0.0, last_dt_ = 0.0, external_work_ = 0.0, as_work_ = 0.0;
+  double first_dt_ = 0.0;
+  std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_fallbacks_ = 0;
+};
+
+}  // namespace sphimpact

@@ -1,0 +1,16 @@
+"""Runnable cases, by name. Each module defines CASE (a sphimpact.cases.base.Case)."""
+from __future__ import annotations
+
+from .base import Case, Parameter, ParameterError
+from . import elastic_bar, oscillating_plate
+
+CASES: dict[str, Case] = {c.name: c for c in (oscillating_plate.CASE, elastic_bar.CASE)}
+
+
+def get_case(name: str) -> Case:
+    if name not in CASES:
+        raise ParameterError(f"case: unknown case {name!r} (known: {', '.join(sorted(CASES))})")
+    return CASES[name]
+
+
+__all__ = ["CASES", "Case", "Parameter", "ParameterError", "get_case"]

@@ -1,0 +1,100 @@
+"""A longitudinal elastic wave along a bar (a 2D strip, plane stress by default).
+
+The left end (a few particle columns, at least the kernel support deep) is driven at a constant
+velocity v0 along the bar from t = 0. The wave front is timed at two stations by the instant the
+section-mean velocity reaches v0 / 2; in a thin bar the mid-amplitude point of a step front travels
+at the bar speed sqrt(E / rho) (the front itself spreads by dispersion around it), so
+wave_speed = (x2 - x1) / (t2 - t1) is compared with sqrt(E / rho) (plane stress) or
+sqrt(E / (rho (1 - nu^2))) (plane strain: a strip, uniaxial stress in plane, no strain across depth).
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from .. import lattice, theory
+from ..kernels import kernel as _kernel
+from ..materials import ElasticMaterial
+from .base import NUMERICAL_PARAMETERS, Case, Parameter, ParameterError
+from .runner import energy_error, make_simulation, run_case, write_summary
+
+PARAMETERS = (
+    Parameter("E", 70.0e9, "Pa", "Young's modulus", low=0.0, low_open=True),
+    Parameter("nu", 0.33, "", "Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
+    Parameter("rho", 2700.0, "kg/m^3", "density", low=0.0, low_open=True),
+    Parameter("L", 0.2, "m", "bar length", low=0.0, low_open=True),
+    Parameter("H", 0.01, "m", "bar width", low=0.0, low_open=True),
+    Parameter("dx", 0.001, "m", "particle spacing", low=0.0, low_open=True),
+    Parameter("v0", 1.0, "m/s", "driven end velocity", low=0.0, low_open=True),
+    Parameter("plane", "stress", "", "2D idealisation", choices=("stress", "strain")),
+    Parameter("t_end", 0.0, "s", "end time (0: 0.9 L / c_theory, before the front reaches the far end)", low=0.0),
+) + NUMERICAL_PARAMETERS
+
+
+def arrival_time(t: np.ndarray, v: np.ndarray, level: float) -> float:
+    """First time v(t) reaches `level`, linearly interpolated; NaN if it never does."""
+    above = np.nonzero(v >= level)[0]
+    if len(above) == 0 or above[0] == 0:
+        return math.nan
+    k = above[0]
+    return float(t[k - 1] + (level - v[k - 1]) * (t[k] - t[k - 1]) / (v[k] - v[k - 1]))
+
+
+def run(p: dict, out_dir: str, quiet: bool) -> dict:
+    E, nu, rho, L, H, dx = p["E"], p["nu"], p["rho"], p["L"], p["H"], p["dx"]
+    for key in ("L", "H"):
+        n = p[key] / dx
+        if abs(n - round(n)) > 1e-6 * n or round(n) < 2:
+            raise ParameterError(f"{key}: must be a whole number (>= 2) of dx = {dx:g} m, got {p[key]:g} m")
+    c_theory = (theory.bar_wave_speed(E, rho) if p["plane"] == "stress"
+                else theory.plane_stress_wave_speed(E, nu, rho))
+    t_end = p["t_end"] if p["t_end"] > 0 else 0.9 * L / c_theory
+    sim = make_simulation(p, dim=2, spacing=dx, plane=p["plane"])
+    support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
+    n_drive = int(math.ceil(support / dx))
+    pos = lattice.rectangle(-n_drive * dx, L, 0.0, H, dx)
+    driven = pos[:, 0] < 0
+    vel = np.zeros_like(pos)
+    vel[driven, 0] = p["v0"]
+    mat = ElasticMaterial(density=rho, youngs_modulus=E, poisson_ratio=nu)
+    sim.add_body("bar", pos, mat, velocities=vel, kinds=np.where(driven, 2, 0))
+    x1, x2 = 0.25 * L, 0.75 * L
+    st1 = np.nonzero(np.abs(pos[:, 0] - x1) < 0.51 * dx)[0]
+    st2 = np.nonzero(np.abs(pos[:, 0] - x2) < 0.51 * dx)[0]
+    x1, x2 = pos[st1, 0].mean(), pos[st2, 0].mean()
+    probes = {"velocity_station_1": lambda s: s.get("velocity")[st1, 0].mean(),
+              "velocity_station_2": lambda s: s.get("velocity")[st2, 0].mean()}
+    series = run_case(sim, "elastic-bar", p, out_dir, t_end, probes, quiet, series=400)
+    stats = series.pop("_stats")
+    t1 = arrival_time(series["time"], series["velocity_station_1"], 0.5 * p["v0"])
+    t2 = arrival_time(series["time"], series["velocity_station_2"], 0.5 * p["v0"])
+    speed = (x2 - x1) / (t2 - t1) if math.isfinite(t1) and math.isfinite(t2) and t2 > t1 else math.nan
+    figures = {"wave_speed": speed, "wave_speed_theory": c_theory,
+               "wave_speed_ratio": speed / c_theory, "arrival_time_1": t1, "arrival_time_2": t2,
+               "station_1": x1, "station_2": x2, "t_end_used": t_end, "energy_error": energy_error(series),
+               **{k: v for k, v in stats.items() if k != "results"}}
+    summary = write_summary(out_dir, "elastic-bar", p, figures)
+    plot(series, p["v0"], (x1, x2), c_theory, os.path.join(out_dir, "station_velocity.png"))
+    return summary
+
+
+def plot(series: dict, v0: float, stations, c: float, path: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    t = 1e6 * series["time"]
+    for k, x in enumerate(stations, start=1):
+        ax.plot(t, series[f"velocity_station_{k}"] / v0, label=f"station x = {1e3 * x:.0f} mm")
+        ax.axvline(1e6 * x / c, color="k", ls="--", lw=0.8, label="x / c (theory)" if k == 1 else None)
+    ax.set_xlabel("time (us)")
+    ax.set_ylabel("v / v0")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+CASE = Case("elastic-bar", "longitudinal wave along a driven bar; wave speed against theory", PARAMETERS, run)

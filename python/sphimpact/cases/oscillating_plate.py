@@ -1,0 +1,117 @@
+"""The oscillating plate of Gray, Monaghan & Swift (2001): a clamped-free plate in plane strain,
+started in its first bending mode; its period is compared with thin-plate theory.
+
+Set-up: free length L from the clamp at x = 0 to the tip; the plate's own particles over a depth of
+at least the kernel support behind x = 0 are fixed (the clamp). Initial vertical velocity, with
+k = 1.875 / L and c = sqrt(K / rho) (as in the paper and in PySPH):
+    v_y(x) = Vf c (M (cos kx - cosh kx) - N (sin kx - sinh kx)) / Q,
+    M = sin kL + sinh kL, N = cos kL + cosh kL, Q = 2 (cos kL sinh kL - sin kL cosh kL).
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from .. import lattice, theory
+from ..kernels import kernel as _kernel
+from ..materials import ElasticMaterial
+from .base import NUMERICAL_PARAMETERS, Case, Parameter, ParameterError
+from .runner import energy_error, make_simulation, run_case, write_summary
+
+PARAMETERS = (
+    Parameter("E", 2.0e6, "Pa", "Young's modulus", low=0.0, low_open=True),
+    Parameter("nu", 0.3975, "", "Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
+    Parameter("rho", 1000.0, "kg/m^3", "density", low=0.0, low_open=True),
+    Parameter("L", 0.2, "m", "free length", low=0.0, low_open=True),
+    Parameter("H", 0.02, "m", "thickness", low=0.0, low_open=True),
+    Parameter("dx", 0.002, "m", "particle spacing", low=0.0, low_open=True),
+    Parameter("Vf", 0.01, "", "tip velocity factor (tip speed / c)", low=0.0, low_open=True, high=0.2),
+    Parameter("t_end", 0.6, "s", "end time", low=0.0, low_open=True),
+) + NUMERICAL_PARAMETERS
+
+
+def mode_velocity(x: np.ndarray, L: float, Vf: float, c: float) -> np.ndarray:
+    """Vertical velocity of the first cantilever mode at distance x >= 0 from the clamp."""
+    kL = 1.875  # the value used by Gray et al. and PySPH
+    k = kL / L
+    M, N = math.sin(kL) + math.sinh(kL), math.cos(kL) + math.cosh(kL)
+    Q = 2.0 * (math.cos(kL) * math.sinh(kL) - math.sin(kL) * math.cosh(kL))
+    return Vf * c * (M * (np.cos(k * x) - np.cosh(k * x)) - N * (np.sin(k * x) - np.sinh(k * x))) / Q
+
+
+def crossing_period(t: np.ndarray, y: np.ndarray, skip: float) -> tuple[float, int]:
+    """Period from the zero crossings of y(t) after t > skip: 2 (t_last - t_first) / (n - 1).
+    Returns (period, number of crossings); NaN when fewer than 2 crossings."""
+    s = np.sign(y)
+    idx = np.nonzero((s[:-1] * s[1:] < 0) & (t[:-1] > skip))[0]
+    if len(idx) < 2:
+        return math.nan, len(idx)
+    tc = t[idx] - y[idx] * (t[idx + 1] - t[idx]) / (y[idx + 1] - y[idx])
+    return 2.0 * (tc[-1] - tc[0]) / (len(tc) - 1), len(tc)
+
+
+def build(p: dict):
+    """The simulation of parameters p and the indices of the tip particles."""
+    E, nu, rho, L, H, dx = p["E"], p["nu"], p["rho"], p["L"], p["H"], p["dx"]
+    for key in ("L", "H"):
+        n = p[key] / dx
+        if abs(n - round(n)) > 1e-6 * n or round(n) < 2:
+            raise ParameterError(f"{key}: must be a whole number (>= 2) of dx = {dx:g} m, got {p[key]:g} m")
+    sim = make_simulation(p, dim=2, spacing=dx, plane="strain")
+    support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
+    n_clamp = int(math.ceil(support / dx)) + 1
+    pos = lattice.rectangle(-n_clamp * dx, L, -H / 2, H / 2, dx)
+    mat = ElasticMaterial(density=rho, youngs_modulus=E, poisson_ratio=nu)
+    c = math.sqrt(mat.bulk_modulus / rho)
+    vel = np.zeros_like(pos)
+    free = pos[:, 0] > 0
+    vel[free, 1] = mode_velocity(pos[free, 0], L, p["Vf"], c)
+    kinds = np.where(free, 0, 1)
+    sim.add_body("plate", pos, mat, velocities=vel, kinds=kinds)
+    tip = np.nonzero(pos[:, 0] > L - dx)[0]
+    return sim, tip
+
+
+def run(p: dict, out_dir: str, quiet: bool) -> dict:
+    sim, tip = build(p)
+    y0 = sim.get("position")[tip, 1].mean()
+    probes = {"tip_deflection": lambda s: s.get("position")[tip, 1].mean() - y0}
+    series = run_case(sim, "oscillating-plate", p, out_dir, p["t_end"], probes, quiet)
+    stats = series.pop("_stats")
+    T_theory = theory.plate_first_mode_period(p["E"], p["nu"], p["rho"], p["L"], p["H"])
+    period, n_cross = crossing_period(series["time"], series["tip_deflection"], 0.05 * T_theory)
+    figures = {
+        "period": period, "period_theory": T_theory,
+        "period_ratio": period / T_theory if math.isfinite(period) else math.nan,
+        "zero_crossings": n_cross,
+        "energy_error": energy_error(series),
+        "tip_amplitude": float(np.max(np.abs(series["tip_deflection"]))),
+        **{k: v for k, v in stats.items() if k != "results"},
+    }
+    summary = write_summary(out_dir, "oscillating-plate", p, figures)
+    plot(series, T_theory, os.path.join(out_dir, "tip_deflection.png"))
+    return summary
+
+
+def plot(series: dict, T_theory: float, path: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(7, 3.5))
+    t = series["time"]
+    ax.plot(t, 1e3 * series["tip_deflection"], label="SPH tip deflection")
+    for k in range(1, int(t[-1] / T_theory) + 1):
+        ax.axvline(k * T_theory, color="k", ls="--", lw=0.8, label="theory period" if k == 1 else None)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("tip deflection (mm)")
+    ax.legend(loc="upper right")
+    ax.set_title("Oscillating plate (Gray, Monaghan & Swift 2001)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+CASE = Case("oscillating-plate", "clamped plate in its first bending mode; period against thin-plate theory",
+            PARAMETERS, run)

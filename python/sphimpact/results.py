@@ -1,0 +1,297 @@
+"""HDF5 results files for sphimpact runs, with an XDMF companion for ParaView.
+
+Layout of the HDF5 file (everything in SI units: m, s, kg, Pa, J, ...):
+
+    /                       attrs: format="sphimpact-results", format_version=1, dim, case, created
+    /parameters             attrs: every run parameter (None stored as the string "None")
+    /units                  attrs: field name -> unit string (as given to the writer)
+    /frames/times           float64 (n_frames,), output times in s
+    /frames/000000/...      one dataset per particle field, first axis = particle count N;
+                            group attr "time" (s), dataset attr "unit" where known
+    /timeseries/<key>       float64 (n_rows,) per key, one row per append_timeseries call
+    /summary                attrs: scalar end-of-run results
+
+The file is meant to survive a run killed at any moment between two writes: the writer flushes after
+every frame and every time-series row, and rewrites the XDMF atomically (temp file + os.replace), so a
+reader never sees an XDMF that points at data that is not on disk yet. Only the default (oldest) HDF5
+file format is used on purpose: the newer one marks a file "open for writing" in its superblock, and a
+killed writer would then leave a file that plain h5py refuses to open without `h5clear`.
+
+Note that HDF5 locks the file while the writer has it open; to look at a running simulation from
+ParaView or h5py, set HDF5_USE_FILE_LOCKING=FALSE in the reader's environment.
+"""
+
+import datetime
+import math
+import os
+import re
+from pathlib import Path
+import xml.etree.ElementTree as ET
+
+import h5py
+import numpy as np
+
+FORMAT_NAME = "sphimpact-results"
+FORMAT_VERSION = 1
+
+# Field names end up in HDF5 paths and in XDMF "file:/path" references, so keep them plain.
+_FIELD_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\-]*$")
+
+
+def _attr_value(key, value):
+    """Turn one parameter/summary value into something h5py stores as an attribute."""
+    if value is None:
+        return "None"  # HDF5 has no null; the string keeps the information visible.
+    if isinstance(value, (bool, int, float, str, np.generic)):
+        return value
+    if isinstance(value, (list, tuple)) and all(isinstance(v, (int, float, np.generic)) for v in value):
+        return np.asarray(value)  # e.g. a domain size (Lx, Ly): stored as a small 1D array
+    raise TypeError(f"value of {key!r} must be a str, int, float, bool or None, got {type(value).__name__}")
+
+
+def _storage_dtype(name, array):
+    """Dtype a field is stored with: float64 for reals, int32/int64 for integers (and bools)."""
+    kind = array.dtype.kind
+    if kind == "f":
+        return np.dtype(np.float64)
+    if kind in "biu":
+        if np.can_cast(array.dtype, np.int32):
+            return np.dtype(np.int32)
+        if np.can_cast(array.dtype, np.int64):
+            return np.dtype(np.int64)
+    raise ValueError(f"field {name!r} must hold real or integer numbers, got dtype {array.dtype}")
+
+
+class ResultsWriter:
+    """Writes particle frames and time series of one run to an HDF5 file plus an XDMF file.
+
+    All quantities are expected in SI units (positions in m, times in s, stresses in Pa, energies in J);
+    the `units` dict only labels them so that a reader does not have to guess.
+    """
+
+    def __init__(self, path, dim: int, parameters: dict, units: dict | None = None, case: str = ""):
+        """Create (truncate) the HDF5 file at `path`.
+
+        dim: spatial dimension, 2 or 3. parameters: flat dict of run parameters (str/int/float/bool/None
+        values), stored as attributes of "/parameters". units: optional field name -> unit string
+        (e.g. {"position": "m", "time": "s"}), used for frame fields and time-series keys alike.
+        case: name of the test case, stored as a root attribute.
+        """
+        if dim not in (2, 3):
+            raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+        self._path = Path(path)
+        if self._path.suffix == ".xdmf":
+            raise ValueError(f"results path {str(path)!r} must not end in .xdmf (that name is used for the XDMF file)")
+        self._dim = int(dim)
+        self._units = {str(k): str(v) for k, v in (units or {}).items()}
+        self._frames = []  # per frame: (time, N, [(name, shape, dtype), ...]), for the XDMF
+        self._ts_keys = None  # set of keys fixed by the first append_timeseries call
+        self._ts_rows = 0
+
+        self._file = h5py.File(self._path, "w")  # default libver: see module docstring
+        f = self._file
+        f.attrs["format"] = FORMAT_NAME
+        f.attrs["format_version"] = FORMAT_VERSION
+        f.attrs["dim"] = self._dim
+        f.attrs["case"] = str(case)
+        f.attrs["created"] = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
+        params = f.create_group("parameters")
+        for key, value in dict(parameters).items():
+            params.attrs[str(key)] = _attr_value(key, value)
+        units_group = f.create_group("units")
+        for key, unit in self._units.items():
+            units_group.attrs[key] = unit
+        frames = f.create_group("frames")
+        times = frames.create_dataset("times", shape=(0,), maxshape=(None,), dtype="f8", chunks=(1024,))
+        times.attrs["unit"] = "s"
+        f.create_group("timeseries")
+        f.flush()
+        # Write an empty collection now, so that a stale XDMF from an earlier run never outlives it.
+        self._write_xdmf()
+
+    @property
+    def path(self) -> str:
+        return str(self._path)
+
+    @property
+    def xdmf_path(self) -> str:
+        """Path of the XDMF file: the HDF5 path with suffix ".xdmf", in the same directory."""
+        return str(self._path.with_suffix(".xdmf"))
+
+    @property
+    def n_frames(self) -> int:
+        return len(self._frames)
+
+    def _check_open(self):
+        if self._file is None:
+            raise ValueError("this ResultsWriter is closed")
+
+    def write_frame(self, time: float, fields: dict) -> None:
+        """Store one output frame at `time` (s) as "/frames/NNNNNN".
+
+        fields: name -> array with first axis N (particle count, same for all fields of the frame, may
+        change between frames). "position" (m) of shape (N, dim) is required. Reals are stored as float64,
+        integers as int32 or int64 (bools as int32). Everything is validated before anything is written,
+        so a rejected frame leaves the file unchanged.
+        """
+        self._check_open()
+        time = float(time)
+        if not math.isfinite(time):
+            raise ValueError(f"frame time must be a finite number of seconds, got {time!r}")
+        if "position" not in fields:
+            raise ValueError(f"field 'position' is missing; it is required with shape (N, {self._dim})")
+        arrays = {}
+        for name, value in fields.items():
+            if not isinstance(name, str) or not _FIELD_NAME.match(name):
+                raise ValueError(f"field name {name!r} must be letters, digits, '_', '.' or '-'")
+            array = np.asarray(value)
+            arrays[name] = array.astype(_storage_dtype(name, array), copy=False)
+        pos = arrays["position"]
+        if pos.ndim != 2 or pos.shape[1] != self._dim:
+            raise ValueError(f"field 'position' must have shape (N, {self._dim}), got shape {pos.shape}")
+        n = pos.shape[0]
+        for name, array in arrays.items():
+            if array.ndim == 0 or array.shape[0] != n:
+                raise ValueError(f"field {name!r} must have first axis N={n} like 'position', got shape {array.shape}")
+
+        index = len(self._frames)
+        group = self._file["frames"].create_group(f"{index:06d}")
+        group.attrs["time"] = time
+        group.attrs["n_particles"] = n
+        for name, array in arrays.items():
+            dset = group.create_dataset(name, data=array)  # no compression: output must stay cheap
+            if name in self._units:
+                dset.attrs["unit"] = self._units[name]
+        # The times list grows last: a frame counts as complete once its time is listed (see read_frames).
+        times = self._file["frames/times"]
+        times.resize((index + 1,))
+        times[index] = time
+        self._file.flush()
+        self._frames.append((time, n, [(k, a.shape, a.dtype) for k, a in arrays.items()]))
+        self._write_xdmf()
+
+    def append_timeseries(self, values: dict) -> None:
+        """Append one row of scalar values (SI units), e.g. {"time": t, "kinetic_energy": ek}.
+
+        Each key is a float64 dataset "/timeseries/<key>". "time" (s) is required; the first call fixes
+        the set of keys and every later call must give exactly the same keys.
+        """
+        self._check_open()
+        if "time" not in values:
+            raise ValueError("time-series key 'time' is missing; every row needs the time in s")
+        keys = set(values)
+        if self._ts_keys is not None and keys != self._ts_keys:
+            missing = sorted(self._ts_keys - keys)
+            extra = sorted(keys - self._ts_keys)
+            parts = ([f"missing key(s) {', '.join(map(repr, missing))}"] if missing else []) + (
+                [f"unexpected key(s) {', '.join(map(repr, extra))}"] if extra else [])
+            raise ValueError(f"time-series row has {' and '.join(parts)}; the first row fixed the keys")
+        row = {}
+        for key, value in values.items():
+            if not isinstance(key, str) or not key or "/" in key or key in (".", ".."):
+                raise ValueError(f"time-series key {key!r} must be a non-empty string without '/'")
+            row[key] = float(value)
+        if not math.isfinite(row["time"]):
+            raise ValueError(f"time-series key 'time' must be finite, got {row['time']!r}")
+
+        group = self._file["timeseries"]
+        if self._ts_keys is None:
+            for key in row:
+                dset = group.create_dataset(key, shape=(0,), maxshape=(None,), dtype="f8", chunks=(1024,))
+                unit = self._units.get(key, "s" if key == "time" else None)  # time is always in s
+                if unit is not None:
+                    dset.attrs["unit"] = unit
+            self._ts_keys = keys
+        for key, value in row.items():
+            dset = group[key]
+            dset.resize((self._ts_rows + 1,))
+            dset[self._ts_rows] = value
+        self._ts_rows += 1
+        self._file.flush()
+
+    def set_summary(self, summary: dict) -> None:
+        """Store scalar results of the run (numbers, strings, bools; SI units) as attributes of "/summary".
+        Calling it again adds to / overwrites earlier entries."""
+        self._check_open()
+        group = self._file.require_group("summary")
+        for key, value in summary.items():
+            group.attrs[str(key)] = _attr_value(key, value)
+        self._file.flush()
+
+    def close(self) -> None:
+        """Flush and close the HDF5 file; calling it again does nothing."""
+        if self._file is not None:
+            self._file.flush()
+            self._file.close()
+            self._file = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, exc, tb):
+        self.close()
+
+    def _write_xdmf(self):
+        """Rewrite the whole XDMF file from the in-memory frame list, atomically."""
+        h5_name = self._path.name  # the XDMF sits next to the HDF5 file, so a bare name is relative
+        root = ET.Element("Xdmf", Version="3.0")
+        domain = ET.SubElement(root, "Domain")
+        series = ET.SubElement(domain, "Grid", Name="particles", GridType="Collection", CollectionType="Temporal")
+        for index, (time, n, fields) in enumerate(self._frames):
+            grid = ET.SubElement(series, "Grid", Name=f"frame_{index:06d}", GridType="Uniform")
+            ET.SubElement(grid, "Time", Value=repr(time))
+            ET.SubElement(grid, "Topology", TopologyType="Polyvertex", NumberOfElements=str(n), NodesPerElement="1")
+            for name, shape, dtype in fields:
+                if name == "position":
+                    parent = ET.SubElement(grid, "Geometry", GeometryType="XY" if self._dim == 2 else "XYZ")
+                else:
+                    parent = ET.SubElement(grid, "Attribute", Name=name, Center="Node",
+                                           AttributeType=_attribute_type(shape))
+                item = ET.SubElement(parent, "DataItem", Dimensions=" ".join(map(str, shape)),
+                                     NumberType="Float" if dtype.kind == "f" else "Int",
+                                     Precision=str(dtype.itemsize), Format="HDF")
+                item.text = f"{h5_name}:/frames/{index:06d}/{name}"
+        ET.indent(root)
+        tmp = self.xdmf_path + ".tmp"
+        with open(tmp, "w", encoding="utf-8") as out:
+            out.write('<?xml version="1.0" encoding="utf-8"?>\n')
+            out.write(ET.tostring(root, encoding="unicode"))
+            out.write("\n")
+        os.replace(tmp, self.xdmf_path)  # readers see either the old or the new file, never half of one
+
+
+def _attribute_type(shape):
+    """XDMF AttributeType for a per-particle array of this shape. ParaView takes the number of
+    components from Dimensions anyway; the type only marks scalars/vectors/tensors as such."""
+    if len(shape) == 1:
+        return "Scalar"
+    if len(shape) == 2 and shape[1] in (2, 3):
+        return "Vector"
+    if shape[1:] == (3, 3):
+        return "Tensor"
+    return "Matrix"
+
+
+def read_frames(path) -> list:
+    """Load every complete frame of a results file as [(time in s, {field name: array}), ...], in order.
+
+    Only frames listed in "/frames/times" are returned, so a frame half-written by a killed run is skipped.
+    """
+    frames = []
+    with h5py.File(path, "r") as f:
+        group = f["frames"]
+        for index, time in enumerate(group["times"][()]):
+            frame = group[f"{index:06d}"]
+            frames.append((float(time), {name: frame[name][()] for name in frame}))
+    return frames
+
+
+def read_timeseries(path) -> dict:
+    """Load all time series of a results file as {key: float64 array}; empty dict if none were written.
+
+    Should a killed run have left one row only partly appended, all series are cut to the rows they share.
+    """
+    with h5py.File(path, "r") as f:
+        series = {key: dset[()] for key, dset in f["timeseries"].items()}
+    rows = min((len(v) for v in series.values()), default=0)
+    return {key: values[:rows] for key, values in series.items()}

@@ -1,0 +1,268 @@
+"""The Simulation: bodies of particles advanced by the C++ updated-Lagrangian SPH solver.
+
+The hot loop is C++: ``step(n)`` and ``run(t_end, ...)`` hand whole stretches of steps to the core
+and come back to Python only at output times.
+
+Particle data: ``get(name)`` returns a **copy** (safe to keep). ``view(name)`` returns a **view** on
+the solver's own arrays: it sees every later step, and while it (or any slice of it) is alive the
+particle arrays are pinned, so adding a body raises instead of leaving the view dangling. Views are
+read-only unless ``writable=True``; a writable view marks the state as modified, so the next step
+re-evaluates pressures, corrections and forces from what was written.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from . import _core
+
+KINDS = {"free": 0, "fixed": 1, "prescribed": 2}
+
+_OPTION_NAMES = ("plane", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "av_alpha", "av_beta",
+                 "av_eta", "as_epsilon", "as_exponent", "xsph", "xsph_epsilon", "kernel_correction",
+                 "correction_threshold", "skin_factor", "speed_limit")
+
+
+def set_num_threads(n: int) -> None:
+    """Number of OpenMP threads of the core (results are bit-identical for any number)."""
+    if not isinstance(n, int) or n < 1:
+        raise ValueError(f"threads must be an integer >= 1, got {n!r}")
+    _core.set_num_threads(n)
+
+
+def get_max_threads() -> int:
+    return _core.get_max_threads()
+
+
+@dataclass(frozen=True)
+class Body:
+    """A body: particles [begin, end) of the simulation, one material."""
+    index: int
+    name: str
+    begin: int
+    end: int
+    material: object
+
+    @property
+    def slice(self) -> slice:
+        return slice(self.begin, self.end)
+
+
+class _Pin:
+    """Base object of a view: pins the particle arrays for as long as the view (or a slice) lives."""
+    __slots__ = ("_core",)
+
+    def __init__(self, core):
+        self._core = core
+        core._pin()
+
+    def __del__(self):
+        self._core._unpin()
+
+
+class Simulation:
+    """An SPH simulation in 2D (``plane="strain"`` or ``"stress"``) or 3D.
+
+    Options (all SI): spacing dx (m, required), h_factor (h = h_factor dx, default 1.3), kernel
+    (``cubic_spline``, ``wendland_c2``, ``quintic``), cfl (0.3), fixed_dt (s, 0 = automatic),
+    av_alpha/av_beta/av_eta (Monaghan viscosity, 1/1/0.1), as_epsilon/as_exponent (Gray-Monaghan
+    artificial stress, 0.3/4), xsph/xsph_epsilon (off/0.5), kernel_correction (on),
+    correction_threshold (0.2), skin_factor (Verlet skin / support radius, 0.1), speed_limit
+    (a particle faster than this many sound speeds stops the run as unstable, 5).
+    """
+
+    def __init__(self, dim: int = 2, **options):
+        if dim not in (2, 3):
+            raise ValueError(f"dim must be 2 or 3, got {dim!r}")
+        unknown = sorted(set(options) - set(_OPTION_NAMES))
+        if unknown:
+            raise ValueError(f"unknown option {unknown[0]!r} (allowed: {', '.join(_OPTION_NAMES)})")
+        if "spacing" not in options:
+            raise ValueError("spacing (the particle spacing dx, m) is required")
+        opts = _core.SolverOptions()
+        for key, value in options.items():
+            setattr(opts, key, value)
+        opts.validate()
+        self.dim = dim
+        self._core = (_core.Simulation2D if dim == 2 else _core.Simulation3D)(opts)
+        self._bodies: list[Body] = []
+
+    # ----------------------------------------------------------------------------------- set-up
+    def add_body(self, name: str, positions, material, volumes=None, velocities=None, kinds=None) -> Body:
+        """Add a body. positions (n, dim) m; volumes (n,) m^dim (default dx^dim); velocities (n, dim)
+        m/s; kinds: per particle ``"free"``/``"fixed"``/``"prescribed"`` (or 0/1/2), or one for all.
+        Prescribed-velocity particles keep their initial velocity for the whole run."""
+        pos = np.ascontiguousarray(positions, dtype=float)
+        if pos.ndim != 2 or pos.shape[1] != self.dim:
+            raise ValueError(f"positions must have shape (n, {self.dim}), got {pos.shape}")
+        n = pos.shape[0]
+        if kinds is not None:
+            kinds = np.asarray(kinds)
+            if kinds.ndim == 0:
+                kinds = np.full(n, kinds.item())
+            if kinds.dtype.kind in "US":
+                bad = sorted(set(kinds.tolist()) - set(KINDS))
+                if bad:
+                    raise ValueError(f"kinds: unknown kind {bad[0]!r} (allowed: {', '.join(KINDS)})")
+                kinds = np.array([KINDS[k] for k in kinds], dtype=np.int32)
+            kinds = kinds.astype(np.int32)
+        index = self._core.add_body(name, pos, volumes, velocities, kinds, material)
+        info = self._core.bodies[index]
+        body = Body(index, name, info["begin"], info["end"], material)
+        self._bodies.append(body)
+        return body
+
+    @property
+    def bodies(self) -> list[Body]:
+        return list(self._bodies)
+
+    def body(self, name: str) -> Body:
+        for b in self._bodies:
+            if b.name == name:
+                return b
+        raise KeyError(f"no body named {name!r}")
+
+    # ---------------------------------------------------------------------------------- running
+    def step(self, n: int = 1) -> None:
+        """Advance n time steps (in C++)."""
+        if not isinstance(n, (int, np.integer)) or n < 0:
+            raise ValueError(f"n must be an integer >= 0, got {n!r}")
+        self._core.step(int(n))
+
+    def advance_to(self, t_end: float, max_steps: int = 2**62) -> int:
+        """Step until the time reaches t_end (s); the last step is shortened to land on it."""
+        return self._core.advance_to(float(t_end), int(max_steps))
+
+    def run(self, t_end: float, every: float | None = None, callback: Callable | None = None,
+            progress: bool = False) -> None:
+        """Run until t_end (s). If ``every`` (s) is given, ``callback(sim)`` is called at the start and
+        at every multiple of ``every`` (and at t_end), the steps between done in C++."""
+        if not (math.isfinite(t_end) and t_end > self.time):
+            raise ValueError(f"t_end must be a finite time > the current time {self.time} s, got {t_end!r}")
+        if every is not None and not (math.isfinite(every) and every > 0):
+            raise ValueError(f"every must be a finite value > 0 s, got {every!r}")
+        times = [t_end] if every is None else list(np.arange(self.time + every, t_end, every)) + [t_end]
+        bar = None
+        if progress:
+            from tqdm import tqdm
+            bar = tqdm(total=len(times), unit="frame", leave=False)
+        try:
+            if callback is not None:
+                callback(self)
+            for t in times:
+                if t - self.time <= 1e-12 * max(abs(t), 1.0):
+                    continue
+                self.advance_to(t)
+                if callback is not None:
+                    callback(self)
+                if bar is not None:
+                    bar.update(1)
+        finally:
+            if bar is not None:
+                bar.close()
+
+    # ------------------------------------------------------------------------------------ state
+    @property
+    def time(self) -> float:
+        return self._core.time
+
+    @property
+    def n_particles(self) -> int:
+        return self._core.n_particles
+
+    @property
+    def step_count(self) -> int:
+        return self._core.step_count
+
+    @property
+    def last_dt(self) -> float:
+        return self._core.last_dt
+
+    @property
+    def options(self):
+        return self._core.options
+
+    def stable_dt(self) -> float:
+        return self._core.stable_dt()
+
+    def energies(self) -> dict:
+        """kinetic, internal (elastic + heat), viscous_heat (part of internal), external_work (fed in by
+        prescribed-velocity particles), artificial_stress_work (done by the numerical artificial
+        stress) and the conserved total = kinetic + internal - external_work - artificial_stress_work,
+        in J (2D: J per metre of depth)."""
+        return self._core.energies()
+
+    field_names = tuple(_core.Simulation2D.field_names) + ("kind", "body", "id")
+
+    def get(self, name: str) -> np.ndarray:
+        """A copy of a particle field, shape (n,) or (n, components). Stress components are ordered
+        xx, yy, zz, xy (2D) or xx, yy, zz, xy, yz, zx (3D); matrices row-major."""
+        self._check_field(name)
+        return self._core.get(name)
+
+    def view(self, name: str, writable: bool = False) -> np.ndarray:
+        """A live view of a float particle field (no copy); see the module docstring for its rules."""
+        self._check_field(name)
+        arr = self._core._view(name, _Pin(self._core))
+        if writable:
+            self._core.state_modified()
+        else:
+            arr.flags.writeable = False
+        return arr
+
+    def set(self, name: str, values) -> None:
+        """Write a field (position, velocity, prescribed_velocity, mass, density, deviatoric_stress,
+        internal_energy); the next step re-evaluates the rates from it."""
+        self._check_field(name)
+        self._core.set(name, np.ascontiguousarray(values, dtype=float))
+
+    def _check_field(self, name: str) -> None:
+        if name not in self.field_names:
+            raise ValueError(f"unknown field {name!r} (known: {', '.join(self.field_names)})")
+
+    def stress(self) -> np.ndarray:
+        """Cauchy stress sigma = -p I + S of every particle, (n, 3, 3) Pa."""
+        S = self.get("deviatoric_stress")
+        p = self.get("pressure")
+        n = S.shape[0]
+        sig = np.zeros((n, 3, 3))
+        sig[:, 0, 0], sig[:, 1, 1], sig[:, 2, 2] = S[:, 0], S[:, 1], S[:, 2]
+        sig[:, 0, 1] = sig[:, 1, 0] = S[:, 3]
+        if self.dim == 3:
+            sig[:, 1, 2] = sig[:, 2, 1] = S[:, 4]
+            sig[:, 0, 2] = sig[:, 2, 0] = S[:, 5]
+        sig -= p[:, None, None] * np.eye(3)
+        return sig
+
+    def linear_momentum(self) -> np.ndarray:
+        """Sum of m v, kg m/s (2D: per metre of depth)."""
+        return (self.get("mass")[:, None] * self.get("velocity")).sum(axis=0)
+
+    def angular_momentum(self) -> np.ndarray:
+        """Sum of m x cross v about the origin (z component only in 2D)."""
+        m, x, v = self.get("mass"), self.get("position"), self.get("velocity")
+        if self.dim == 2:
+            return np.array([(m * (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0])).sum()])
+        return (m[:, None] * np.cross(x, v)).sum(axis=0)
+
+    # ------------------------------------------------------------------------------ pair factors
+    def set_pair_factor(self, id_a: int, id_b: int, factor: float) -> None:
+        """Damage factor f in [0, 1] of the pair of particles with these ids (1 intact, 0 broken)."""
+        self._core.set_pair_factor(int(id_a), int(id_b), float(factor))
+
+    def pair_factor(self, id_a: int, id_b: int) -> float:
+        return self._core.pair_factor(int(id_a), int(id_b))
+
+    def rebuild_neighbours(self) -> None:
+        self._core.rebuild_neighbours()
+
+    @property
+    def pair_count(self) -> int:
+        return self._core.pair_count
+
+    @property
+    def rebuild_count(self) -> int:
+        return self._core.rebuild_count

@@ -1,0 +1,83 @@
+// The cell list against brute force: random, clustered, 2D and 3D, with and without groups.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "sphimpact/neighbours/CellList.h"
+#include "sphimpact/neighbours/PairFactors.h"
+
+using namespace sphimpact;
+
+namespace {
+
+template <int Dim>
+void compare(const std::vector<double>& x, std::size_t n, double radius, const std::int32_t* group) {
+  NeighbourList list;
+  build_neighbour_list<Dim>(x.data(), n, radius, group, list);
+  std::set<std::pair<std::size_t, std::size_t>> got, want;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q) got.insert({i, list.index[q]});
+  EXPECT_EQ(got.size(), list.size()) << "duplicate neighbours";
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j) {
+      if (i == j || (group && group[i] != group[j])) continue;
+      double d2 = 0;
+      for (int c = 0; c < Dim; ++c) { const double d = x[c * n + i] - x[c * n + j]; d2 += d * d; }
+      if (d2 < radius * radius) want.insert({i, j});
+    }
+  EXPECT_EQ(got, want);
+}
+
+template <int Dim>
+std::vector<double> random_points(std::size_t n, bool clustered, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 0.02);
+  std::vector<double> x(Dim * n);
+  std::vector<std::array<double, 3>> centres(4);
+  for (auto& c : centres) for (double& v : c) v = u(rng);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < Dim; ++c)
+      x[c * n + i] = clustered ? centres[i % 4][c] + g(rng) : u(rng);
+  return x;
+}
+
+}  // namespace
+
+TEST(CellList, Random2D) { compare<2>(random_points<2>(800, false, 1), 800, 0.07, nullptr); }
+TEST(CellList, Clustered2D) { compare<2>(random_points<2>(800, true, 2), 800, 0.03, nullptr); }
+TEST(CellList, Random3D) { compare<3>(random_points<3>(700, false, 3), 700, 0.15, nullptr); }
+TEST(CellList, Clustered3D) { compare<3>(random_points<3>(700, true, 4), 700, 0.02, nullptr); }
+TEST(CellList, Groups) {
+  const std::size_t n = 600;
+  auto x = random_points<2>(n, false, 5);
+  std::vector<std::int32_t> g(n);
+  for (std::size_t i = 0; i < n; ++i) g[i] = static_cast<std::int32_t>(i % 3);
+  compare<2>(x, n, 0.08, g.data());
+}
+TEST(CellList, WidelySpreadPointsStayCorrect) {
+  // Two far-apart clumps: the grid would be huge; the builder enlarges cells instead.
+  const std::size_t n = 200;
+  auto x = random_points<2>(n, true, 6);
+  for (std::size_t i = 0; i < n / 2; ++i) x[i] += 1e6;
+  compare<2>(x, n, 0.03, nullptr);
+}
+TEST(CellList, RejectsNonFinite) {
+  std::vector<double> x = {0.0, NAN, 0.0, 0.0};
+  NeighbourList list;
+  EXPECT_THROW(build_neighbour_list<2>(x.data(), 2, 0.1, nullptr, list), std::runtime_error);
+}
+
+TEST(PairFactors, StoredByIdAndExpanded) {
+  PairFactors f;
+  f.set(3, 7, 0.25);
+  EXPECT_DOUBLE_EQ(f.get(7, 3), 0.25);
+  EXPECT_DOUBLE_EQ(f.get(3, 8), 1.0);
+  f.set(7, 3, 1.0);  // back to intact: forgotten
+  EXPECT_EQ(f.size(), 0u);
+  EXPECT_THROW(f.set(1, 2, 1.5), std::invalid_argument);
+}

@@ -1,0 +1,216 @@
+// Solver invariants: exact linear gradients, momentum conservation, pair factors across rebuilds,
+// bit-identical results for 1 and 2 threads.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "sphimpact/solver/Simulation.h"
+
+using namespace sphimpact;
+
+namespace {
+
+ElasticParameters rubber() {
+  ElasticParameters m;
+  m.density = 1000; m.youngs_modulus = 2e6; m.poisson_ratio = 0.3975;
+  return m;
+}
+
+template <int Dim>
+std::vector<double> block(int n, double dx, double jitter, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-jitter, jitter);
+  std::vector<double> x;
+  const int nz = Dim == 3 ? n : 1;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        x.push_back((i + 0.5) * dx + u(rng) * dx);
+        x.push_back((j + 0.5) * dx + u(rng) * dx);
+        if (Dim == 3) x.push_back((k + 0.5) * dx + u(rng) * dx);
+      }
+  return x;
+}
+
+template <int Dim>
+Simulation<Dim> free_body(double jitter, unsigned seed, int n = 12) {
+  SolverOptions o;
+  o.spacing = 0.01;
+  o.as_epsilon = 0.0;
+  Simulation<Dim> sim(o);
+  auto x = block<Dim>(n, 0.01, jitter, seed);
+  const std::size_t np = x.size() / Dim;
+  std::mt19937 rng(seed + 1);
+  std::normal_distribution<double> g(0.0, 0.5);
+  std::vector<double> v(x.size());
+  for (double& c : v) c = g(rng);
+  sim.add_body("block", np, x.data(), nullptr, v.data(), nullptr, rubber());
+  return sim;
+}
+
+template <int Dim>
+std::vector<double> momentum(const Simulation<Dim>& sim) {
+  const auto& p = sim.particles();
+  std::vector<double> P(Dim + (Dim == 2 ? 1 : 3), 0.0);
+  for (std::size_t i = 0; i < p.n; ++i) {
+    double x[3] = {0, 0, 0}, v[3] = {0, 0, 0};
+    for (int a = 0; a < Dim; ++a) { x[a] = p.position[a * p.n + i]; v[a] = p.velocity[a * p.n + i]; P[a] += p.mass[i] * v[a]; }
+    if (Dim == 2) P[2] += p.mass[i] * (x[0] * v[1] - x[1] * v[0]);
+    else {
+      P[3] += p.mass[i] * (x[1] * v[2] - x[2] * v[1]);
+      P[4] += p.mass[i] * (x[2] * v[0] - x[0] * v[2]);
+      P[5] += p.mass[i] * (x[0] * v[1] - x[1] * v[0]);
+    }
+  }
+  return P;
+}
+
+}  // namespace
+
+TEST(Solver, CorrectedGradientOfALinearFieldIsExact) {
+  // v = A x on a jittered lattice, free surfaces included: L_i = A at every particle.
+  SolverOptions o;
+  o.spacing = 0.01;
+  Simulation<2> sim(o);
+  auto x = block<2>(10, 0.01, 0.2, 7);
+  const std::size_t n = x.size() / 2;
+  const double A[2][2] = {{0.3, -1.2}, {0.7, 0.25}};
+  std::vector<double> v(x.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 2; ++a) v[i * 2 + a] = A[a][0] * x[i * 2] + A[a][1] * x[i * 2 + 1];
+  sim.add_body("b", n, x.data(), nullptr, v.data(), nullptr, rubber());
+  sim.refresh();
+  const auto& p = sim.particles();
+  EXPECT_EQ(sim.correction_fallbacks(), 0u);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) EXPECT_NEAR(p.velocity_gradient[(a * 2 + b) * n + i], A[a][b], 1e-12);
+}
+
+TEST(Solver, UncorrectedGradientIsNotExactAtTheSurface) {
+  // The same field without correction: the kernel deficiency shows at free surfaces.
+  SolverOptions o;
+  o.spacing = 0.01;
+  o.kernel_correction = false;
+  Simulation<2> sim(o);
+  auto x = block<2>(10, 0.01, 0.0, 7);
+  const std::size_t n = x.size() / 2;
+  std::vector<double> v(x.size());
+  for (std::size_t i = 0; i < n; ++i) { v[i * 2] = x[i * 2]; v[i * 2 + 1] = 0; }
+  sim.add_body("b", n, x.data(), nullptr, v.data(), nullptr, rubber());
+  sim.refresh();
+  double worst = 0;
+  for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, std::abs(sim.particles().velocity_gradient[i] - 1.0));
+  EXPECT_GT(worst, 0.1);
+}
+
+template <int Dim>
+void check_momentum() {
+  auto sim = free_body<Dim>(0.1, 11, Dim == 2 ? 14 : 7);
+  sim.refresh();
+  const auto P0 = momentum(sim);
+  sim.steps(200);
+  const auto P1 = momentum(sim);
+  double scale_p = 0, scale_l = 0;
+  const auto& p = sim.particles();
+  for (std::size_t i = 0; i < p.n; ++i) { scale_p += p.mass[i] * 0.5; scale_l += p.mass[i] * 0.5 * 0.14; }
+  for (int a = 0; a < Dim; ++a) EXPECT_NEAR(P1[a], P0[a], 1e-13 * scale_p) << "linear momentum " << a;
+  for (std::size_t a = Dim; a < P0.size(); ++a) EXPECT_NEAR(P1[a], P0[a], 1e-12 * scale_l) << "angular momentum " << a;
+  EXPECT_EQ(sim.correction_fallbacks(), 0u);
+}
+
+TEST(Solver, MomentumConserved2D) { check_momentum<2>(); }
+TEST(Solver, MomentumConserved3D) { check_momentum<3>(); }
+
+namespace {
+// Relative drift of kinetic + internal energy (viscous heat included) of a free block started in a
+// smooth stretching-and-shearing motion, after 0.02 s (about ten wave transits).
+double block_energy_drift(double cfl, double alpha, double beta) {
+  SolverOptions o;
+  o.spacing = 0.01;
+  o.cfl = cfl;
+  o.av_alpha = alpha;
+  o.av_beta = beta;
+  Simulation<2> sim(o);
+  auto x = block<2>(14, 0.01, 0.0, 3);
+  const std::size_t n = x.size() / 2;
+  std::vector<double> v(x.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    v[i * 2] = 0.5 * std::sin(kPi * x[i * 2] / 0.14);
+    v[i * 2 + 1] = 0.3 * std::cos(kPi * x[i * 2] / 0.14) * std::sin(kPi * x[i * 2 + 1] / 0.14);
+  }
+  sim.add_body("block", n, x.data(), nullptr, v.data(), nullptr, rubber());
+  sim.refresh();
+  const double E0 = sim.energies().total();
+  sim.advance_to(0.02, 1000000);
+  if (alpha > 0) EXPECT_GT(sim.energies().viscous_heat, 1e-3 * E0);
+  return std::abs(sim.energies().total() - E0) / E0;
+}
+}  // namespace
+
+TEST(Solver, EnergyConservedAndConvergesWithTheTimeStep) {
+  // Kinetic + internal - artificial-stress work: without viscosity the drift is a pure
+  // time-integration error and must shrink at least two-fold when dt is halved.
+  const double coarse = block_energy_drift(0.3, 0.0, 0.0), fine = block_energy_drift(0.15, 0.0, 0.0);
+  std::printf("energy drift without viscosity: cfl 0.3 -> %.3e, cfl 0.15 -> %.3e\n", coarse, fine);
+  EXPECT_LT(coarse, 2e-3);
+  EXPECT_LT(fine, 0.5 * coarse);
+}
+
+TEST(Solver, EnergyConservedWithViscousHeating) {
+  // With the Monaghan viscosity on, its heat goes into the internal energy and the sum still holds.
+  const double d = block_energy_drift(0.3, 1.0, 1.0);
+  std::printf("energy drift with viscosity: %.3e\n", d);
+  EXPECT_LT(d, 1e-3);
+}
+
+TEST(Solver, PairFactorSurvivesRebuildAndScalesInteraction) {
+  auto sim = free_body<2>(0.0, 5);
+  sim.refresh();
+  const auto& p = sim.particles();
+  const std::int64_t a = p.id[0], b = p.id[1];
+  sim.set_pair_factor(a, b, 0.25);
+  sim.rebuild_neighbours();
+  sim.steps(10);
+  sim.rebuild_neighbours();
+  EXPECT_DOUBLE_EQ(sim.pair_factor(a, b), 0.25);
+  EXPECT_DOUBLE_EQ(sim.pair_factor(a, p.id[2]), 1.0);
+}
+
+TEST(Solver, BitIdenticalForOneAndTwoThreads) {
+#ifdef _OPENMP
+  auto run = [](int threads) {
+    omp_set_num_threads(threads);
+    auto sim = free_body<2>(0.1, 9, 20);
+    sim.steps(100);
+    return sim.particles().position;
+  };
+  const auto one = run(1), two = run(2);
+  omp_set_num_threads(omp_get_num_procs());
+  ASSERT_EQ(one.size(), two.size());
+  for (std::size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "at " << i;
+#else
+  GTEST_SKIP() << "built without OpenMP";
+#endif
+}
+
+TEST(Solver, InstabilityIsDiagnosed) {
+  SolverOptions o;
+  o.spacing = 0.01;
+  o.fixed_dt = 3e-3;  // about 15 times the stable step: the run must blow up and say so
+  Simulation<2> sim(o);
+  auto x = block<2>(6, 0.01, 0.1, 1);
+  std::mt19937 rng(2);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> v(x.size());
+  for (double& c : v) c = g(rng);
+  sim.add_body("b", x.size() / 2, x.data(), nullptr, v.data(), nullptr, rubber());
+  EXPECT_THROW(sim.steps(500), InstabilityError);
+}
