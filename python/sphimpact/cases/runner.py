@@ -80,9 +80,12 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
 
 
 def energy_error(series: dict) -> float:
-    """Largest |E(t) - E(0)| / E(0) of the total energy (kinetic + internal - external work)."""
+    """Largest |E(t) - E(0)| of the conserved total (kinetic + internal - work fed in), relative to
+    the largest energy the system held (E(0) for a free vibration; the work fed in when driven)."""
     e = series["total_energy"]
-    return float(np.max(np.abs(e - e[0])) / abs(e[0])) if e[0] != 0 else math.nan
+    held = np.max(np.abs(series["kinetic_energy"] + series["internal_energy_total"]))
+    scale = max(abs(e[0]), held)
+    return float(np.max(np.abs(e - e[0])) / scale) if scale > 0 else math.nan
 
 
 def write_summary(out_dir: str, case: str, params: dict, figures: dict) -> dict:

@@ -1,0 +1,154 @@
+"""The Simulation API and the solver's invariants, through Python."""
+import gc
+
+import numpy as np
+import pytest
+
+import sphimpact as si
+
+
+def block(sim, material, n=10, dx=0.01, jitter=0.0, seed=0, velocity=None, dim=2):
+    rng = np.random.default_rng(seed)
+    if dim == 2:
+        x = si.lattice.rectangle(0, n * dx, 0, n * dx, dx)
+    else:
+        x = si.lattice.box(0, n * dx, 0, n * dx, 0, n * dx, dx)
+    x = x + jitter * dx * rng.uniform(-1, 1, x.shape)
+    v = velocity(x) if velocity else 0.3 * rng.standard_normal(x.shape)
+    return sim.add_body("block", x, material, velocities=v)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_corrected_gradient_reproduces_a_linear_field(dim, rubber):
+    A = np.array([[0.3, -1.2, 0.4], [0.7, 0.25, -0.1], [0.2, 0.5, -0.6]])[:dim, :dim]
+    sim = si.Simulation(dim=dim, spacing=0.01)
+    block(sim, rubber, n=10 if dim == 2 else 6, jitter=0.2, velocity=lambda x: x @ A.T, dim=dim)
+    sim._core.refresh()
+    L = sim.get("velocity_gradient").reshape(-1, dim, dim)
+    np.testing.assert_allclose(L, np.broadcast_to(A, L.shape), atol=1e-12)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_free_body_conserves_linear_and_angular_momentum(dim, rubber):
+    sim = si.Simulation(dim=dim, spacing=0.01, as_epsilon=0.0)
+    block(sim, rubber, n=12 if dim == 2 else 6, jitter=0.1, seed=3, dim=dim)
+    P0, L0 = sim.linear_momentum(), sim.angular_momentum()
+    sim.step(150)
+    scale = sim.get("mass").sum() * 0.3
+    np.testing.assert_allclose(sim.linear_momentum(), P0, atol=1e-13 * scale)
+    np.testing.assert_allclose(sim.angular_momentum(), L0, atol=1e-12 * scale * 0.12)
+
+
+def test_artificial_stress_keeps_linear_momentum(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01, as_epsilon=0.3)
+    block(sim, rubber, n=12, jitter=0.1, seed=4)
+    P0 = sim.linear_momentum()
+    sim.step(150)
+    np.testing.assert_allclose(sim.linear_momentum(), P0, atol=1e-13 * sim.get("mass").sum() * 0.3)
+
+
+def run_threads(threads, rubber):
+    si.set_num_threads(threads)
+    sim = si.Simulation(dim=2, spacing=0.01, xsph=True)
+    block(sim, rubber, n=24, jitter=0.1, seed=5)
+    sim.step(120)
+    return {f: sim.get(f) for f in ("position", "velocity", "deviatoric_stress", "internal_energy")}
+
+
+def test_one_and_two_threads_bit_identical(rubber):
+    try:
+        one, two = run_threads(1, rubber), run_threads(2, rubber)
+    finally:
+        si.set_num_threads(2)
+    for f in one:
+        assert np.array_equal(one[f], two[f]), f
+
+
+def test_get_is_a_copy_and_view_is_live_and_pins(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01)
+    block(sim, rubber, n=6)
+    copy = sim.get("position")
+    view = sim.view("position")
+    assert not view.flags.writeable
+    sim.step(5)
+    assert np.array_equal(view, sim.get("position"))
+    assert not np.array_equal(copy, view)
+    part = view[:3]  # a slice keeps the pin too
+    del view
+    gc.collect()
+    with pytest.raises(RuntimeError, match="view"):
+        block(sim, rubber, n=2)
+    del part
+    gc.collect()
+    block(sim, rubber, n=2)  # no views left: allowed
+    assert sim.n_particles == 36 + 4
+
+
+def test_writable_view_changes_the_state(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01)
+    block(sim, rubber, n=6, velocity=lambda x: np.zeros_like(x))
+    v = sim.view("velocity", writable=True)
+    v[:, 0] = 1.0  # a rigid translation
+    del v
+    sim.step(10)
+    np.testing.assert_allclose(sim.get("velocity")[:, 0], 1.0, atol=1e-12)
+
+
+def test_set_field_shape_is_checked(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01)
+    block(sim, rubber, n=4)
+    with pytest.raises(ValueError, match=r"shape \(16, 2\)"):
+        sim.set("velocity", np.zeros((3, 2)))
+    with pytest.raises(ValueError, match="not writable"):
+        sim.set("pressure", np.zeros(16))
+    with pytest.raises(ValueError, match="unknown field"):
+        sim.get("temperature")
+
+
+@pytest.mark.parametrize("options,name", [
+    (dict(spacing=-1.0), "spacing"), (dict(spacing=0.01, cfl=2.0), "cfl"),
+    (dict(spacing=0.01, kernel="gauss"), "kernel"), (dict(spacing=0.01, plane="membrane"), "plane"),
+    (dict(spacing=0.01, h_factor=10.0), "h_factor"), (dict(spacing=0.01, colour=1), "colour"),
+])
+def test_bad_options_name_the_parameter(options, name):
+    with pytest.raises(ValueError, match=name):
+        si.Simulation(dim=2, **options)
+
+
+def test_pair_factor_survives_rebuilds(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01)
+    block(sim, rubber, n=6)
+    ids = sim.get("id")
+    sim.set_pair_factor(ids[0], ids[1], 0.5)
+    sim.step(3)
+    sim.rebuild_neighbours()
+    assert sim.pair_factor(ids[1], ids[0]) == 0.5
+    with pytest.raises(ValueError, match=r"\[0, 1\]"):
+        sim.set_pair_factor(ids[0], ids[1], 1.5)
+
+
+def test_a_broken_pair_stops_interacting(rubber):
+    """Two particles alone: with f = 0 their interaction vanishes, with f = 1 it does not."""
+    def accel(f):
+        sim = si.Simulation(dim=2, spacing=0.01, kernel_correction=False)
+        x = np.array([[0.0, 0.0], [0.01, 0.0]])
+        sim.add_body("pair", x, rubber, velocities=np.array([[0.5, 0.0], [-0.5, 0.0]]))
+        sim.set_pair_factor(0, 1, f)
+        sim.step(1)
+        return np.abs(sim.get("acceleration")).max()
+    assert accel(1.0) > 0 and accel(0.0) == 0.0
+
+
+def test_instability_stops_with_a_diagnosis(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01, fixed_dt=3e-3)
+    block(sim, rubber, n=6, seed=2)
+    with pytest.raises(si.InstabilityError, match="unstable at step"):
+        sim.step(500)
+
+
+def test_run_calls_back_at_output_times(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01)
+    block(sim, rubber, n=5)
+    times = []
+    sim.run(0.01, every=0.0025, callback=lambda s: times.append(s.time))
+    np.testing.assert_allclose(times, [0, 0.0025, 0.005, 0.0075, 0.01], atol=1e-15)
