@@ -55,11 +55,9 @@ void bind_materials(py::module_& m) {
           MaterialPoint mp;
           mp.S = S; mp.density = density; mp.thickness_ratio = thickness_ratio; mp.internal_energy = internal_energy;
           const PlaneKind pk = plane_from_name(plane);
-          MaterialResponse r = mat.eos == EosKind::Linear
-              ? hypoelastic_update(mat, LinearEos{mat.density, mat.bulk_modulus()}, dim, pk, L, dt, mp)
-              : hypoelastic_update(mat, MieGruneisenEos{mat.density,
-                                        mat.mg_sound_speed > 0 ? mat.mg_sound_speed : std::sqrt(mat.bulk_modulus() / mat.density),
-                                        mat.mg_slope, mat.mg_gamma}, dim, pk, L, dt, mp);
+          const MaterialResponse r = with_eos(mat, [&](const auto& eos) {
+            return hypoelastic_update(mat, eos, dim, pk, L, dt, mp);
+          });
           py::dict out;
           out["deviatoric_stress"] = mp.S;
           out["density"] = mp.density;

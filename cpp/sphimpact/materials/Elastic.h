@@ -121,4 +121,15 @@ MaterialResponse hypoelastic_update(const ElasticParameters& mat, const Eos& eos
   return out;
 }
 
+/// Call f with the equation-of-state value type of a material (resolved once per body, so the
+/// particle loop inside f is compiled for that EOS).
+template <class F>
+decltype(auto) with_eos(const ElasticParameters& m, F&& f) {
+  if (m.eos == EosKind::MieGruneisen) {
+    const double C = m.mg_sound_speed > 0.0 ? m.mg_sound_speed : std::sqrt(m.bulk_modulus() / m.density);
+    return f(MieGruneisenEos{m.density, C, m.mg_slope, m.mg_gamma});
+  }
+  return f(LinearEos{m.density, m.bulk_modulus()});
+}
+
 }  // namespace sphimpact

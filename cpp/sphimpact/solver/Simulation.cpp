@@ -51,15 +51,6 @@ Vec<Dim> load_vec(const std::vector<double>& f, std::size_t n, std::size_t i) {
   return v;
 }
 
-template <class F>
-decltype(auto) with_eos(const ElasticParameters& m, F&& f) {
-  if (m.eos == EosKind::MieGruneisen) {
-    const double C = m.mg_sound_speed > 0.0 ? m.mg_sound_speed : std::sqrt(m.bulk_modulus() / m.density);
-    return f(MieGruneisenEos{m.density, C, m.mg_slope, m.mg_gamma});
-  }
-  return f(LinearEos{m.density, m.bulk_modulus()});
-}
-
 }  // namespace
 
 template <int Dim>

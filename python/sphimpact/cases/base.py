@@ -89,6 +89,14 @@ class Parameter:
         return value
 
 
+def require_whole_multiples(params: dict, keys, dx: float) -> None:
+    """Lengths that a cell-centred lattice must fill exactly: each a whole number (>= 2) of dx."""
+    for key in keys:
+        n = params[key] / dx
+        if abs(n - round(n)) > 1e-6 * n or round(n) < 2:
+            raise ParameterError(f"{key}: must be a whole number (>= 2) of dx = {dx:g} m, got {params[key]:g} m")
+
+
 # Numerical options every solid case accepts (they map onto sphimpact.Simulation options).
 NUMERICAL_PARAMETERS = (
     Parameter("kernel", "cubic_spline", doc="smoothing kernel", choices=("cubic_spline", "wendland_c2", "quintic")),

@@ -17,7 +17,7 @@ import numpy as np
 from .. import lattice, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import NUMERICAL_PARAMETERS, Case, Parameter, ParameterError
+from .base import NUMERICAL_PARAMETERS, Case, Parameter, require_whole_multiples
 from .runner import energy_error, make_simulation, run_case, write_summary
 
 PARAMETERS = (
@@ -44,10 +44,7 @@ def arrival_time(t: np.ndarray, v: np.ndarray, level: float) -> float:
 
 def run(p: dict, out_dir: str, quiet: bool) -> dict:
     E, nu, rho, L, H, dx = p["E"], p["nu"], p["rho"], p["L"], p["H"], p["dx"]
-    for key in ("L", "H"):
-        n = p[key] / dx
-        if abs(n - round(n)) > 1e-6 * n or round(n) < 2:
-            raise ParameterError(f"{key}: must be a whole number (>= 2) of dx = {dx:g} m, got {p[key]:g} m")
+    require_whole_multiples(p, ("L", "H"), dx)
     c_theory = (theory.bar_wave_speed(E, rho) if p["plane"] == "stress"
                 else theory.plane_stress_wave_speed(E, nu, rho))
     t_end = p["t_end"] if p["t_end"] > 0 else 0.9 * L / c_theory

@@ -17,7 +17,7 @@ import numpy as np
 from .. import lattice, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import NUMERICAL_PARAMETERS, Case, Parameter, ParameterError
+from .base import NUMERICAL_PARAMETERS, Case, Parameter, require_whole_multiples
 from .runner import energy_error, make_simulation, run_case, write_summary
 
 PARAMETERS = (
@@ -55,10 +55,7 @@ def crossing_period(t: np.ndarray, y: np.ndarray, skip: float) -> tuple[float, i
 def build(p: dict):
     """The simulation of parameters p and the indices of the tip particles."""
     E, nu, rho, L, H, dx = p["E"], p["nu"], p["rho"], p["L"], p["H"], p["dx"]
-    for key in ("L", "H"):
-        n = p[key] / dx
-        if abs(n - round(n)) > 1e-6 * n or round(n) < 2:
-            raise ParameterError(f"{key}: must be a whole number (>= 2) of dx = {dx:g} m, got {p[key]:g} m")
+    require_whole_multiples(p, ("L", "H"), dx)
     sim = make_simulation(p, dim=2, spacing=dx, plane="strain")
     support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
     n_clamp = int(math.ceil(support / dx)) + 1
