@@ -148,7 +148,7 @@ class Simulation:
         bar = None
         if progress:
             from tqdm import tqdm
-            bar = tqdm(total=len(times), unit="frame", leave=False)
+            bar = tqdm(total=len(times), unit="output", leave=False)
         try:
             if callback is not None:
                 callback(self)
