@@ -10,7 +10,6 @@ Quick start::
     sim.add_body("plate", si.lattice.rectangle(0.0, 0.2, 0.0, 0.02, 0.002), mat)
     sim.run(0.01)
 """
-from . import _core
 from ._core import InstabilityError
 from .kernels import Kernel, kernel
 from .neighbours import neighbour_pairs

@@ -66,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(str(e))
     out = args.out or os.path.join("results", case.name)
     try:
-        summary = case.runner(params, out, args.quiet)
+        case.runner(params, out, args.quiet)
     except ParameterError as e:
         return _fail(str(e))
     except InstabilityError as e:

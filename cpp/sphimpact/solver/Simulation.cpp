@@ -124,7 +124,7 @@ void Simulation<Dim>::set_pair_factor(std::int64_t id_a, std::int64_t id_b, doub
 
 template <int Dim>
 void Simulation<Dim>::rebuild_neighbours() {
-  const double radius = with_kernel<Dim>(opt_.kernel, [](auto k) { return k.support(); }) * opt_.h();
+  const double radius = support_radius();
   build_neighbour_list<Dim>(p_.position.data(), p_.n, radius * (1.0 + opt_.skin_factor),
                             p_.body.data(), list_);
   factors_.expand(list_, p_.id.data(), pair_f_);
@@ -136,7 +136,7 @@ void Simulation<Dim>::rebuild_neighbours() {
 template <int Dim>
 void Simulation<Dim>::maybe_rebuild() {
   if (!list_valid_) { rebuild_neighbours(); return; }
-  const double radius = with_kernel<Dim>(opt_.kernel, [](auto k) { return k.support(); }) * opt_.h();
+  const double radius = support_radius();
   const double half_skin = 0.5 * opt_.skin_factor * radius;
   const std::int64_t N = static_cast<std::int64_t>(p_.n);
   double max2 = 0.0;
@@ -346,7 +346,7 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
     const Mat<Dim> Ri = load_mat<Dim>(art_stress_, N, i);
     const double Vi = volume_[i];
     const double rhoi = p_.density[i], ci = p_.sound_speed[i];
-    Vec<Dim> Fstress = Vec<Dim>::Zero(), Fpair = Vec<Dim>::Zero(), Fart = Vec<Dim>::Zero();
+    Vec<Dim> Fstress = Vec<Dim>::Zero(), Fvisc = Vec<Dim>::Zero(), Fart = Vec<Dim>::Zero();
     double visc = 0.0;
     for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
       const std::size_t j = list_.index[q];
@@ -369,16 +369,15 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
         PI = (-alpha * cbar * mu + beta * mu * mu) / rhobar;
       }
       const double mj = p_.mass[j];
-      Vec<Dim> pairacc = (-mj * PI) * gradW;
+      Fvisc.noalias() -= (mj * PI) * gradW;
       visc += 0.5 * mj * PI * vij.dot(gradW);
       if (art) {
         const double phi = std::pow(kernel.W(r, h) * inv_wdx, nexp);
         Fart.noalias() += (mj * phi) * ((Ri + load_mat<Dim>(art_stress_, N, j)) * gradW);
       }
-      Fpair += pairacc;
     }
     const double mi = p_.mass[i];
-    const Vec<Dim> F = Vi * Fstress + mi * (Fpair + Fart);
+    const Vec<Dim> F = Vi * Fstress + mi * (Fvisc + Fart);
     for (int a = 0; a < Dim; ++a) {
       p_.force[a * N + i] = F(a);
       p_.acceleration[a * N + i] = F(a) / mi;

@@ -103,6 +103,9 @@ class Simulation {
   void advance(double dt);  // one kick-drift-kick step of exactly dt
   double checked_dt();      // stable_dt(), stopping with a diagnosis if it collapsed
   void maybe_rebuild();
+  double support_radius() const {  // kernel support, m
+    return with_kernel<Dim>(opt_.kernel, [](auto k) { return k.support(); }) * opt_.h();
+  }
   void check_finite(const char* where) const;
 
   SolverOptions opt_;
