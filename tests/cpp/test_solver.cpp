@@ -150,7 +150,9 @@ double block_energy_drift(double cfl, double alpha, double beta) {
   sim.refresh();
   const double E0 = sim.energies().total();
   sim.advance_to(0.02, 1000000);
-  if (alpha > 0) EXPECT_GT(sim.energies().viscous_heat, 1e-3 * E0);
+  if (alpha > 0) {
+    EXPECT_GT(sim.energies().viscous_heat, 1e-3 * E0);
+  }
   return std::abs(sim.energies().total() - E0) / E0;
 }
 }  // namespace
