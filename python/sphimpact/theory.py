@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 FIRST_MODE_KL = 1.875104068711961  # root of 1 + cos(kL) cosh(kL) = 0, first cantilever mode
 
 
@@ -27,3 +29,114 @@ def plane_stress_wave_speed(E: float, nu: float, rho: float) -> float:
 def longitudinal_wave_speed(E: float, nu: float, rho: float) -> float:
     """Dilatational wave speed in 3D / plane strain, sqrt(E (1 - nu) / ((1 + nu)(1 - 2 nu) rho)), m/s."""
     return math.sqrt(E * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+
+
+class ParkesCantilever:
+    """Parkes' (1955) rigid-perfectly-plastic solution of a cantilever struck at its tip by a mass
+    that sticks to it (small deflections, bending only). SI units.
+
+    length L (m), mass_per_length m (kg/m), plastic_moment M0 (N m), tip_mass G (kg), velocity V0
+    (m/s). Phase 1 (0 <= t <= t1): a hinge travels from the tip to the root,
+    t(xi) = m G V0 xi^2 / (3 M0 (2 G + m xi)), tip speed G V0 / (G + m xi / 2). Phase 2
+    (t1 <= t <= T): rigid rotation about the root hinge until T = G V0 L / M0. See
+    shared reference parkes-theory.md for the derivation.
+    """
+
+    def __init__(self, length: float, mass_per_length: float, plastic_moment: float, tip_mass: float,
+                 velocity: float):
+        for name, v in (("length", length), ("mass_per_length", mass_per_length),
+                        ("plastic_moment", plastic_moment), ("tip_mass", tip_mass), ("velocity", velocity)):
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be a finite value > 0, got {v!r}")
+        self.L, self.m, self.M0, self.G, self.V0 = map(float, (length, mass_per_length, plastic_moment,
+                                                             tip_mass, velocity))
+
+    @property
+    def mass_ratio(self) -> float:
+        """gamma = G / (m L)."""
+        return self.G / (self.m * self.L)
+
+    @property
+    def input_energy(self) -> float:
+        """Ek = G V0^2 / 2, J."""
+        return 0.5 * self.G * self.V0**2
+
+    @property
+    def hinge_arrival_time(self) -> float:
+        """t1 = G V0 L / (3 M0 (1 + 2 gamma)), s."""
+        return self.G * self.V0 * self.L / (3.0 * self.M0 * (1.0 + 2.0 * self.mass_ratio))
+
+    @property
+    def response_time(self) -> float:
+        """T = G V0 L / M0, s."""
+        return self.G * self.V0 * self.L / self.M0
+
+    @property
+    def root_rotation(self) -> float:
+        """theta_r = 2 gamma^2 m L V0^2 (1 + 3 gamma) / (3 M0 (1 + 2 gamma)^2), rad (phase 2)."""
+        g = self.mass_ratio
+        return 2.0 * g**2 * self.m * self.L * self.V0**2 * (1.0 + 3.0 * g) / (3.0 * self.M0 * (1.0 + 2.0 * g)**2)
+
+    @property
+    def phase1_energy_fraction(self) -> float:
+        """Share of Ek dissipated by the travelling hinge: (3 + 8 gamma) / (3 (1 + 2 gamma)^2)."""
+        g = self.mass_ratio
+        return (3.0 + 8.0 * g) / (3.0 * (1.0 + 2.0 * g)**2)
+
+    def _phase1_deflection(self, xi):
+        # W(xi) = 2 G^2 V0^2 / (3 M0 m) [ln(s / 2G) + 2 G^2 / s^2 - 1/2], s = 2 G + m xi:
+        # the integral of the tip speed over the hinge's travel.
+        s = 2.0 * self.G + self.m * np.asarray(xi, dtype=float)
+        return 2.0 * self.G**2 * self.V0**2 / (3.0 * self.M0 * self.m) * (
+            np.log(s / (2.0 * self.G)) + 2.0 * self.G**2 / s**2 - 0.5)
+
+    def hinge_position(self, t):
+        """Distance xi (m) of the travelling hinge from the tip at time t (s); L once it has
+        reached the root (t >= t1). Vectorised."""
+        t = np.asarray(t, dtype=float)
+        tt = np.maximum(t, 1e-300)
+        xi = 1.5 * self.M0 * tt / (self.G * self.V0) * (
+            1.0 + np.sqrt(1.0 + 8.0 * self.G**2 * self.V0 / (3.0 * self.M0 * self.m * tt)))
+        return np.where(t <= 0, 0.0, np.minimum(xi, self.L))
+
+    def tip_deflection(self, t):
+        """Tip deflection W (m) at time t (s), constant after T. Vectorised."""
+        t = np.asarray(t, dtype=float)
+        W1 = self._phase1_deflection(self.L)
+        J = self.G * self.L**2 + self.m * self.L**3 / 3.0  # moment of inertia about the root
+        omega1 = 2.0 * self.mass_ratio * self.V0 / ((1.0 + 2.0 * self.mass_ratio) * self.L)
+        tau = np.clip(t - self.hinge_arrival_time, 0.0, self.response_time - self.hinge_arrival_time)
+        phase2 = W1 + self.L * (omega1 * tau - 0.5 * self.M0 * tau**2 / J)
+        phase1 = self._phase1_deflection(self.hinge_position(np.maximum(t, 0.0)))
+        return np.where(t <= self.hinge_arrival_time, phase1, phase2)
+
+    @property
+    def final_tip_deflection(self) -> float:
+        """W_f = 2 G^2 V0^2 / (3 M0 m) [ln(1 + 1/(2 gamma)) + 1 / (2 (1 + 2 gamma))], m."""
+        g = self.mass_ratio
+        return 2.0 * self.G**2 * self.V0**2 / (3.0 * self.M0 * self.m) * (
+            math.log(1.0 + 1.0 / (2.0 * g)) + 1.0 / (2.0 * (1.0 + 2.0 * g)))
+
+    def curvature(self, xi):
+        """Permanent curvature (1/m) left by the travelling hinge at distance xi from the tip:
+        G^2 V0^2 m (4 G + m xi) / (12 M0 (G + m xi / 2)^3)."""
+        xi = np.asarray(xi, dtype=float)
+        G, m = self.G, self.m
+        return G**2 * self.V0**2 * m * (4.0 * G + m * xi) / (12.0 * self.M0 * (G + 0.5 * m * xi)**3)
+
+    def final_profile(self, y, points: int = 4001):
+        """Permanent deflection (m) at distance y (m) from the root:
+        theta_r y + integral_0^y (y - s) kappa(L - s) ds (trapezoidal quadrature). Vectorised."""
+        y = np.atleast_1d(np.asarray(y, dtype=float))
+        s = np.linspace(0.0, self.L, points)
+        k = self.curvature(self.L - s)
+        # slope(s) = integral_0^s kappa; w(y) = integral_0^y slope  (both cumulative trapezoids)
+        slope = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
+        w = np.concatenate([[0.0], np.cumsum(0.5 * (slope[1:] + slope[:-1]) * np.diff(s))])
+        return self.root_rotation * y + np.interp(y, s, w)
+
+
+def parkes_energy_ratio(input_energy: float, plastic_moment: float, length: float, youngs_modulus: float,
+                        second_moment: float) -> float:
+    """Ek / Ue with Ue = M0^2 L / (6 E I), the largest elastic energy the cantilever stores."""
+    return input_energy / (plastic_moment**2 * length / (6.0 * youngs_modulus * second_moment))
