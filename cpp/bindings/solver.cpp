@@ -75,7 +75,7 @@ void bind_simulation(py::module_& m, const char* name) {
       .def(py::init<const SolverOptions&>(), py::arg("options"))
       .def("add_body",
            [](S& s, const std::string& name, DoubleArray positions, py::object volumes, py::object velocities,
-              py::object kinds, const ElasticParameters& material) {
+              py::object kinds, const MaterialParameters& material) {
              if (positions.ndim() != 2 || positions.shape(1) != Dim)
                throw std::invalid_argument("positions must have shape (n, " + std::to_string(Dim) + ")");
              const std::size_t n = static_cast<std::size_t>(positions.shape(0));
@@ -114,6 +114,9 @@ void bind_simulation(py::module_& m, const char* name) {
         const Energies e = s.energies();
         py::dict d;
         d["kinetic"] = e.kinetic; d["internal"] = e.internal; d["viscous_heat"] = e.viscous_heat;
+        d["plastic_work"] = e.plastic_work;
+        // What is left of the internal energy: elastic strain energy (deviatoric + volumetric).
+        d["elastic"] = e.internal - e.viscous_heat - e.plastic_work;
         d["artificial_stress_work"] = e.artificial_stress_work; d["external_work"] = e.external_work;
         d["total"] = e.total();
         return d;

@@ -13,13 +13,14 @@ Quick start::
 from ._core import InstabilityError
 from .kernels import Kernel, kernel
 from .neighbours import neighbour_pairs
-from .materials import ElasticMaterial
+from .materials import ElasticMaterial, J2Material, JohnsonCookMaterial
 from .solver import Simulation, Body, set_num_threads, get_max_threads
-from . import lattice, theory
+from . import diagnostics, lattice, theory
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "Kernel", "kernel", "neighbour_pairs", "ElasticMaterial", "Simulation", "Body", "InstabilityError",
-    "set_num_threads", "get_max_threads", "lattice", "theory", "__version__",
+    "Kernel", "kernel", "neighbour_pairs", "ElasticMaterial", "J2Material", "JohnsonCookMaterial",
+    "Simulation", "Body", "InstabilityError",
+    "set_num_threads", "get_max_threads", "diagnostics", "lattice", "theory", "__version__",
 ]

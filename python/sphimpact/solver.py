@@ -237,13 +237,17 @@ class Simulation:
         sig -= p[:, None, None] * np.eye(3)
         return sig
 
+    def inertia(self) -> np.ndarray:
+        """Moving mass of each particle: its own mass plus any lumped mass it carries, kg (2D: kg/m)."""
+        return self.get("mass") + self.get("added_mass")
+
     def linear_momentum(self) -> np.ndarray:
-        """Sum of m v, kg m/s (2D: per metre of depth)."""
-        return (self.get("mass")[:, None] * self.get("velocity")).sum(axis=0)
+        """Sum of (m + added mass) v, kg m/s (2D: per metre of depth)."""
+        return (self.inertia()[:, None] * self.get("velocity")).sum(axis=0)
 
     def angular_momentum(self) -> np.ndarray:
         """Sum of m x cross v about the origin (z component only in 2D)."""
-        m, x, v = self.get("mass"), self.get("position"), self.get("velocity")
+        m, x, v = self.inertia(), self.get("position"), self.get("velocity")
         if self.dim == 2:
             return np.array([(m * (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0])).sum()])
         return (m[:, None] * np.cross(x, v)).sum(axis=0)

@@ -1,13 +1,13 @@
 // The hypoelastic law at a single material point.
 #include <gtest/gtest.h>
 
-#include "sphimpact/materials/Elastic.h"
+#include "sphimpact/materials/MaterialUpdate.h"
 
 using namespace sphimpact;
 
 namespace {
-ElasticParameters steel() {
-  ElasticParameters m;
+MaterialParameters steel() {
+  MaterialParameters m;
   m.density = 7850; m.youngs_modulus = 210e9; m.poisson_ratio = 0.3;
   return m;
 }
@@ -19,7 +19,7 @@ TEST(Elastic, SimpleShearRateGivesTwoGGamma) {
   Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
   L(0, 1) = 1.0;  // v_x = y: D_xy = 1/2, Omega_xy = 1/2
   const double dt = 1e-6;
-  hypoelastic_update(m, LinearEos{m.density, m.bulk_modulus()}, 3, PlaneKind::Strain, L, dt, mp);
+  material_update(m, LinearEos{m.density, m.bulk_modulus()}, 3, PlaneKind::Strain, L, dt, mp);
   EXPECT_NEAR(mp.S(0, 1), 2 * m.shear_modulus() * 0.5 * dt, 1e-9 * m.shear_modulus() * dt);
   EXPECT_NEAR(mp.S(0, 0), 0.0, 1e-6);  // rotation of a zero stress adds nothing
 }
@@ -34,7 +34,7 @@ TEST(Elastic, JaumannRotationOfAStressState) {
   const double dt = 1e-6;
   const Eigen::Matrix3d W = 0.5 * (L - L.transpose());
   const Eigen::Matrix3d expected = mp.S + dt * (W * mp.S - mp.S * W);
-  hypoelastic_update(m, LinearEos{m.density, m.bulk_modulus()}, 3, PlaneKind::Strain, L, dt, mp);
+  material_update(m, LinearEos{m.density, m.bulk_modulus()}, 3, PlaneKind::Strain, L, dt, mp);
   EXPECT_LT((mp.S - expected).norm(), 1e-9 * 2e6);
   EXPECT_NEAR(mp.density, m.density, 1e-12 * m.density);  // no volume change
 }
@@ -46,7 +46,7 @@ TEST(Elastic, UniaxialStrainPressureAndDeviator) {
   Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
   L(0, 0) = -1.0;
   const double dt = 1e-7;
-  auto r = hypoelastic_update(m, LinearEos{m.density, m.bulk_modulus()}, 3, PlaneKind::Strain, L, dt, mp);
+  auto r = material_update(m, LinearEos{m.density, m.bulk_modulus()}, 3, PlaneKind::Strain, L, dt, mp);
   const double eps = -dt;
   EXPECT_NEAR(r.pressure, m.bulk_modulus() * (std::exp(dt) - 1.0), 1e-6 * m.bulk_modulus() * dt);
   EXPECT_NEAR(mp.S(0, 0), 4.0 / 3.0 * m.shear_modulus() * eps, 1e-9 * m.shear_modulus() * dt);
@@ -60,7 +60,7 @@ TEST(Elastic, PlaneStressKeepsSigmaZzZero) {
   L(0, 0) = 1.0; L(1, 1) = -0.2; L(0, 1) = 0.4;
   double p = 0;
   for (int k = 0; k < 100; ++k) {
-    auto r = hypoelastic_update(m, LinearEos{m.density, m.bulk_modulus()}, 2, PlaneKind::Stress, L, 1e-6, mp);
+    auto r = material_update(m, LinearEos{m.density, m.bulk_modulus()}, 2, PlaneKind::Stress, L, 1e-6, mp);
     p = r.pressure;
   }
   EXPECT_NEAR(-p + mp.S(2, 2), 0.0, 1e-6 * std::abs(p) + 1e-3);
@@ -75,7 +75,7 @@ TEST(Elastic, PlaneStressUniaxialGivesYoungsModulus) {
   MaterialPoint mp; mp.density = m.density;
   Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
   L(0, 0) = 1.0; L(1, 1) = -nu;
-  auto r = hypoelastic_update(m, LinearEos{m.density, m.bulk_modulus()}, 2, PlaneKind::Stress, L, dt, mp);
+  auto r = material_update(m, LinearEos{m.density, m.bulk_modulus()}, 2, PlaneKind::Stress, L, dt, mp);
   const double sxx = -r.pressure + mp.S(0, 0), syy = -r.pressure + mp.S(1, 1);
   EXPECT_NEAR(sxx, m.youngs_modulus * dt, 1e-5 * m.youngs_modulus * dt);
   EXPECT_NEAR(syy, 0.0, 1e-5 * m.youngs_modulus * dt);

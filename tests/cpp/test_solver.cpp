@@ -17,8 +17,8 @@ using namespace sphimpact;
 
 namespace {
 
-ElasticParameters rubber() {
-  ElasticParameters m;
+MaterialParameters rubber() {
+  MaterialParameters m;
   m.density = 1000; m.youngs_modulus = 2e6; m.poisson_ratio = 0.3975;
   return m;
 }

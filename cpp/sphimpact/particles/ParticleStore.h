@@ -38,6 +38,9 @@ struct ParticleStore {
   std::vector<double> deviatoric_stress;   // Pa, kSym components
   std::vector<double> internal_energy;     // J/kg, elastic + heat (includes viscous heating)
   std::vector<double> viscous_heat;        // J/kg, the part of internal_energy from artificial viscosity
+  std::vector<double> plastic_strain;      // -, equivalent plastic strain
+  std::vector<double> plastic_work;        // J/kg, the part of internal_energy dissipated by plastic flow
+  std::vector<double> added_mass;          // kg (2D: kg/m), inertia carried without volume (lumped masses)
   // --- derived each step -----------------------------------------------------------------
   std::vector<double> pressure;            // Pa
   std::vector<double> sound_speed;         // m/s, longitudinal
@@ -46,6 +49,8 @@ struct ParticleStore {
   std::vector<double> velocity_gradient;   // 1/s, Dim*Dim components, row-major (dv_a/dx_b at a*Dim+b)
   std::vector<double> correction;          // Dim*Dim kernel-gradient correction matrix (identity if off)
   std::vector<double> xsph_velocity;       // m/s, XSPH smoothing term applied at the next drift
+  std::vector<double> plastic_strain_rate; // 1/s, d eps_p / dt over the last step
+  std::vector<double> flow_stress;         // Pa, current yield stress (0 for elastic bodies)
   // --- identity --------------------------------------------------------------------------
   std::vector<std::int32_t> kind;          // ParticleKind
   std::vector<std::int32_t> body;          // index of the body the particle belongs to
@@ -77,12 +82,18 @@ struct ParticleStore {
     if (name == "velocity_gradient") return {&velocity_gradient, Dim * Dim};
     if (name == "correction") return {&correction, Dim * Dim};
     if (name == "xsph_velocity") return {&xsph_velocity, Dim};
+    if (name == "plastic_strain") return {&plastic_strain, 1};
+    if (name == "plastic_work") return {&plastic_work, 1};
+    if (name == "added_mass") return {&added_mass, 1};
+    if (name == "plastic_strain_rate") return {&plastic_strain_rate, 1};
+    if (name == "flow_stress") return {&flow_stress, 1};
     throw std::invalid_argument("unknown particle field '" + name + "'");
   }
   static std::vector<std::string> field_names() {
     return {"position", "reference_position", "velocity", "prescribed_velocity", "mass", "density",
             "thickness_ratio", "deviatoric_stress", "internal_energy", "viscous_heat", "pressure",
-            "sound_speed", "acceleration", "force", "velocity_gradient", "correction", "xsph_velocity"};
+            "sound_speed", "acceleration", "force", "velocity_gradient", "correction", "xsph_velocity",
+            "plastic_strain", "plastic_work", "added_mass", "plastic_strain_rate", "flow_stress"};
   }
 
   double* comp(std::vector<double>& f, int c) { return f.data() + static_cast<std::size_t>(c) * n; }
@@ -107,6 +118,8 @@ struct ParticleStore {
     grow(deviatoric_stress, kSym); grow(internal_energy, 1); grow(viscous_heat, 1);
     grow(pressure, 1); grow(sound_speed, 1); grow(acceleration, Dim); grow(force, Dim);
     grow(velocity_gradient, Dim * Dim); grow(correction, Dim * Dim); grow(xsph_velocity, Dim);
+    grow(plastic_strain, 1); grow(plastic_work, 1); grow(added_mass, 1); grow(plastic_strain_rate, 1);
+    grow(flow_stress, 1);
     kind.resize(nn, static_cast<std::int32_t>(ParticleKind::Free));
     body.resize(nn, -1);
     id.resize(nn);

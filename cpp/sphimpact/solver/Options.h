@@ -5,7 +5,7 @@
 #include <string>
 
 #include "sphimpact/kernels/Kernels.h"
-#include "sphimpact/materials/Elastic.h"
+#include "sphimpact/materials/Material.h"
 
 namespace sphimpact {
 

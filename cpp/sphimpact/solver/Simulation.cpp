@@ -62,7 +62,7 @@ Simulation<Dim>::Simulation(const SolverOptions& options) : opt_(options) {
 template <int Dim>
 int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const double* positions,
                               const double* volumes, const double* velocities,
-                              const std::int32_t* kinds, const ElasticParameters& material) {
+                              const std::int32_t* kinds, const MaterialParameters& material) {
   material.validate();
   if (n == 0) throw std::invalid_argument("body '" + name + "' has no particles");
   for (std::size_t i = 0; i < n * Dim; ++i)
@@ -283,11 +283,13 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
         mp.density = p_.density[i];
         mp.thickness_ratio = p_.thickness_ratio[i];
         mp.internal_energy = p_.internal_energy[i];
+        mp.plastic_strain = p_.plastic_strain[i];
+        mp.plastic_work = p_.plastic_work[i];
         const double rho_old = mp.density;
         const Mat<Dim> tau_old = load_mat<Dim>(tau_old_, N, i);
         MaterialResponse r = dt > 0.0
-            ? hypoelastic_update(body.material, eos, dim, opt_.plane, L, dt, mp)
-            : hypoelastic_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
+            ? material_update(body.material, eos, dim, opt_.plane, L, dt, mp)
+            : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
         // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
         Mat<Dim> tau = mp.thickness_ratio *
                        (mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * Mat<Dim>::Identity());
@@ -303,6 +305,12 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
         p_.thickness_ratio[i] = mp.thickness_ratio;
         p_.pressure[i] = r.pressure;
         p_.sound_speed[i] = r.sound_speed;
+        p_.flow_stress[i] = r.flow_stress;
+        if (dt > 0.0) {
+          p_.plastic_strain[i] = mp.plastic_strain;
+          p_.plastic_work[i] = mp.plastic_work;
+          p_.plastic_strain_rate[i] = mp.plastic_strain_rate;
+        }
         store_mat<Dim>(tau_old_, N, i, tau);
         store_mat<Dim>(tau_B_, N, i, tau * load_mat<Dim>(p_.correction, N, i));
         // Artificial stress (Gray, Monaghan & Swift 2001): R = -eps sum_a max(sigma_a, 0)/rho^2 n_a n_a^T.
@@ -378,9 +386,10 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
     }
     const double mi = p_.mass[i];
     const Vec<Dim> F = Vi * Fstress + mi * (Fvisc + Fart);
+    const double inertia = mi + p_.added_mass[i];  // a lumped mass rides on the particle
     for (int a = 0; a < Dim; ++a) {
       p_.force[a * N + i] = F(a);
-      p_.acceleration[a * N + i] = F(a) / mi;
+      p_.acceleration[a * N + i] = F(a) / inertia;
       art_force_[a * N + i] = mi * Fart(a);
     }
     if (dt > 0.0) {
@@ -512,9 +521,10 @@ Energies Simulation<Dim>::energies() const {
   for (std::size_t i = 0; i < N; ++i) {
     double v2 = 0.0;
     for (int a = 0; a < Dim; ++a) v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
-    e.kinetic += 0.5 * p_.mass[i] * v2;
+    e.kinetic += 0.5 * (p_.mass[i] + p_.added_mass[i]) * v2;
     e.internal += p_.mass[i] * p_.internal_energy[i];
     e.viscous_heat += p_.mass[i] * p_.viscous_heat[i];
+    e.plastic_work += p_.mass[i] * p_.plastic_work[i];
   }
   e.artificial_stress_work = as_work_;
   e.external_work = external_work_;

@@ -22,7 +22,7 @@
 #include <utility>
 #include <vector>
 
-#include "sphimpact/materials/Elastic.h"
+#include "sphimpact/materials/MaterialUpdate.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/neighbours/PairFactors.h"
 #include "sphimpact/particles/ParticleStore.h"
@@ -35,7 +35,7 @@ namespace sphimpact {
 struct Body {
   std::string name;
   std::size_t begin = 0, end = 0;
-  ElasticParameters material;
+  MaterialParameters material;
 };
 
 /// Global energies (J; in 2D J per metre of depth).
@@ -43,6 +43,7 @@ struct Energies {
   double kinetic = 0.0;
   double internal = 0.0;        // sum m e: stored elastic energy + all heat
   double viscous_heat = 0.0;    // part of internal from artificial viscosity
+  double plastic_work = 0.0;    // part of internal dissipated by plastic flow
   double artificial_stress_work = 0.0;  // work done by the artificial-stress forces (numerical)
   double external_work = 0.0;   // work done on the system by prescribed-velocity particles
   /// Conserved: kinetic + internal - work fed in (prescribed particles, artificial stress).
@@ -63,7 +64,7 @@ class Simulation {
   /// at rest); volumes: n values in m^Dim (null: spacing^Dim each); kinds: n ParticleKind values
   /// (null: all free). Prescribed-velocity particles keep their initial velocity. Returns its index.
   int add_body(const std::string& name, std::size_t n, const double* positions, const double* volumes,
-               const double* velocities, const std::int32_t* kinds, const ElasticParameters& material);
+               const double* velocities, const std::int32_t* kinds, const MaterialParameters& material);
 
   void step();                                      // one step, automatic or fixed dt
   void steps(std::size_t count) { for (std::size_t k = 0; k < count; ++k) step(); }

@@ -1,0 +1,120 @@
+#pragma once
+// The constitutive update of one material point for updated-Lagrangian SPH, as a pure function:
+//   trial deviator (Jaumann rate)  S* = S + dt (2 G (D - tr(D)/3 I) + Omega S - S Omega),
+//   radial return of S* onto the yield surface (Strength.h; no-op for an elastic body),
+//   pressure p = p(rho, e) from the equation of state.
+// D = sym(L), Omega = skew(L), L = grad v. In 2D plane strain D_zz = 0 and S_zz is kept. In plane
+// stress D_zz is solved for so that sigma_zz = -p + S_zz = 0 holds at the end of the step *after*
+// the return mapping (a local Newton/secant iteration on D_zz around the whole update), so plastic
+// flow cannot leave an out-of-plane stress behind and no drift accumulates.
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+#include "sphimpact/materials/Material.h"
+
+namespace sphimpact {
+
+/// The state of one material point that the law updates in place.
+struct MaterialPoint {
+  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();  // deviatoric stress, Pa
+  double density = 0.0;         // SPH (in-plane) density, kg/m^3
+  double thickness_ratio = 1.0; // plane stress out-of-plane stretch
+  double internal_energy = 0.0; // J/kg
+  double plastic_strain = 0.0;  // equivalent plastic strain eps_p, -
+  double plastic_work = 0.0;    // specific plastic work w_p, J/kg
+  double plastic_strain_rate = 0.0;  // d eps_p / dt over the last step, 1/s
+};
+
+/// What the update returns besides the new state.
+struct MaterialResponse {
+  double pressure = 0.0;     // Pa
+  double sound_speed = 0.0;  // m/s
+  double d_zz = 0.0;         // 1/s, out-of-plane strain rate (plane stress)
+  double flow_stress = 0.0;  // Pa, current yield stress (0 for an elastic body)
+};
+
+/// Advance one material point by dt under the velocity gradient L (3x3; in 2D the z row and
+/// column are zero on input). Pure: depends on nothing but its arguments.
+template <class Eos>
+MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, int dim, PlaneKind plane,
+                                 const Eigen::Matrix3d& L, double dt, MaterialPoint& mp) {
+  const double G = mat.shear_modulus();
+  const StrengthParameters& str = mat.strength;
+  const Eigen::Matrix3d D = 0.5 * (L + L.transpose());
+  const Eigen::Matrix3d W = 0.5 * (L - L.transpose());
+  const Eigen::Matrix3d S0 = mp.S;
+  const double rho_n = mp.density, lz_n = mp.thickness_ratio;
+
+  // In-plane (SPH) density follows the in-plane dilatation; true density also sees d_zz.
+  const double tr_plane = dim == 2 ? D(0, 0) + D(1, 1) : D.trace();
+  const double rho = rho_n * std::exp(-dt * tr_plane);
+
+  struct Trial {
+    Eigen::Matrix3d S;
+    double lz, p;
+    ReturnResult ret;
+  };
+  auto update_at = [&](double dzz) {
+    Trial t;
+    Eigen::Matrix3d Dd = D;
+    if (dim == 2) Dd(2, 2) = dzz;
+    const Eigen::Matrix3d dev = Dd - Dd.trace() / 3.0 * Eigen::Matrix3d::Identity();
+    t.S = S0 + dt * (2.0 * G * dev + W * S0 - S0 * W);
+    t.S -= t.S.trace() / 3.0 * Eigen::Matrix3d::Identity();  // exactly deviatoric before the return
+    t.ret = radial_return(str, G, dt, mp.plastic_strain, mp.plastic_work, t.S);
+    t.lz = lz_n * std::exp(dt * dzz);
+    t.p = eos.pressure(rho / t.lz, mp.internal_energy);
+    return t;
+  };
+
+  MaterialResponse out;
+  Trial t;
+  if (dim == 2 && plane == PlaneKind::Stress) {
+    // g(dzz) = sigma_zz = -p + S_zz grows with dzz. Newton with the elastic slope while elastic,
+    // the secant slope once the return is active (plastic flow lowers the slope), bisection
+    // whenever a step would leave the bracket found so far.
+    const double nu = mat.poisson_ratio;
+    double x = -nu / (1.0 - nu) * tr_plane;  // elastic guess
+    t = update_at(x);
+    double g = -t.p + t.S(2, 2);
+    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    const double scale = std::abs(t.p) + von_mises(t.S) + von_mises(S0) + 1.0;
+    for (int it = 0; it < 60 && std::abs(g) > 1e-12 * scale; ++it) {
+      if (g < 0.0) lo = x; else hi = x;
+      const double rho_t = rho / t.lz;
+      const double slope_el = eos.dp_drho(rho_t, mp.internal_energy) * dt * rho_t + 4.0 / 3.0 * G * dt;
+      double slope = slope_el;
+      if (t.ret.plastic_increment > 0.0) {
+        const double e = 1e-6 * (std::abs(x) + std::abs(tr_plane) + 1e-3 / std::max(dt, 1e-300));
+        const Trial t2 = update_at(x + e);
+        const double s = (-t2.p + t2.S(2, 2) - g) / e;
+        if (s > 0.0) slope = s;
+      }
+      double next = x - g / slope;
+      if (std::isfinite(lo) && std::isfinite(hi) && !(next > lo && next < hi)) next = 0.5 * (lo + hi);
+      if (next == x) break;
+      x = next;
+      t = update_at(x);
+      g = -t.p + t.S(2, 2);
+    }
+    out.d_zz = x;
+  } else {
+    t = update_at(0.0);
+  }
+  const double dp = t.ret.plastic_increment;
+  const double rho_t = rho / t.lz;
+  mp.S = t.S;
+  mp.density = rho;
+  mp.thickness_ratio = t.lz;
+  if (dp > 0.0) mp.plastic_work += t.ret.flow_stress * dp / rho_t;  // sigma_eq d eps_p per unit mass
+  mp.plastic_strain += dp;
+  mp.plastic_strain_rate = dt > 0.0 ? dp / dt : 0.0;
+  out.pressure = t.p;
+  out.flow_stress = t.ret.flow_stress;
+  const double K_eff = std::max(eos.dp_drho(rho_t, mp.internal_energy) * rho_t, 0.0);
+  out.sound_speed = std::sqrt((K_eff + 4.0 / 3.0 * G) / rho_t);
+  return out;
+}
+
+}  // namespace sphimpact

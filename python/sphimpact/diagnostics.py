@@ -1,0 +1,237 @@
+"""Structural diagnostics of SPH particle data for 2D beams (pure numpy).
+
+SI units throughout. 2D fields are per metre of depth: volumes are areas (m^2), stresses are Pa;
+section resultants are multiplied by the beam's out-of-plane width ``b`` (m) so they come out as
+forces (N) and moments (N m) on the whole beam.
+
+The beam axis is +x in the reference configuration and its thickness runs along y. Particles sit
+on a cell-centred lattice of spacing dx, so each lattice column (one reference x) is a cross-section.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .kernels import kernel
+from .neighbours import neighbour_pairs
+
+# Determinant of the (dimensionless, ~identity) moment matrix below which the kernel-gradient
+# correction is considered singular and the plain SPH gradient is used instead.
+_DET_MIN = 1e-6
+
+
+def _field(values, n: int, name: str) -> np.ndarray:
+    a = np.asarray(values, dtype=float)
+    if a.shape[:1] != (n,):
+        raise ValueError(f"{name} must have one entry per particle ({n}), got shape {a.shape}")
+    return a
+
+
+class BeamSections:
+    """Cross-sections of a 2D beam: the lattice columns whose reference x lies in [x_start, x_end].
+
+    Attributes: ``centres`` (k,) reference x of each section (m); ``members`` list of index arrays
+    into the particle arrays; ``count`` the number of sections k.
+    """
+
+    def __init__(self, reference_position, spacing: float, x_start: float, x_end: float):
+        X = np.asarray(reference_position, dtype=float)
+        if X.ndim != 2 or X.shape[1] != 2:
+            raise ValueError(f"reference_position must have shape (n, 2), got {X.shape}")
+        if not (np.isfinite(spacing) and spacing > 0):
+            raise ValueError(f"spacing must be a finite value > 0 m, got {spacing!r}")
+        self.n = X.shape[0]
+        # A small tolerance so lattice x computed with round-off still counts as inside the range.
+        tol = 1e-6 * spacing
+        inside = np.nonzero((X[:, 0] >= x_start - tol) & (X[:, 0] <= x_end + tol))[0]
+        if inside.size == 0:
+            raise ValueError(f"no particle has reference x in [{x_start}, {x_end}] m")
+        # Columns are found by gaps in sorted x rather than by rounding to a lattice origin, so the
+        # caller need not know x0; lattice columns are dx apart, round-off is far below dx/2.
+        order = inside[np.argsort(X[inside, 0], kind="stable")]
+        breaks = np.nonzero(np.diff(X[order, 0]) > 0.5 * spacing)[0] + 1
+        self.members = [np.sort(m) for m in np.split(order, breaks)]
+        self.count = len(self.members)
+        self.centres = np.array([X[m, 0].mean() for m in self.members])
+        # Flattened (particle, section) pairs so every per-section sum is one bincount.
+        self._index = np.concatenate(self.members)
+        self._section = np.repeat(np.arange(self.count), [m.size for m in self.members])
+
+    def _sum(self, weights) -> np.ndarray:
+        return np.bincount(self._section, weights=weights, minlength=self.count)
+
+    def _geometry(self, position, volume):
+        """Per-section centroid c (k,2), unit tangent t (k,2), normal n (k,2) and axial width w (k,)."""
+        if self.count < 2:
+            raise ValueError("the axis direction needs at least two sections")
+        x = _field(position, self.n, "position")[self._index]
+        V = np.ones(self._index.size) if volume is None else _field(volume, self.n, "volume")[self._index]
+        Vk = self._sum(V)
+        c = np.column_stack([self._sum(V * x[:, 0]), self._sum(V * x[:, 1])]) / Vk[:, None]
+        # Central differences inside, one-sided at the two ends (like np.gradient).
+        d = np.empty_like(c)
+        d[1:-1] = 0.5 * (c[2:] - c[:-2])
+        d[0], d[-1] = c[1] - c[0], c[-1] - c[-2]
+        w = np.linalg.norm(d, axis=1)
+        if np.any(w <= 0):
+            raise ValueError("two neighbouring section centroids coincide; the axis is undefined")
+        t = d / w[:, None]
+        n = np.column_stack([-t[:, 1], t[:, 0]])  # t rotated by +90 degrees
+        return c, t, n, w
+
+    def resultants(self, position, volume, sxx, syy, sxy, width: float) -> dict:
+        """Axial force N (N), shear force Q (N) and bending moment M (N m) of each section.
+
+        ``position`` (n,2) current positions (m); ``volume`` (n,) current volumes (m^2 per metre
+        depth); ``sxx, syy, sxy`` (n,) the full in-plane Cauchy stress (Pa); ``width`` b (m).
+
+        Each particle is a strip of the section of height V_i / w_k, w_k being the column's width
+        along the current axis, so sum V_i / w_k is the section depth. With eta the distance from
+        the centroid along the normal n = t rotated +90 degrees:
+        N = b sum sigma_tt V/w, Q = b sum sigma_tn V/w, M = -b sum sigma_tt eta V/w.
+        Sign: M > 0 is sagging, the fibres on the +n side in compression (e.g. sigma_xx = -k E y,
+        k > 0, gives M = +E k I). Returns also ``centroid`` (k,2) in m and ``tangent`` (k,2).
+        """
+        if not (np.isfinite(width) and width > 0):
+            raise ValueError(f"width must be a finite value > 0 m, got {width!r}")
+        c, t, n, w = self._geometry(position, volume)
+        i, k = self._index, self._section
+        x = np.asarray(position, dtype=float)[i]
+        V = np.asarray(volume, dtype=float)[i]
+        s_xx, s_yy, s_xy = (_field(s, self.n, name)[i] for s, name in
+                            ((sxx, "sxx"), (syy, "syy"), (sxy, "sxy")))
+        tk, nk = t[k], n[k]
+        s_tt = tk[:, 0] ** 2 * s_xx + 2 * tk[:, 0] * tk[:, 1] * s_xy + tk[:, 1] ** 2 * s_yy
+        s_tn = (tk[:, 0] * nk[:, 0] * s_xx + (tk[:, 0] * nk[:, 1] + tk[:, 1] * nk[:, 0]) * s_xy
+                + tk[:, 1] * nk[:, 1] * s_yy)
+        eta = np.einsum("ij,ij->i", x - c[k], nk)
+        strip = V / w[k]  # strip height, m
+        return {
+            "axial_force": width * self._sum(s_tt * strip),
+            "shear_force": width * self._sum(s_tn * strip),
+            "bending_moment": -width * self._sum(s_tt * eta * strip),
+            "centroid": c,
+            "tangent": t,
+        }
+
+    def average(self, values, volume) -> np.ndarray:
+        """Volume-weighted mean of a per-particle field over each section, shape (k, ...) in the
+        field's units; ``volume`` (n,) in m^2."""
+        v = _field(values, self.n, "values")[self._index]
+        V = _field(volume, self.n, "volume")[self._index]
+        total = np.zeros((self.count,) + v.shape[1:])
+        np.add.at(total, self._section, V.reshape((-1,) + (1,) * (v.ndim - 1)) * v)
+        return total / self._sum(V).reshape((-1,) + (1,) * (v.ndim - 1))
+
+    def profile(self, section_index: int, position, values, volume=None):
+        """Through-thickness profile of a field on one section: (eta, values) sorted by eta.
+
+        eta (m) is the distance from the section centroid along the normal n of ``resultants``.
+        The centroid is volume-weighted when ``volume`` (n,) is given, an unweighted mean otherwise
+        (the same on a uniform lattice).
+        """
+        if not -self.count <= section_index < self.count:
+            raise IndexError(f"section_index {section_index} out of range for {self.count} sections")
+        c, _, n, _ = self._geometry(position, volume)
+        m = self.members[section_index]
+        eta = (np.asarray(position, dtype=float)[m] - c[section_index]) @ n[section_index]
+        order = np.argsort(eta, kind="stable")
+        return eta[order], _field(values, self.n, "values")[m][order]
+
+
+def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,
+                         h: float) -> np.ndarray:
+    """Deformation gradient F (n,2,2), dimensionless, by the corrected SPH gradient in the
+    reference configuration: F_i = [sum_j V0_j (x_j - x_i) (x) grad0 W_ij] B0_i with
+    B0_i = [sum_j V0_j (X_j - X_i) (x) grad0 W_ij]^-1.
+
+    Positions in m, ``reference_volume`` (n,) in m^2, ``h`` the smoothing length (m). The correction
+    makes F exact for any affine motion wherever B0 exists; where the moment matrix is singular
+    (det < 1e-6, e.g. a particle with collinear or no neighbours) the plain gradient is returned.
+    """
+    X = np.asarray(reference_position, dtype=float)
+    if X.ndim != 2 or X.shape[1] != 2:
+        raise ValueError(f"reference_position must have shape (n, 2), got {X.shape}")
+    n = X.shape[0]
+    x = _field(position, n, "position")
+    V0 = _field(reference_volume, n, "reference_volume")
+    if x.shape != X.shape:
+        raise ValueError(f"position must have shape {X.shape}, got {x.shape}")
+    if not (np.isfinite(h) and h > 0):
+        raise ValueError(f"h must be a finite value > 0 m, got {h!r}")
+    ker = kernel(kernel_name, 2)
+    pairs = neighbour_pairs(X, ker.support * h)
+    i, j = pairs[:, 0], pairs[:, 1]
+    D = X[j] - X[i]
+    r = np.linalg.norm(D, axis=1)
+    # grad_i W_ij = dW/dr (X_i - X_j)/r; grad_j W_ji is its negative and (x_i - x_j) flips too, so
+    # the pair adds the same tensor g to both ends, weighted by the other particle's volume.
+    g = (-ker.dW(r, h) / r)[:, None] * D  # grad_i W_ij with the sign folded in, 1/m^3
+    dx = x[j] - x[i]
+    outer_x = dx[:, :, None] * g[:, None, :]
+    outer_X = D[:, :, None] * g[:, None, :]
+    A = np.zeros((n, 2, 2))
+    K = np.zeros((n, 2, 2))
+    for a, b in ((i, j), (j, i)):  # two ends of each pair, not a loop over particles
+        np.add.at(A, a, V0[b, None, None] * outer_x)
+        np.add.at(K, a, V0[b, None, None] * outer_X)
+    # Explicit 2x2 inverse; identity where the correction is singular (plain gradient).
+    det = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
+    ok = det >= _DET_MIN
+    B = np.broadcast_to(np.eye(2), (n, 2, 2)).copy()
+    dk = det[ok]
+    B[ok] = np.stack([np.stack([K[ok, 1, 1], -K[ok, 0, 1]], -1),
+                      np.stack([-K[ok, 1, 0], K[ok, 0, 0]], -1)], -2) / dk[:, None, None]
+    return A @ B
+
+
+def green_lagrange_strain(F) -> np.ndarray:
+    """Green-Lagrange strain E = (F^T F - I)/2, dimensionless, on reference axes; F is (n,2,2)."""
+    F = np.asarray(F, dtype=float)
+    return 0.5 * (np.swapaxes(F, -1, -2) @ F - np.eye(F.shape[-1]))
+
+
+def engineering_shear_strain(F) -> np.ndarray:
+    """Engineering shear strain 2 E_xy (reference axes), dimensionless, shape (n,)."""
+    return 2.0 * green_lagrange_strain(F)[..., 0, 1]
+
+
+def hinge_location(centres, rate, x_tip: float, threshold: float):
+    """Distance from the tip |x_tip - centre| (m) of the section with the largest ``rate``.
+
+    ``rate`` is a section-averaged plastic strain rate (1/s), shape (k,) or (n_times, k) for a
+    time series; NaN entries are ignored. Returns NaN (per time) when max rate <= threshold, as
+    no hinge is active then.
+    """
+    centres = np.asarray(centres, dtype=float)
+    rate = np.asarray(rate, dtype=float)
+    if rate.shape[-1:] != centres.shape:
+        raise ValueError(f"rate must end with one entry per section ({centres.size}), got {rate.shape}")
+    r = np.where(np.isnan(rate), -np.inf, rate)
+    best = np.argmax(r, axis=-1)
+    peak = np.take_along_axis(r, np.expand_dims(best, -1), -1)[..., 0]
+    d = np.abs(x_tip - centres[best])
+    out = np.where(peak > threshold, d, np.nan)
+    return float(out) if out.ndim == 0 else out
+
+
+def first_crossing(times, values, level: float) -> float:
+    """First time (s, or the unit of ``times``) at which ``values`` reaches ``level``, from either
+    side, linearly interpolated between samples; ``times[0]`` if it starts there, NaN if never.
+    Non-finite samples are skipped."""
+    t = np.asarray(times, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if t.shape != v.shape or t.ndim != 1:
+        raise ValueError(f"times and values must be 1D of equal length, got {t.shape} and {v.shape}")
+    keep = np.isfinite(t) & np.isfinite(v)
+    t, v = t[keep], v[keep]
+    if t.size == 0:
+        return float("nan")
+    s = np.sign(v - level)
+    if s[0] == 0:
+        return float(t[0])
+    # The first sample on the level or on its other side ends the bracketing interval.
+    hit = np.nonzero(s != s[0])[0]
+    if hit.size == 0:
+        return float("nan")
+    k = hit[0]
+    return float(t[k - 1] + (level - v[k - 1]) / (v[k] - v[k - 1]) * (t[k] - t[k - 1]))
