@@ -14,8 +14,10 @@ BUILD_TOOLS := scikit-build-core pybind11 cmake ninja
 .PHONY: demo test test-cpp test-python validate bench clean install
 
 demo: $(STAMP)/install
-	$(PY) -m sphimpact run oscillating-plate --out results/oscillating-plate
-	@echo "demo: figures and data in results/oscillating-plate/ (tip_deflection.png, summary.json, results.h5, results.xdmf)"
+	$(PY) -m sphimpact run parkes --out results/parkes
+	@echo "demo: figures in results/parkes/ (hinge_travel.png, tip_deflection.png, final_shape.png," \
+	  "bending_moment.png, shear_strain.png, energies.png, plastic_strain_map.png);" \
+	  "numbers in results/parkes/summary.json; fields in results/parkes/results.h5 (+ .xdmf for ParaView)"
 
 test: test-cpp test-python
 

@@ -26,4 +26,4 @@ def test_runs_as_notebook(path, tmp_path, monkeypatch):
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
     client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}})
     client.execute()
-    assert (tmp_path / "oscillating_plate_notebook.png").exists()
+    assert (tmp_path / f"{path.stem}_notebook.png").exists()

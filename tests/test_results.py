@@ -265,3 +265,16 @@ def test_file_readable_after_writer_is_killed(tmp_path):
     assert len(frames) == 3 and np.all(frames[2][1]["position"] == 2.0)
     assert len(results.read_timeseries(path)["time"]) == 3
     _check_xdmf(path.with_suffix(".xdmf"), path, 3, [0.0, 1e-6, 2e-6])
+
+
+def test_timeseries_holds_fixed_length_arrays(tmp_path):
+    path = tmp_path / "r.h5"
+    with results.ResultsWriter(path, dim=2, parameters={}, units={"bending_moment": "N m"}) as writer:
+        for i in range(3):
+            writer.append_timeseries({"time": 1e-3 * i, "bending_moment": np.arange(5.0) * i, "w": -i})
+        with pytest.raises(ValueError, match="bending_moment"):
+            writer.append_timeseries({"time": 1.0, "bending_moment": np.zeros(4), "w": 0.0})
+    series = results.read_timeseries(path)
+    assert series["bending_moment"].shape == (3, 5)
+    np.testing.assert_array_equal(series["bending_moment"][2], np.arange(5.0) * 2)
+    np.testing.assert_array_equal(series["w"], [0.0, -1.0, -2.0])

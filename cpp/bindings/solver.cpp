@@ -48,10 +48,16 @@ py::array field_array(Simulation<Dim>& sim, const std::string& name, bool copy, 
 template <int Dim>
 void set_field(Simulation<Dim>& sim, const std::string& name, DoubleArray values) {
   static const std::vector<std::string> writable = {"position", "velocity", "prescribed_velocity", "mass",
-                                                    "density", "deviatoric_stress", "internal_energy"};
+                                                    "density", "deviatoric_stress", "internal_energy",
+                                                    "added_mass", "plastic_strain"};
   if (std::find(writable.begin(), writable.end(), name) == writable.end())
     throw std::invalid_argument("field '" + name + "' is not writable (writable: position, velocity, "
-                                "prescribed_velocity, mass, density, deviatoric_stress, internal_energy)");
+                                "prescribed_velocity, mass, density, deviatoric_stress, internal_energy, "
+                                "added_mass, plastic_strain)");
+  if (name == "added_mass" || name == "plastic_strain")
+    for (py::ssize_t i = 0; i < values.size(); ++i)
+      if (!(values.data()[i] >= 0.0))
+        throw std::invalid_argument("field '" + name + "' must be >= 0 everywhere");
   auto& p = sim.particles();
   auto f = p.field(name);
   const py::ssize_t N = static_cast<py::ssize_t>(p.n), C = f.components;

@@ -171,10 +171,11 @@ class ResultsWriter:
         self._write_xdmf()
 
     def append_timeseries(self, values: dict) -> None:
-        """Append one row of scalar values (SI units), e.g. {"time": t, "kinetic_energy": ek}.
+        """Append one row of values (SI units), e.g. {"time": t, "kinetic_energy": ek}.
 
-        Each key is a float64 dataset "/timeseries/<key>". "time" (s) is required; the first call fixes
-        the set of keys and every later call must give exactly the same keys.
+        Each key is a float64 dataset "/timeseries/<key>": shape (rows,) for a scalar, (rows, k) for a
+        1-D array of k values (e.g. a bending moment at k beam sections). "time" (s) is required and
+        scalar; the first call fixes the set of keys and their lengths, every later call must match.
         """
         self._check_open()
         if "time" not in values:
@@ -190,21 +191,30 @@ class ResultsWriter:
         for key, value in values.items():
             if not isinstance(key, str) or not key or "/" in key or key in (".", ".."):
                 raise ValueError(f"time-series key {key!r} must be a non-empty string without '/'")
-            row[key] = float(value)
+            arr = np.asarray(value, dtype=float)
+            if arr.ndim > 1 or (key == "time" and arr.ndim != 0):
+                raise ValueError(f"time-series key {key!r} must be a scalar{'' if key == 'time' else ' or a 1-D array'}")
+            if self._ts_keys is not None and arr.shape != self._file["timeseries"][key].shape[1:]:
+                raise ValueError(f"time-series key {key!r} has shape {arr.shape}; the first row fixed "
+                                 f"{self._file['timeseries'][key].shape[1:]}")
+            row[key] = arr
+        row["time"] = float(row["time"])
         if not math.isfinite(row["time"]):
             raise ValueError(f"time-series key 'time' must be finite, got {row['time']!r}")
 
         group = self._file["timeseries"]
         if self._ts_keys is None:
             for key in row:
-                dset = group.create_dataset(key, shape=(0,), maxshape=(None,), dtype="f8", chunks=(1024,))
+                shape = np.shape(row[key])
+                dset = group.create_dataset(key, shape=(0,) + shape, maxshape=(None,) + shape, dtype="f8",
+                                            chunks=(max(1, 1024 // max(1, int(np.prod(shape)))),) + shape)
                 unit = self._units.get(key, "s" if key == "time" else None)  # time is always in s
                 if unit is not None:
                     dset.attrs["unit"] = unit
             self._ts_keys = keys
         for key, value in row.items():
             dset = group[key]
-            dset.resize((self._ts_rows + 1,))
+            dset.resize((self._ts_rows + 1,) + dset.shape[1:])
             dset[self._ts_rows] = value
         self._ts_rows += 1
         self._file.flush()

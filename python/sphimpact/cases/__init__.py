@@ -2,9 +2,10 @@
 from __future__ import annotations
 
 from .base import Case, Parameter, ParameterError
-from . import elastic_bar, oscillating_plate
+from . import elastic_bar, oscillating_plate, parkes, plastic_wave
 
-CASES: dict[str, Case] = {c.name: c for c in (oscillating_plate.CASE, elastic_bar.CASE)}
+CASES: dict[str, Case] = {c.name: c for c in (oscillating_plate.CASE, elastic_bar.CASE, parkes.CASE,
+                                              parkes.STEEL_CASE, plastic_wave.CASE)}
 
 
 def get_case(name: str) -> Case:

@@ -18,12 +18,14 @@ from .. import solver as _solver
 from ..results import ResultsWriter
 from .base import SOLVER_OPTION_KEYS
 
-FRAME_FIELDS = ("velocity", "density", "pressure", "deviatoric_stress", "internal_energy", "kind", "body")
+FRAME_FIELDS = ("velocity", "density", "pressure", "deviatoric_stress", "internal_energy", "plastic_strain",
+                "kind", "body")
 
 UNITS = {"position": "m", "velocity": "m/s", "density": "kg/m^3", "pressure": "Pa",
          "deviatoric_stress": "Pa", "internal_energy": "J/kg", "displacement": "m", "time": "s",
          "kinetic_energy": "J/m", "internal_energy_total": "J/m", "viscous_heat": "J/m",
-         "external_work": "J/m", "total_energy": "J/m", "kind": "", "body": ""}
+         "external_work": "J/m", "total_energy": "J/m", "plastic_work": "J/m", "elastic_energy": "J/m",
+         "artificial_stress_work": "J/m", "plastic_strain": "", "kind": "", "body": ""}
 
 
 def make_simulation(params: dict, dim: int, spacing: float, plane: str) -> _solver.Simulation:
@@ -35,15 +37,16 @@ def make_simulation(params: dict, dim: int, spacing: float, plane: str) -> _solv
 
 
 def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_end: float,
-             probes: dict[str, Callable], quiet: bool, series: int = 1000) -> dict:
+             probes: dict[str, Callable], quiet: bool, series: int = 1000, units: dict | None = None) -> dict:
     """Run ``sim`` to ``t_end`` writing results; returns the recorded series as numpy arrays plus
-    run statistics. ``probes`` maps a time-series name to f(sim) -> float."""
+    run statistics. ``probes`` maps a time-series name to f(sim) -> a float or a fixed-length 1-D
+    array (e.g. a value per beam section); ``units`` names the probes' units."""
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "results.h5")
     frames = int(params.get("frames", 40))
     frame_every = max(1, int(round(series / frames)))
     record: dict[str, list] = {}
-    writer = ResultsWriter(path, dim=sim.dim, parameters=params, units=UNITS, case=case)
+    writer = ResultsWriter(path, dim=sim.dim, parameters=params, units={**UNITS, **(units or {})}, case=case)
     x0 = sim.get("reference_position")
     count = {"samples": 0}
 
@@ -51,9 +54,11 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
         e = s.energies()
         row = {"time": s.time, "kinetic_energy": e["kinetic"], "internal_energy_total": e["internal"],
                "viscous_heat": e["viscous_heat"], "external_work": e["external_work"],
-               "total_energy": e["total"]}
+               "plastic_work": e["plastic_work"], "elastic_energy": e["elastic"],
+               "artificial_stress_work": e["artificial_stress_work"], "total_energy": e["total"]}
         for name, f in probes.items():
-            row[name] = float(f(s))
+            value = f(s)
+            row[name] = float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
         writer.append_timeseries(row)
         for k, v in row.items():
             record.setdefault(k, []).append(v)

@@ -1,0 +1,66 @@
+# %% [markdown]
+# # The Parkes cantilever from Python
+# An elastic-perfectly-plastic aluminium cantilever struck at its tip by a mass that sticks to it
+# (Parkes 1955), set up particle by particle from Python, stepped, and its travelling plastic hinge
+# compared with rigid-plastic theory. Runs as a script or, through jupytext, as a notebook.
+# `SPHIMPACT_NOTEBOOK_SHORT=1` makes it short (the test suite sets it). SI units throughout.
+
+# %%
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+import sphimpact as si
+
+short = os.environ.get("SPHIMPACT_NOTEBOOK_SHORT") == "1"
+rho, E, nu, sigma0 = 2700.0, 70e9, 0.33, 35e6      # annealed aluminium
+L, H, b = 0.1, 0.01, 0.01                          # length, thickness, width (m)
+G, V0 = 0.05, 6.0                                  # striker mass (kg) and speed (m/s)
+dx = 0.0025 if short else 0.001
+M0 = sigma0 * b * H**2 / 4                         # plane stress plastic moment
+theory = si.theory.ParkesCantilever(L, rho * b * H, M0, G, V0)
+T = theory.response_time
+t_end = 0.15 * T if short else 1.2 * T
+print(f"mass ratio {theory.mass_ratio:.2f}, hinge reaches the root at t1 = {theory.hinge_arrival_time * 1e3:.3f} ms, "
+      f"T = {T * 1e3:.3f} ms")
+
+# %% Particles: the beam's own particles behind the root (x < 0) are the clamp; the striker is a
+# lumped mass on the last two columns, which start at the common velocity of a plastic impact.
+mat = si.J2Material(rho, E, nu, yield_stress=sigma0)
+sim = si.Simulation(dim=2, spacing=dx, plane="stress", as_epsilon=0.0)
+x = si.lattice.rectangle(-4 * dx, L, -H / 2, H / 2, dx)
+tip = x[:, 0] > L - 2 * dx
+own = rho * dx * dx * tip.sum()                    # kg per metre depth
+v = np.zeros_like(x)
+v[tip, 1] = -V0 * (G / b) / (G / b + own)
+sim.add_body("beam", x, mat, velocities=v, kinds=np.where(x[:, 0] > 0, "free", "fixed"))
+added = np.zeros(len(x))
+added[tip] = G / b / tip.sum()
+sim.set("added_mass", added)
+
+# %% Run, recording the section-averaged plastic strain: its rate peaks at the travelling hinge.
+sections = si.diagnostics.BeamSections(x, dx, 0.0, L)
+volume = np.full(len(x), dx * dx)
+t, eps = [], []
+sim.run(t_end, every=t_end / 150,
+        callback=lambda s: (t.append(s.time), eps.append(sections.average(s.get("plastic_strain"), volume))))
+t, eps = np.array(t), np.array(eps)
+rate = np.diff(eps, axis=0) / np.diff(t)[:, None]
+t_mid = 0.5 * (t[1:] + t[:-1])
+away_from_tip = (L - sections.centres) > H          # leave out the shear zone under the striker
+xi = si.diagnostics.hinge_location(sections.centres[away_from_tip], rate[:, away_from_tip], L, 0.01 * V0 / H)
+print(f"{sim.n_particles} particles, {sim.step_count} steps; energies {sim.energies()}")
+
+# %%
+fig, ax = plt.subplots()
+ts = np.linspace(0, theory.hinge_arrival_time, 200)
+ax.plot(ts / T, theory.hinge_position(ts) / L, "k-", label="Parkes (rigid-plastic)")
+ax.plot(t_mid / T, xi / L, ".", label="SPH")
+ax.set_xlabel("t / T")
+ax.set_ylabel("hinge distance from tip / L")
+ax.legend()
+fig.savefig(os.environ.get("SPHIMPACT_NOTEBOOK_OUT", ".") + "/parkes_cantilever_notebook.png")

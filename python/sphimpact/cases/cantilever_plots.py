@@ -1,0 +1,119 @@
+"""Figures of a struck-cantilever run (PNG files in the run directory), against Parkes' theory."""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png",
+           "shear_strain.png", "energies.png", "plastic_strain_map.png")
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict) -> list[str]:
+    plt = _plt()
+    T, L, M0 = th.response_time, p["L"], th.M0
+    t = series["time"]
+    paths = []
+
+    def save(fig, name):
+        path = os.path.join(out_dir, name)
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        paths.append(path)
+
+    # Hinge travel xi/L against t/T.
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ts = np.linspace(0, th.hinge_arrival_time, 400)
+    ax.plot(ts / T, th.hinge_position(ts) / L, "k-", label="Parkes (rigid-plastic)")
+    ax.plot(a["hinge_time"] / T, a["hinge_xi"] / L, ".", ms=3, label="SPH: peak plastic strain rate")
+    ax.plot(a["moment_time"] / T, a["moment_xi"] / L, "x", ms=3, alpha=0.5, label="SPH: |M| max, >= 0.9 M0")
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlim(0, min(1.2, t[-1] / T))
+    ax.set_ylim(0, 1.05)
+    ax.set_xlabel("t / T")
+    ax.set_ylabel("hinge distance from tip  xi / L")
+    ax.legend(loc="lower right")
+    save(fig, "hinge_travel.png")
+
+    # Tip deflection with theory.
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(t * 1e3, series["tip_deflection"] * 1e3, label="SPH")
+    ax.plot(t * 1e3, th.tip_deflection(t) * 1e3, "k--", label="Parkes")
+    ax.axhline(a["final_tip_deflection"] * 1e3, color="C0", ls=":", lw=1, label="SPH permanent")
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("tip deflection W (mm)")
+    ax.legend()
+    save(fig, "tip_deflection.png")
+
+    # Final (permanent) centreline against the theoretical profile.
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    x = probes.sections.centres
+    ax.plot(x * 1e3, a["final_profile"] * 1e3, label="SPH permanent centreline")
+    ax.plot(x * 1e3, th.final_profile(np.clip(x, 0, L)) * 1e3, "k--", label="Parkes final profile")
+    ax.set_xlabel("distance from root (mm)")
+    ax.set_ylabel("deflection (mm)")
+    ax.legend()
+    save(fig, "final_shape.png")
+
+    # M / M0 along the beam at several times.
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for f in (0.02, 0.05, 0.1, 0.2, 0.4, 0.8):
+        k = int(np.argmin(np.abs(t - f * T)))
+        ax.plot((L - x) / L, series["bending_moment"][k] / M0, label=f"t/T = {t[k] / T:.2f}")
+    ax.axhline(1, color="k", lw=0.8, ls="--")
+    ax.axhline(-1, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("distance from tip / L")
+    ax.set_ylabel("M / M0")
+    ax.legend(fontsize=8)
+    save(fig, "bending_moment.png")
+
+    # Shear strain: along the length (mid-thickness) at several times; across the thickness at the end.
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+    for f in (0.05, 0.2, 0.5, 1.0):
+        k = int(np.argmin(np.abs(t - f * T)))
+        a1.plot((L - x) / p["H"], series["shear_strain_mid"][k], label=f"t/T = {t[k] / T:.2f}")
+    a1.set_xlabel("distance from tip / H")
+    a1.set_ylabel("engineering shear strain, mid-thickness")
+    a1.set_xscale("symlog", linthresh=1.0)
+    a1.legend(fontsize=8)
+    for name in probes.station_index:
+        g = series[f"shear_strain_{name}"][-1]
+        eta = np.linspace(-0.5, 0.5, len(g) + 1)[:-1] + 0.5 / len(g)
+        a2.plot(g, eta, "o-", ms=3, label=name)
+    a2.set_xlabel("engineering shear strain (final)")
+    a2.set_ylabel("y / H")
+    a2.legend(fontsize=8)
+    save(fig, "shear_strain.png")
+
+    # Energy partition.
+    fig, ax = plt.subplots(figsize=(6, 4))
+    b, E0 = p["b"], th.input_energy
+    for key, label in (("kinetic_energy", "kinetic"), ("elastic_energy", "elastic"),
+                       ("plastic_work", "plastic work"), ("viscous_heat", "artificial viscosity heat"),
+                       ("artificial_stress_work", "artificial stress work")):
+        ax.plot(t / T, series[key] * b / E0, label=label)
+    err = (series["total_energy"] - series["total_energy"][0]) * b / E0
+    ax.plot(t / T, err, "k:", label="balance error")
+    ax.set_xlabel("t / T")
+    ax.set_ylabel("energy / input energy")
+    ax.legend(fontsize=8)
+    save(fig, "energies.png")
+
+    # Equivalent plastic strain on the deformed beam.
+    fig, ax = plt.subplots(figsize=(9, 2.8))
+    pos, ep = final["position"], final["plastic_strain"]
+    sc = ax.scatter(pos[:, 0] * 1e3, pos[:, 1] * 1e3, c=ep, s=4, cmap="viridis")
+    fig.colorbar(sc, ax=ax, label="equivalent plastic strain")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    save(fig, "plastic_strain_map.png")
+    return paths

@@ -1,0 +1,125 @@
+"""The struck cantilever cases (parkes, parkes-steel): set-up, short runs, analysis."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+from sphimpact.cases import ParameterError, get_case
+from sphimpact.cases import cantilever, cantilever_plots
+
+
+def resolved(name="parkes", **over):
+    return cantilever.resolve_defaults(get_case(name).resolve(over))
+
+
+def test_default_regimes_match_the_issue():
+    p = resolved()
+    assert cantilever.energy_ratio(p) == pytest.approx(41.1, rel=0.01)      # ~40: rigid-plastic regime
+    th = cantilever.parkes_theory(p)
+    assert th.final_tip_deflection / p["L"] == pytest.approx(0.088, rel=0.02)  # W_f / L ~ 0.09
+    s = resolved("parkes-steel")
+    assert cantilever.energy_ratio(s) == pytest.approx(17.0, rel=0.05)      # ~17: elastic-plastic regime
+
+
+def test_plane_strain_uses_the_von_mises_plastic_moment():
+    ps, pe = resolved(), resolved(plane="strain")
+    assert cantilever.plastic_moment(ps) == pytest.approx(35e6 * 0.01 * 0.01 ** 2 / 4)
+    assert cantilever.plastic_moment(pe) / cantilever.plastic_moment(ps) == pytest.approx(2 / math.sqrt(3))
+
+
+def test_set_up_carries_the_striker_momentum_and_clamps_a_support_depth():
+    p = resolved(dx=0.0025)
+    sim, info = cantilever.build(p)
+    b, G, V0 = p["b"], p["G"], p["V0"]
+    # The tip particles carry G (per metre depth G / b) and the impulse is exactly G V0.
+    assert sim.get("added_mass").sum() == pytest.approx(G / b, rel=1e-12)
+    assert sim.linear_momentum()[1] == pytest.approx(-G * V0 / b, rel=1e-12)
+    assert sim.linear_momentum()[0] == 0.0
+    fixed = sim.get("reference_position")[sim.get("kind") == 1]
+    support = 2.0 * p["h_factor"] * p["dx"]  # cubic spline support radius
+    assert fixed[:, 0].max() < 0 and -fixed[:, 0].min() >= support
+
+
+@pytest.mark.parametrize("key,value,needle", [
+    ("tip_mass_length", "0.0013", "tip_mass_length"),
+    ("striker", "block", "striker"),
+    ("sigma0", "-1", "sigma0"),
+    ("H", "0.0105", "H"),
+])
+def test_bad_parameters_name_themselves(key, value, needle, tmp_path):
+    with pytest.raises(ParameterError, match=needle):
+        get_case("parkes").run({key: value}, str(tmp_path))
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("parkes")
+    p = resolved()
+    T = cantilever.parkes_theory(p).response_time
+    summary = get_case("parkes").run({"dx": 0.0025, "t_end": 0.25 * T, "frames": 2}, str(out))
+    return out, summary, T
+
+
+def test_short_run_writes_figures_and_summary_keys(short_run):
+    out, s, _ = short_run
+    for key in ("mass_ratio", "energy_ratio", "hinge_arrival_time", "hinge_arrival_time_theory",
+                "final_tip_deflection", "final_tip_deflection_theory", "max_hinge_travel", "energy_error",
+                "wall_seconds"):
+        assert key in s
+    for name in cantilever_plots.FIGURES:
+        assert (out / name).stat().st_size > 1000
+    assert json.loads((out / "summary.json").read_text())["case"] == "parkes"
+
+
+def test_short_run_energy_balance_and_dissipation(short_run):
+    _, s, _ = short_run
+    assert s["energy_error"] < 0.02
+    assert 0.0 < s["plastic_work"] < s["input_energy"]
+
+
+def test_early_tip_deflection_and_hinge_follow_theory(short_run):
+    out, s, T = short_run
+    from sphimpact import results
+    series = results.read_timeseries(out / "results.h5")
+    p = resolved()
+    th = cantilever.parkes_theory(p)
+    t = series["time"]
+    k = np.argmin(np.abs(t - 0.2 * T))
+    # Phase 1 is momentum-dominated: the tip deflection follows rigid-plastic theory closely early on.
+    assert series["tip_deflection"][k] == pytest.approx(float(th.tip_deflection(t[k])), rel=0.2)
+    # The section resultants are in the M0 range (|M| does not exceed M0 by much anywhere).
+    assert np.abs(series["bending_moment"]).max() < 1.3 * th.M0
+    assert np.abs(series["bending_moment"]).max() > 0.7 * th.M0
+
+
+def test_elastic_shear_stress_across_the_thickness_is_parabolic():
+    # Yield off: at mid-span the shear stress across the thickness is beam theory's parabola,
+    # tau(eta) = 1.5 Q / (b H) (1 - 4 eta^2 / H^2), with Q the section's own shear force.
+    from sphimpact import diagnostics
+    p = resolved(elastic=True)
+    sim, _ = cantilever.build(p)
+    X = sim.get("reference_position")
+    sections = diagnostics.BeamSections(X, p["dx"], 0.0, p["L"])
+    k = int(np.argmin(np.abs(sections.centres - 0.5 * p["L"])))
+    best = None
+    for _ in range(12):
+        sim.run(sim.time + 5e-5)
+        x, sig, lz = sim.get("position"), sim.stress(), sim.get("thickness_ratio")
+        vol = sim.get("mass") / sim.get("density")
+        r = sections.resultants(x, vol, sig[:, 0, 0] * lz, sig[:, 1, 1] * lz, sig[:, 0, 1] * lz, p["b"])
+        Q = r["shear_force"][k]
+        if best is None or abs(Q) > abs(best[0]):
+            # The shear stress of the section's own frame: the bending stress is ~10x the shear
+            # stress, so even a small rotation of the section leaks it into a global sigma_xy.
+            t = r["tangent"][k]
+            n = np.array([-t[1], t[0]])
+            eta, tau = sections.profile(k, x, np.einsum("i,pij,j->p", t, sig[:, :2, :2], n) * lz)
+            best = (Q, eta, tau)
+    Q, eta, tau = best
+    H, b = p["H"], p["b"]
+    parabola = 1.5 * Q / (b * H) * (1 - 4 * eta ** 2 / H ** 2)
+    centre = np.argsort(np.abs(eta))[:2]
+    print("tau / (1.5 Q / bH):", np.round(tau / (1.5 * Q / (b * H)), 3))
+    assert tau[centre].mean() == pytest.approx(parabola[centre].mean(), rel=0.10)
+    assert np.sqrt(np.mean((tau - parabola) ** 2)) < 0.10 * abs(1.5 * Q / (b * H))
