@@ -58,6 +58,7 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_neighbours.cpp
     tests/cpp/test_materials.cpp
     tests/cpp/test_strength.cpp
+    tests/cpp/test_contact.cpp
     tests/cpp/test_solver.cpp)
   target_link_libraries(sphimpact_cpp_tests PRIVATE sphimpact_core GTest::gtest_main)
   include(GoogleTest)

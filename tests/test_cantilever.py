@@ -123,3 +123,30 @@ def test_elastic_shear_stress_across_the_thickness_is_parabolic():
     print("tau / (1.5 Q / bH):", np.round(tau / (1.5 * Q / (b * H)), 3))
     assert tau[centre].mean() == pytest.approx(parabola[centre].mean(), rel=0.10)
     assert np.sqrt(np.mean((tau - parabola) ** 2)) < 0.10 * abs(1.5 * Q / (b * H))
+
+
+def test_striker_body_in_contact_pushes_the_tip_and_keeps_the_balance(tmp_path):
+    p = resolved(striker="body", dx=0.0025)
+    sim, info = cantilever.build(p)
+    assert [b.name for b in sim.bodies] == ["beam", "striker"]
+    striker = sim.body("striker")
+    m = sim.get("mass")[striker.begin:striker.end].sum()
+    assert m == pytest.approx(p["G"] / p["b"], rel=1e-12)           # the block's mass is G
+    assert sim.linear_momentum()[1] == pytest.approx(-p["G"] * p["V0"] / p["b"], rel=1e-12)
+    T = cantilever.parkes_theory(p).response_time
+    s = get_case("parkes").run({"striker": "body", "dx": 0.0025, "t_end": 0.1 * T, "frames": 2}, str(tmp_path))
+    assert s["energy_error"] < 0.02
+    assert s["plastic_work"] > 0.05 * s["input_energy"]              # the impact did bend the beam
+    from sphimpact import results
+    series = results.read_timeseries(tmp_path / "results.h5")
+    assert series["tip_deflection"][-1] > 0.5 * p["V0"] * 0.1 * T * 0.5  # the tip moved with the striker
+
+
+def test_plastic_shear_zone_is_the_run_from_the_tip():
+    p = resolved()
+    c = (np.arange(100) + 0.5) * p["dx"]
+    g = np.zeros(100)
+    g[-6:] = -3e-3           # the six sections nearest the tip beyond gamma_y (7.7e-4)
+    g[:40:2] = 2e-3          # zig-zag noise near the root does not count
+    assert cantilever.plastic_shear_zone(g, p, c) == pytest.approx(6 * p["dx"])
+    assert cantilever.plastic_shear_zone(np.zeros(100), p, c) == 0.0

@@ -21,7 +21,7 @@ std::vector<std::int64_t> pairs(const double* rowmajor, std::size_t n, double ra
   NeighbourList list;
   {
     py::gil_scoped_release release;
-    build_neighbour_list<Dim>(x.data(), n, radius, nullptr, list);
+    build_neighbour_list<Dim>(x.data(), n, radius, nullptr, GroupMode::Same, list);
   }
   std::vector<std::int64_t> out;
   out.reserve(list.size());

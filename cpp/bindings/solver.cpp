@@ -121,6 +121,7 @@ void bind_simulation(py::module_& m, const char* name) {
         py::dict d;
         d["kinetic"] = e.kinetic; d["internal"] = e.internal; d["viscous_heat"] = e.viscous_heat;
         d["plastic_work"] = e.plastic_work;
+        d["contact"] = e.contact;
         // What is left of the internal energy: elastic strain energy (deviatoric + volumetric).
         d["elastic"] = e.internal - e.viscous_heat - e.plastic_work;
         d["artificial_stress_work"] = e.artificial_stress_work; d["external_work"] = e.external_work;
@@ -133,6 +134,7 @@ void bind_simulation(py::module_& m, const char* name) {
       .def_property_readonly("rebuild_count", &S::rebuild_count)
       .def_property_readonly("correction_fallbacks", &S::correction_fallbacks)
       .def_property_readonly("pair_count", &S::pair_count)
+      .def_property_readonly("contact_candidate_count", &S::contact_candidate_count)
       .def_property_readonly("n_particles", [](const S& s) { return s.particles().n; })
       .def_property_readonly("bodies", [](const S& s) {
         py::list out;
@@ -197,6 +199,8 @@ void bind_solver(py::module_& m) {
       .def_readwrite("correction_threshold", &SolverOptions::correction_threshold)
       .def_readwrite("skin_factor", &SolverOptions::skin_factor)
       .def_readwrite("speed_limit", &SolverOptions::speed_limit)
+      .def_readwrite("contact_modulus", &SolverOptions::contact_modulus)
+      .def_readwrite("contact_distance_factor", &SolverOptions::contact_distance_factor)
       .def_property_readonly("h", &SolverOptions::h)
       .def("validate", &SolverOptions::validate);
 

@@ -23,7 +23,8 @@ KINDS = {"free": 0, "fixed": 1, "prescribed": 2}
 
 _OPTION_NAMES = ("plane", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "av_alpha", "av_beta",
                  "av_eta", "as_epsilon", "as_exponent", "xsph", "xsph_epsilon", "kernel_correction",
-                 "correction_threshold", "skin_factor", "speed_limit")
+                 "correction_threshold", "skin_factor", "speed_limit", "contact_modulus",
+                 "contact_distance_factor")
 
 
 def set_num_threads(n: int) -> None:
@@ -71,7 +72,9 @@ class Simulation:
     av_alpha/av_beta/av_eta (Monaghan viscosity, 1/1/0.1), as_epsilon/as_exponent (Gray-Monaghan
     artificial stress, 0.3/4), xsph/xsph_epsilon (off/0.5), kernel_correction (on),
     correction_threshold (0.2), skin_factor (Verlet skin / support radius, 0.1), speed_limit
-    (a particle faster than this many sound speeds stops the run as unstable, 5).
+    (a particle faster than this many sound speeds stops the run as unstable, 5),
+    contact_modulus (Pa, penalty contact between bodies; 0 = the largest Young's modulus) and
+    contact_distance_factor (contact distance / dx, 1).
     """
 
     def __init__(self, dim: int = 2, **options):

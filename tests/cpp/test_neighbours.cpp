@@ -15,16 +15,17 @@ using namespace sphimpact;
 namespace {
 
 template <int Dim>
-void compare(const std::vector<double>& x, std::size_t n, double radius, const std::int32_t* group) {
+void compare(const std::vector<double>& x, std::size_t n, double radius, const std::int32_t* group,
+             GroupMode mode = GroupMode::Same) {
   NeighbourList list;
-  build_neighbour_list<Dim>(x.data(), n, radius, group, list);
+  build_neighbour_list<Dim>(x.data(), n, radius, group, mode, list);
   std::set<std::pair<std::size_t, std::size_t>> got, want;
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q) got.insert({i, list.index[q]});
   EXPECT_EQ(got.size(), list.size()) << "duplicate neighbours";
   for (std::size_t i = 0; i < n; ++i)
     for (std::size_t j = 0; j < n; ++j) {
-      if (i == j || (group && group[i] != group[j])) continue;
+      if (i == j || (group && ((group[i] == group[j]) != (mode == GroupMode::Same)))) continue;
       double d2 = 0;
       for (int c = 0; c < Dim; ++c) { const double d = x[c * n + i] - x[c * n + j]; d2 += d * d; }
       if (d2 < radius * radius) want.insert({i, j});
@@ -58,6 +59,7 @@ TEST(CellList, Groups) {
   std::vector<std::int32_t> g(n);
   for (std::size_t i = 0; i < n; ++i) g[i] = static_cast<std::int32_t>(i % 3);
   compare<2>(x, n, 0.08, g.data());
+  compare<2>(x, n, 0.08, g.data(), GroupMode::Different);  // contact pairs: other bodies only
 }
 TEST(CellList, WidelySpreadPointsStayCorrect) {
   // Two far-apart clumps: the grid would be huge; the builder enlarges cells instead.
@@ -69,7 +71,7 @@ TEST(CellList, WidelySpreadPointsStayCorrect) {
 TEST(CellList, RejectsNonFinite) {
   std::vector<double> x = {0.0, NAN, 0.0, 0.0};
   NeighbourList list;
-  EXPECT_THROW(build_neighbour_list<2>(x.data(), 2, 0.1, nullptr, list), std::runtime_error);
+  EXPECT_THROW(build_neighbour_list<2>(x.data(), 2, 0.1, nullptr, GroupMode::Same, list), std::runtime_error);
 }
 
 TEST(PairFactors, StoredByIdAndExpanded) {

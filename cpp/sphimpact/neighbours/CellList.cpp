@@ -10,6 +10,7 @@ namespace sphimpact {
 
 template <int Dim>
 void build_neighbour_list(const double* x, std::size_t n, double radius, const std::int32_t* group,
+                          GroupMode mode,
                           NeighbourList& out) {
   if (!(radius > 0.0) || !std::isfinite(radius))
     throw std::invalid_argument("neighbour radius must be a finite value > 0");
@@ -85,7 +86,7 @@ void build_neighbour_list(const double* x, std::size_t n, double radius, const s
         for (std::size_t s = start[id]; s < start[id + 1]; ++s) {
           const std::uint32_t j = sorted[s];
           if (j == i) continue;
-          if (group && group[j] != group[i]) continue;
+          if (group && ((group[j] == group[i]) != (mode == GroupMode::Same))) continue;
           double d2 = 0.0;
           for (int c = 0; c < Dim; ++c) { const double d = x[c * n + i] - x[c * n + j]; d2 += d * d; }
           if (d2 < r2) f(j);
@@ -115,8 +116,11 @@ void build_neighbour_list(const double* x, std::size_t n, double radius, const s
   }
 }
 
-template void build_neighbour_list<1>(const double*, std::size_t, double, const std::int32_t*, NeighbourList&);
-template void build_neighbour_list<2>(const double*, std::size_t, double, const std::int32_t*, NeighbourList&);
-template void build_neighbour_list<3>(const double*, std::size_t, double, const std::int32_t*, NeighbourList&);
+template void build_neighbour_list<1>(const double*, std::size_t, double, const std::int32_t*, GroupMode,
+                                          NeighbourList&);
+template void build_neighbour_list<2>(const double*, std::size_t, double, const std::int32_t*, GroupMode,
+                                          NeighbourList&);
+template void build_neighbour_list<3>(const double*, std::size_t, double, const std::int32_t*, GroupMode,
+                                          NeighbourList&);
 
 }  // namespace sphimpact

@@ -16,11 +16,16 @@ struct NeighbourList {
   std::size_t size() const { return index.size(); }
 };
 
+/// Which pairs a group filter keeps: equal groups (SPH sums inside a body) or different groups
+/// (contact between bodies).
+enum class GroupMode { Same, Different };
+
 /// Build the full neighbour list of n points (component-major coordinates, x[c * n + i]) with every
 /// pair closer than `radius` (strictly), excluding i itself. If `group` is given, only points with
-/// equal group values are neighbours. Deterministic for any number of OpenMP threads.
+/// equal (GroupMode::Same) or different (GroupMode::Different) group values are neighbours.
+/// Deterministic for any number of OpenMP threads.
 template <int Dim>
 void build_neighbour_list(const double* x, std::size_t n, double radius, const std::int32_t* group,
-                          NeighbourList& out);
+                          GroupMode mode, NeighbourList& out);
 
 }  // namespace sphimpact

@@ -29,6 +29,10 @@ struct SolverOptions {
   double correction_threshold = 0.2;
   double skin_factor = 0.1;      // Verlet skin as a fraction of the kernel support radius
   double speed_limit = 5.0;      // a particle faster than this many times its sound speed = blow-up
+  // Penalty contact between bodies (PenaltyContact.h): modulus k in Pa (0: the largest Young's
+  // modulus of the bodies) and contact distance r_c = contact_distance_factor * spacing.
+  double contact_modulus = 0.0;
+  double contact_distance_factor = 1.0;
 
   double h() const { return h_factor * spacing; }
 
@@ -49,6 +53,9 @@ struct SolverOptions {
     need(xsph_epsilon >= 0.0 && xsph_epsilon <= 1.0, "xsph_epsilon must lie in [0, 1], got " + std::to_string(xsph_epsilon));
     need(correction_threshold > 0.0 && correction_threshold < 1.0, "correction_threshold must lie in (0, 1), got " + std::to_string(correction_threshold));
     need(speed_limit > 0.0 && fin(speed_limit), "speed_limit must be a finite value > 0, got " + std::to_string(speed_limit));
+    need(contact_modulus >= 0.0 && fin(contact_modulus), "contact_modulus must be a finite value >= 0 Pa (0 = automatic)");
+    need(contact_distance_factor > 0.0 && contact_distance_factor <= 2.0,
+         "contact_distance_factor must lie in (0, 2], got " + std::to_string(contact_distance_factor));
     need(skin_factor >= 0.0 && skin_factor <= 1.0, "skin_factor must lie in [0, 1], got " + std::to_string(skin_factor));
   }
 };

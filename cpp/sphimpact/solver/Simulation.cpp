@@ -126,7 +126,13 @@ template <int Dim>
 void Simulation<Dim>::rebuild_neighbours() {
   const double radius = support_radius();
   build_neighbour_list<Dim>(p_.position.data(), p_.n, radius * (1.0 + opt_.skin_factor),
-                            p_.body.data(), list_);
+                            p_.body.data(), GroupMode::Same, list_);
+  // Contact candidates: other bodies within r_c plus the same skin (rebuilt on the same trigger).
+  if (bodies_.size() > 1)
+    build_neighbour_list<Dim>(p_.position.data(), p_.n, contact_law().distance + opt_.skin_factor * radius,
+                              p_.body.data(), GroupMode::Different, contact_list_);
+  else
+    contact_list_ = NeighbourList{std::vector<std::size_t>(p_.n + 1, 0), {}};
   factors_.expand(list_, p_.id.data(), pair_f_);
   x_at_build_ = p_.position;
   list_valid_ = true;
@@ -400,11 +406,59 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
 }
 
 template <int Dim>
+PenaltyContact Simulation<Dim>::contact_law() const {
+  PenaltyContact c;
+  c.modulus = opt_.contact_modulus;
+  if (c.modulus == 0.0)
+    for (const Body& b : bodies_) c.modulus = std::max(c.modulus, b.material.youngs_modulus);
+  c.area = std::pow(opt_.spacing, Dim - 1);
+  c.distance = opt_.contact_distance_factor * opt_.spacing;
+  return c;
+}
+
+// Penalty contact between bodies, gathered per particle over its contact candidates (each pair is
+// seen from both sides, so the forces are equal and opposite to round-off and thread-independent).
+template <int Dim>
+void Simulation<Dim>::contact_forces() {
+  contact_energy_ = 0.0;
+  if (contact_list_.size() == 0) return;
+  const PenaltyContact law = contact_law();
+  const std::size_t N = p_.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+  std::vector<double>& pot = contact_pot_;
+  pot.assign(N, 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
+    Vec<Dim> F = Vec<Dim>::Zero();
+    double u = 0.0;
+    for (std::size_t q = contact_list_.offset[i]; q < contact_list_.offset[i + 1]; ++q) {
+      const std::size_t j = contact_list_.index[q];
+      const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
+      const double r = xij.norm();
+      if (r >= law.distance || r == 0.0) continue;
+      F += (law.force(r) / r) * xij;
+      u += 0.5 * law.potential(r);  // half: the pair is met again from j
+    }
+    if (u == 0.0) continue;
+    const double inertia = p_.mass[i] + p_.added_mass[i];
+    for (int a = 0; a < Dim; ++a) {
+      p_.force[a * N + i] += F(a);
+      p_.acceleration[a * N + i] += F(a) / inertia;
+    }
+    pot[i] = u;
+  }
+  for (std::size_t i = 0; i < N; ++i) contact_energy_ += pot[i];  // serial: thread-independent sum
+}
+
+template <int Dim>
 void Simulation<Dim>::evaluate(double dt) {
   with_kernel<Dim>(opt_.kernel, [&](auto k) {
     rates(k, dt);
     forces(k, dt);
   });
+  contact_forces();
   // Prescribed particles: power fed in by whatever keeps their velocity, -F.v (trapezoidal).
   const std::size_t N = p_.n;
   double power_new = 0.0, power_old = 0.0;
@@ -527,6 +581,7 @@ Energies Simulation<Dim>::energies() const {
     e.plastic_work += p_.mass[i] * p_.plastic_work[i];
   }
   e.artificial_stress_work = as_work_;
+  e.contact = contact_energy_;
   e.external_work = external_work_;
   return e;
 }

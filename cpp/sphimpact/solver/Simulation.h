@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "sphimpact/contact/PenaltyContact.h"
 #include "sphimpact/materials/MaterialUpdate.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/neighbours/PairFactors.h"
@@ -46,8 +47,9 @@ struct Energies {
   double plastic_work = 0.0;    // part of internal dissipated by plastic flow
   double artificial_stress_work = 0.0;  // work done by the artificial-stress forces (numerical)
   double external_work = 0.0;   // work done on the system by prescribed-velocity particles
-  /// Conserved: kinetic + internal - work fed in (prescribed particles, artificial stress).
-  double total() const { return kinetic + internal - external_work - artificial_stress_work; }
+  double contact = 0.0;         // energy stored in the contact springs between bodies
+  /// Conserved: kinetic + internal + contact - work fed in (prescribed particles, artificial stress).
+  double total() const { return kinetic + internal + contact - external_work - artificial_stress_work; }
 };
 
 /// Thrown when the run goes unstable; the message says where and when.
@@ -79,6 +81,7 @@ class Simulation {
   std::size_t rebuild_count() const { return n_rebuilds_; }
   std::size_t correction_fallbacks() const { return n_fallbacks_; }
   std::size_t pair_count() const { return list_.size(); }
+  std::size_t contact_candidate_count() const { return contact_list_.size(); }
   const SolverOptions& options() const { return opt_; }
   const std::vector<Body>& bodies() const { return bodies_; }
   ParticleStore<Dim>& particles() { return p_; }
@@ -100,6 +103,8 @@ class Simulation {
  private:
   template <class K> void rates(const K& kernel, double dt);   // pass 1 + material update
   template <class K> void forces(const K& kernel, double dt);  // pass 2
+  void contact_forces();    // adds the penalty contact between bodies to force and acceleration
+  PenaltyContact contact_law() const;
   void evaluate(double dt);
   void advance(double dt);  // one kick-drift-kick step of exactly dt
   double checked_dt();      // stable_dt(), stopping with a diagnosis if it collapsed
@@ -113,6 +118,9 @@ class Simulation {
   ParticleStore<Dim> p_;
   std::vector<Body> bodies_;
   NeighbourList list_;
+  NeighbourList contact_list_;        // pairs of particles of different bodies within r_c + skin
+  double contact_energy_ = 0.0;       // sum of the contact pair potentials, last evaluation
+  std::vector<double> contact_pot_;   // per particle: its half of the contact potentials
   std::vector<double> pair_f_;        // damage factor per list entry
   PairFactors factors_;
   std::vector<double> x_at_build_;    // positions when the list was built

@@ -4,11 +4,16 @@ Set-up (SI units; 2D, the out-of-plane width b multiplies every per-metre quanti
 - a beam of length L and thickness H along +x from the root x = 0 to the tip x = L, y in [-H/2, H/2],
   elastic-perfectly-plastic (J2; optional linear hardening and Cowper-Symonds rate factor);
 - clamp: the beam's own particles over a depth of at least the kernel support behind x = 0 are fixed;
-- striker: a lumped tip mass G (``striker = "lumped"``, the only model so far) carried by the particles
-  of the last ``tip_mass_length`` of the beam. It hits at V0 in -y and sticks: at t = 0 those particles
-  move together at the common velocity of a perfectly plastic impact, G V0 / (G + their own mass), so
-  the impulse G V0 is exactly that of theory. Why lumped: it is the cleanest comparison with Parkes'
-  theory (a point mass stuck to the tip); a striker body in contact needs the contact term, not built.
+- striker, two models (``striker``), both moving in -y at V0 with mass G:
+  ``lumped`` (default): G is carried as added mass by the beam particles of the last
+  ``striker_length`` (default H/5). It hits and sticks: at t = 0 those particles move together at
+  the common velocity of a perfectly plastic impact, G V0 / (G + their own mass), so the impulse is
+  exactly G V0 as in theory. Default because it is the cleanest comparison with Parkes' theory (a
+  point mass stuck to the tip).
+  ``body``: a dense elastic block (``striker_length`` x ``striker_height``, default H x H/2, its
+  density making its mass G, steel stiffness) resting on the top face at the tip, in penalty contact
+  with the beam (PenaltyContact.h). It resolves the local plastic shearing under the striker; it
+  stays on the beam while the beam decelerates it, and may separate in the elastic rebound.
 - 2D plane stress by default (the stress state of beam theory, M0 = sigma0 b H^2 / 4); plane strain
   as an option, with its von Mises M0 = (2 / sqrt 3) sigma0 b H^2 / 4 used for the theory.
 
@@ -60,8 +65,12 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx) -> tuple:
         Parameter("b", b, "m", "beam width (out of plane)", **pos),
         Parameter("G", G, "kg", "striker (tip) mass", **pos),
         Parameter("V0", V0, "m/s", "striker velocity", **pos),
-        Parameter("striker", "lumped", "", "striker model", choices=("lumped",)),
-        Parameter("tip_mass_length", 0.0, "m", "length at the tip carrying the lumped mass (0: H/5)", low=0.0),
+        Parameter("striker", "lumped", "", "striker model: lumped tip mass or a body in contact",
+                  choices=("lumped", "body")),
+        Parameter("striker_length", 0.0, "m",
+                  "length at the tip the striker covers (0: H/5 lumped, H body)", low=0.0),
+        Parameter("striker_height", 0.0, "m", "height of the striker body (0: H/2)", low=0.0),
+        Parameter("striker_E", 210e9, "Pa", "Young's modulus of the striker body", low=0.0, low_open=True),
         Parameter("plane", "stress", "", "2D idealisation", choices=("stress", "strain")),
         Parameter("elastic", False, "", "switch yield off (elastic reference runs)"),
         Parameter("dx", dx, "m", "particle spacing", **pos),
@@ -106,12 +115,18 @@ def resolve_defaults(p: dict) -> dict:
     p = dict(p)
     dx = p["dx"]
     require_whole_multiples(p, ("L", "H"), dx)
-    if p["tip_mass_length"] == 0.0:
-        p["tip_mass_length"] = max(dx, round(0.2 * p["H"] / dx) * dx)
-    n_tip = p["tip_mass_length"] / dx
-    if abs(n_tip - round(n_tip)) > 1e-6 * n_tip or round(n_tip) < 1 or p["tip_mass_length"] > 0.5 * p["L"]:
-        raise ParameterError(f"tip_mass_length: must be a whole number (>= 1) of dx = {dx:g} m and <= L/2, "
-                             f"got {p['tip_mass_length']:g} m")
+    if p["striker_length"] == 0.0:
+        p["striker_length"] = max(dx, round((0.2 if p["striker"] == "lumped" else 1.0) * p["H"] / dx) * dx)
+    if p["striker_height"] == 0.0:
+        p["striker_height"] = max(2 * dx, round(0.5 * p["H"] / dx) * dx)
+    n_h = p["striker_height"] / dx
+    if abs(n_h - round(n_h)) > 1e-6 * n_h or round(n_h) < 1:
+        raise ParameterError(f"striker_height: must be a whole number (>= 1) of dx = {dx:g} m, "
+                             f"got {p['striker_height']:g} m")
+    n_tip = p["striker_length"] / dx
+    if abs(n_tip - round(n_tip)) > 1e-6 * n_tip or round(n_tip) < 1 or p["striker_length"] > 0.5 * p["L"]:
+        raise ParameterError(f"striker_length: must be a whole number (>= 1) of dx = {dx:g} m and <= L/2, "
+                             f"got {p['striker_length']:g} m")
     T = parkes_theory(p).response_time
     if p["t_end"] == 0.0:
         p["t_end"] = T_END_FACTOR * T
@@ -134,22 +149,34 @@ def build(p: dict):
                          hardening_modulus=p["hardening_modulus"], cowper_symonds_d=p["cowper_symonds_d"],
                          cowper_symonds_q=p["cowper_symonds_q"])
     kinds = np.where(pos[:, 0] > 0, 0, 1)
-    tip = np.nonzero(pos[:, 0] > L - p["tip_mass_length"])[0]
-    own = p["rho"] * dx * dx * tip.size           # the tip particles' own mass, kg per metre depth
+    tip = np.nonzero(pos[:, 0] > L - p["striker_length"])[0]
     G2d = p["G"] / b                               # striker mass per metre of depth
     vel = np.zeros_like(pos)
-    vel[tip, 1] = -p["V0"] * G2d / (G2d + own)     # perfectly plastic impact: momentum G V0 kept
+    if p["striker"] == "lumped":
+        own = p["rho"] * dx * dx * tip.size        # the tip particles' own mass, kg per metre depth
+        vel[tip, 1] = -p["V0"] * G2d / (G2d + own)  # perfectly plastic impact: momentum G V0 kept
     sim.add_body("beam", pos, mat, velocities=vel, kinds=kinds)
-    added = np.zeros(len(pos))
-    added[tip] = G2d / tip.size
-    sim.set("added_mass", added)
-    return sim, {"tip": tip, "n_clamp": n_clamp}
+    n_beam = len(pos)
+    if p["striker"] == "lumped":
+        added = np.zeros(n_beam)
+        added[tip] = G2d / tip.size
+        sim.set("added_mass", added)
+    else:
+        # Facing rows one contact distance (dx) apart: touching, with no force yet, at t = 0.
+        ls, hs = p["striker_length"], p["striker_height"]
+        block = lattice.rectangle(L - ls, L, H / 2, H / 2 + hs, dx)
+        rho_s = p["G"] / (b * ls * hs)
+        striker = ElasticMaterial(rho_s, p["striker_E"], 0.3)
+        v_s = np.zeros_like(block)
+        v_s[:, 1] = -p["V0"]
+        sim.add_body("striker", block, striker, velocities=v_s)
+    return sim, {"tip": tip, "n_clamp": n_clamp, "beam": slice(0, n_beam)}
 
 
 # Stations of the through-thickness shear-strain profiles: name -> distance from the tip (in H or m).
 def stations(p: dict) -> dict:
     L, H = p["L"], p["H"]
-    return {"striker": 0.5 * p["tip_mass_length"], "1H": H, "2H": 2 * H, "midspan": 0.5 * L,
+    return {"striker": 0.5 * p["striker_length"], "1H": H, "2H": 2 * H, "midspan": 0.5 * L,
             "root": L - 0.5 * p["dx"]}
 
 
@@ -157,9 +184,9 @@ class CantileverProbes:
     """Every structural quantity of one state, computed once per sample and handed to the runner's
     probes by name (the runner calls one function per key)."""
 
-    def __init__(self, sim, p: dict, tip: np.ndarray):
-        self.sim, self.p, self.tip = sim, p, tip
-        X = sim.get("reference_position")
+    def __init__(self, sim, p: dict, tip: np.ndarray, beam: slice):
+        self.sim, self.p, self.tip, self.beam = sim, p, tip, beam
+        X = sim.get("reference_position")[beam]
         self.X = X
         self.V0 = p["dx"] ** 2 * np.ones(len(X))  # reference volumes (lattice), m^2
         self.sections = diagnostics.BeamSections(X, p["dx"], 0.0, p["L"])
@@ -190,10 +217,11 @@ class CantileverProbes:
         key = (sim.step_count, sim.time)
         if key == self._key:
             return self._values
-        x = sim.get("position")
-        vol = sim.get("mass") / sim.get("density")
-        lz = sim.get("thickness_ratio")
-        sig = sim.stress()
+        g = lambda name: sim.get(name)[self.beam]  # noqa: E731 - the beam's particles only
+        x = g("position")
+        vol = g("mass") / g("density")
+        lz = g("thickness_ratio")
+        sig = sim.stress()[self.beam]
         # Plane stress: the section's out-of-plane width follows the thickness ratio.
         r = self.sections.resultants(x, vol, sig[:, 0, 0] * lz, sig[:, 1, 1] * lz, sig[:, 0, 1] * lz, p["b"])
         F = diagnostics.deformation_gradient(self.X, x, self.V0, p["kernel"], p["h_factor"] * p["dx"])
@@ -203,7 +231,7 @@ class CantileverProbes:
             "root_rotation": -math.atan2(r["tangent"][self.root_section, 1], r["tangent"][self.root_section, 0]),
             "bending_moment": r["bending_moment"], "shear_force": r["shear_force"],
             "axial_force": r["axial_force"],
-            "section_plastic_strain": self.sections.average(sim.get("plastic_strain"), self.V0),
+            "section_plastic_strain": self.sections.average(g("plastic_strain"), self.V0),
             "centroid_deflection": -r["centroid"][:, 1],
             "shear_strain_mid": self.sections.average(np.where(self.mid, gamma, 0.0), self.mid * self.V0 + 1e-300),
         }
@@ -274,7 +302,7 @@ def analyse(series: dict, p: dict, centres: np.ndarray) -> dict:
 def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
     p = resolve_defaults(p)
     sim, info = build(p)
-    probes = CantileverProbes(sim, p, info["tip"])
+    probes = CantileverProbes(sim, p, info["tip"], info["beam"])
     series = run_case(sim, case_name, p, out_dir, p["t_end"], probes.probes(), quiet, series=p["series"],
                       units=probes.units())
     stats = series.pop("_stats")
@@ -282,12 +310,8 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
     a = analyse(series, p, probes.sections.centres)
     final = {"position": sim.get("position"), "plastic_strain": sim.get("plastic_strain"),
              "reference_position": sim.get("reference_position")}
-    # Plastic shearing under the striker: sections from the tip whose mid-thickness (neutral axis,
-    # no bending strain) shear strain exceeds the elastic limit sigma0 / (sqrt 3 G) at the end.
-    gamma_y = p["sigma0"] / (math.sqrt(3.0) * p["E"] / (2 * (1 + p["nu"])))
-    beyond = np.abs(series["shear_strain_mid"][-1]) > gamma_y
-    xi_sec = p["L"] - probes.sections.centres
-    shear_zone = float(xi_sec[beyond].max() + 0.5 * p["dx"]) if beyond.any() else 0.0
+    figures_shear = {"plastic_shear_zone_length": plastic_shear_zone(series["shear_strain_mid"][-1], p,
+                                                                   probes.sections.centres)}
     figures = {
         "mass_ratio": th.mass_ratio, "energy_ratio": energy_ratio(p), "plastic_moment": plastic_moment(p),
         "response_time_theory": th.response_time, "elastic_period": elastic_period(p),
@@ -295,7 +319,7 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
         "final_tip_deflection": a["final_tip_deflection"], "final_tip_deflection_theory": th.final_tip_deflection,
         "max_hinge_travel": a["max_hinge_travel"],
         "rest_time": a["rest_time"], "rest_span": a["rest_span"],
-        "plastic_shear_zone_length": shear_zone,
+        **figures_shear,
         "plastic_work": float(series["plastic_work"][-1]) * p["b"],
         "input_energy": th.input_energy,
         "energy_error": energy_error(series),
@@ -308,6 +332,21 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
     from . import cantilever_plots
     cantilever_plots.plot_all(out_dir, series, a, p, th, probes, final)
     return summary
+
+
+def plastic_shear_zone(gamma_mid: np.ndarray, p: dict, centres: np.ndarray) -> float:
+    """Extent (m) of plastic shearing under the striker: the run of sections, contiguous from the tip,
+    whose mid-thickness (neutral axis: no bending strain) shear strain exceeds the elastic limit
+    gamma_y = sigma0 / (sqrt 3 G). Contiguous, because column-to-column noise elsewhere (notably
+    in the root hinge) can exceed gamma_y too without being the shear zone."""
+    gamma_y = p["sigma0"] / (math.sqrt(3.0) * p["E"] / (2 * (1 + p["nu"])))
+    order = np.argsort(p["L"] - centres)            # from the tip towards the root
+    beyond = np.abs(gamma_mid[order]) > gamma_y
+    skip = int(np.argmax(beyond)) if beyond.any() else len(beyond)
+    if skip * p["dx"] > p["H"] or skip == len(beyond):  # must start within H of the tip
+        return 0.0
+    run = np.argmax(~beyond[skip:]) if (~beyond[skip:]).any() else len(beyond) - skip
+    return float((skip + run) * p["dx"])
 
 
 def store_analysis(path: str, a: dict, centres: np.ndarray) -> None:
