@@ -23,7 +23,8 @@ find_package(OpenMP COMPONENTS CXX)
 add_library(sphimpact_core STATIC
   cpp/sphimpact/kernels/Kernels.cpp
   cpp/sphimpact/neighbours/CellList.cpp
-  cpp/sphimpact/solver/Simulation.cpp)
+  cpp/sphimpact/solver/Simulation.cpp
+  cpp/sphimpact/solver/TotalLagrangian.cpp)
 target_include_directories(sphimpact_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sphimpact_core PUBLIC Eigen3::Eigen)
 target_compile_options(sphimpact_core PUBLIC -Wall -Wextra)

@@ -122,6 +122,7 @@ void bind_simulation(py::module_& m, const char* name) {
         d["kinetic"] = e.kinetic; d["internal"] = e.internal; d["viscous_heat"] = e.viscous_heat;
         d["plastic_work"] = e.plastic_work;
         d["contact"] = e.contact;
+        d["hourglass_work"] = e.hourglass_work;
         // What is left of the internal energy: elastic strain energy (deviatoric + volumetric).
         d["elastic"] = e.internal - e.viscous_heat - e.plastic_work;
         d["artificial_stress_work"] = e.artificial_stress_work; d["external_work"] = e.external_work;
@@ -200,6 +201,16 @@ void bind_solver(py::module_& m) {
       .def_readwrite("skin_factor", &SolverOptions::skin_factor)
       .def_readwrite("speed_limit", &SolverOptions::speed_limit)
       .def_readwrite("contact_modulus", &SolverOptions::contact_modulus)
+      .def_readwrite("hourglass_alpha", &SolverOptions::hourglass_alpha)
+      .def_property("formulation",
+                    [](const SolverOptions& o) {
+                      return o.formulation == Formulation::TotalLagrangian ? "total" : "updated";
+                    },
+                    [](SolverOptions& o, const std::string& s) {
+                      if (s == "updated") o.formulation = Formulation::UpdatedLagrangian;
+                      else if (s == "total") o.formulation = Formulation::TotalLagrangian;
+                      else throw std::invalid_argument("formulation must be 'updated' or 'total', got '" + s + "'");
+                    })
       .def_readwrite("contact_distance_factor", &SolverOptions::contact_distance_factor)
       .def_property_readonly("h", &SolverOptions::h)
       .def("validate", &SolverOptions::validate);

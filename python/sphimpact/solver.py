@@ -24,7 +24,7 @@ KINDS = {"free": 0, "fixed": 1, "prescribed": 2}
 _OPTION_NAMES = ("plane", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "av_alpha", "av_beta",
                  "av_eta", "as_epsilon", "as_exponent", "xsph", "xsph_epsilon", "kernel_correction",
                  "correction_threshold", "skin_factor", "speed_limit", "contact_modulus",
-                 "contact_distance_factor")
+                 "contact_distance_factor", "formulation", "hourglass_alpha")
 
 
 def set_num_threads(n: int) -> None:
@@ -74,7 +74,10 @@ class Simulation:
     correction_threshold (0.2), skin_factor (Verlet skin / support radius, 0.1), speed_limit
     (a particle faster than this many sound speeds stops the run as unstable, 5),
     contact_modulus (Pa, penalty contact between bodies; 0 = the largest Young's modulus) and
-    contact_distance_factor (contact distance / dx, 1).
+    contact_distance_factor (contact distance / dx, 1), formulation (``"updated"``-Lagrangian,
+    default, or ``"total"``-Lagrangian: neighbours and gradients fixed in the reference
+    configuration, no tensile instability, artificial stress not applied) and hourglass_alpha
+    (total-Lagrangian hourglass penalty, Ganzenmueller 2015, 1; 0 = off).
     """
 
     def __init__(self, dim: int = 2, **options):

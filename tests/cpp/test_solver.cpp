@@ -40,10 +40,12 @@ std::vector<double> block(int n, double dx, double jitter, unsigned seed) {
 }
 
 template <int Dim>
-Simulation<Dim> free_body(double jitter, unsigned seed, int n = 12) {
+Simulation<Dim> free_body(double jitter, unsigned seed, int n = 12,
+                          Formulation form = Formulation::UpdatedLagrangian) {
   SolverOptions o;
   o.spacing = 0.01;
   o.as_epsilon = 0.0;
+  o.formulation = form;
   Simulation<Dim> sim(o);
   auto x = block<Dim>(n, 0.01, jitter, seed);
   const std::size_t np = x.size() / Dim;
@@ -112,8 +114,8 @@ TEST(Solver, UncorrectedGradientIsNotExactAtTheSurface) {
 }
 
 template <int Dim>
-void check_momentum() {
-  auto sim = free_body<Dim>(0.1, 11, Dim == 2 ? 14 : 7);
+void check_momentum(Formulation form = Formulation::UpdatedLagrangian) {
+  auto sim = free_body<Dim>(0.1, 11, Dim == 2 ? 14 : 7, form);
   sim.refresh();
   const auto P0 = momentum(sim);
   sim.steps(200);
@@ -128,6 +130,67 @@ void check_momentum() {
 
 TEST(Solver, MomentumConserved2D) { check_momentum<2>(); }
 TEST(Solver, MomentumConserved3D) { check_momentum<3>(); }
+TEST(TotalLagrangian, MomentumConserved2D) { check_momentum<2>(Formulation::TotalLagrangian); }
+TEST(TotalLagrangian, MomentumConserved3D) { check_momentum<3>(Formulation::TotalLagrangian); }
+
+TEST(TotalLagrangian, DeformationGradientOfAnAffineMapIsExact) {
+  // Particles of a jittered block moved to x = A X + c: F_i = A at every particle, surfaces
+  // included (corrected reference gradients), and L = Fdot F^-1 for v = Adot X.
+  SolverOptions o;
+  o.spacing = 0.01;
+  o.formulation = Formulation::TotalLagrangian;
+  Simulation<2> sim(o);
+  auto X = block<2>(10, 0.01, 0.2, 3);
+  const std::size_t n = X.size() / 2;
+  const double A[2][2] = {{1.02, 0.15}, {-0.05, 0.97}}, Ad[2][2] = {{0.4, -0.3}, {0.2, 0.1}};
+  std::vector<double> v(X.size());
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 2; ++a) v[i * 2 + a] = Ad[a][0] * X[i * 2] + Ad[a][1] * X[i * 2 + 1];
+  sim.add_body("b", n, X.data(), nullptr, v.data(), nullptr, rubber());
+  auto& p = sim.particles();
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 2; ++a)
+      p.position[a * n + i] = A[a][0] * X[i * 2] + A[a][1] * X[i * 2 + 1] + 0.3;
+  sim.state_modified();
+  sim.refresh();
+  Eigen::Matrix2d Am, Adm;
+  Am << A[0][0], A[0][1], A[1][0], A[1][1];
+  Adm << Ad[0][0], Ad[0][1], Ad[1][0], Ad[1][1];
+  const Eigen::Matrix2d Lx = Adm * Am.inverse();
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 2; ++a)
+      for (int b = 0; b < 2; ++b) {
+        EXPECT_NEAR(p.deformation_gradient[(a * 2 + b) * n + i], A[a][b], 1e-12);
+        EXPECT_NEAR(p.velocity_gradient[(a * 2 + b) * n + i], Lx(a, b), 1e-12);
+      }
+}
+
+TEST(TotalLagrangian, HourglassForceActsOnlyOnDeviationsFromTheAffineMap) {
+  // Stress stays zero here (a hypoelastic body that is moved, not deformed, by a rate): the only
+  // force is the hourglass penalty. For x = A X it is round-off; for one particle pushed off the
+  // affine map by 1e-3 dx it pulls that particle back.
+  SolverOptions o;
+  o.spacing = 0.01;
+  o.formulation = Formulation::TotalLagrangian;
+  o.hourglass_alpha = 10.0;
+  auto X = block<2>(8, 0.01, 0.0, 1);
+  const std::size_t n = X.size() / 2, k = 3 * 8 + 4;  // an interior particle
+  auto forces = [&](double push) {
+    Simulation<2> sim(o);
+    sim.add_body("b", n, X.data(), nullptr, nullptr, nullptr, rubber());
+    auto& p = sim.particles();
+    for (std::size_t i = 0; i < n; ++i) p.position[i] *= 1.001;  // uniform stretch along x
+    p.position[n + k] += push;
+    sim.state_modified();
+    sim.refresh();
+    return p.force;
+  };
+  const auto affine = forces(0.0), pushed = forces(1e-5);
+  double worst = 0;
+  for (double f : affine) worst = std::max(worst, std::abs(f));
+  EXPECT_LT(pushed[n + k], 0.0);  // pulled back down
+  EXPECT_LT(worst, 1e-6 * std::abs(pushed[n + k]));
+}
 
 namespace {
 // Relative drift of kinetic + internal energy (viscous heat included) of a free block started in a
@@ -186,11 +249,11 @@ TEST(Solver, PairFactorSurvivesRebuildAndScalesInteraction) {
   EXPECT_DOUBLE_EQ(sim.pair_factor(a, p.id[2]), 1.0);
 }
 
-TEST(Solver, BitIdenticalForOneAndTwoThreads) {
+void check_bit_identical(Formulation form) {
 #ifdef _OPENMP
-  auto run = [](int threads) {
+  auto run = [form](int threads) {
     omp_set_num_threads(threads);
-    auto sim = free_body<2>(0.1, 9, 20);
+    auto sim = free_body<2>(0.1, 9, 20, form);
     sim.steps(100);
     return sim.particles().position;
   };
@@ -199,9 +262,12 @@ TEST(Solver, BitIdenticalForOneAndTwoThreads) {
   ASSERT_EQ(one.size(), two.size());
   for (std::size_t i = 0; i < one.size(); ++i) ASSERT_EQ(one[i], two[i]) << "at " << i;
 #else
+  (void)form;
   GTEST_SKIP() << "built without OpenMP";
 #endif
 }
+TEST(Solver, BitIdenticalForOneAndTwoThreads) { check_bit_identical(Formulation::UpdatedLagrangian); }
+TEST(TotalLagrangian, BitIdenticalForOneAndTwoThreads) { check_bit_identical(Formulation::TotalLagrangian); }
 
 TEST(Solver, InstabilityIsDiagnosed) {
   SolverOptions o;

@@ -51,6 +51,7 @@ struct ParticleStore {
   std::vector<double> xsph_velocity;       // m/s, XSPH smoothing term applied at the next drift
   std::vector<double> plastic_strain_rate; // 1/s, d eps_p / dt over the last step
   std::vector<double> flow_stress;         // Pa, current yield stress (0 for elastic bodies)
+  std::vector<double> deformation_gradient;  // Dim*Dim, row-major; total-Lagrangian only (else 0)
   // --- identity --------------------------------------------------------------------------
   std::vector<std::int32_t> kind;          // ParticleKind
   std::vector<std::int32_t> body;          // index of the body the particle belongs to
@@ -87,13 +88,15 @@ struct ParticleStore {
     if (name == "added_mass") return {&added_mass, 1};
     if (name == "plastic_strain_rate") return {&plastic_strain_rate, 1};
     if (name == "flow_stress") return {&flow_stress, 1};
+    if (name == "deformation_gradient") return {&deformation_gradient, Dim * Dim};
     throw std::invalid_argument("unknown particle field '" + name + "'");
   }
   static std::vector<std::string> field_names() {
     return {"position", "reference_position", "velocity", "prescribed_velocity", "mass", "density",
             "thickness_ratio", "deviatoric_stress", "internal_energy", "viscous_heat", "pressure",
             "sound_speed", "acceleration", "force", "velocity_gradient", "correction", "xsph_velocity",
-            "plastic_strain", "plastic_work", "added_mass", "plastic_strain_rate", "flow_stress"};
+            "plastic_strain", "plastic_work", "added_mass", "plastic_strain_rate", "flow_stress",
+            "deformation_gradient"};
   }
 
   double* comp(std::vector<double>& f, int c) { return f.data() + static_cast<std::size_t>(c) * n; }
@@ -119,7 +122,7 @@ struct ParticleStore {
     grow(pressure, 1); grow(sound_speed, 1); grow(acceleration, Dim); grow(force, Dim);
     grow(velocity_gradient, Dim * Dim); grow(correction, Dim * Dim); grow(xsph_velocity, Dim);
     grow(plastic_strain, 1); grow(plastic_work, 1); grow(added_mass, 1); grow(plastic_strain_rate, 1);
-    grow(flow_stress, 1);
+    grow(flow_stress, 1); grow(deformation_gradient, Dim * Dim);
     kind.resize(nn, static_cast<std::int32_t>(ParticleKind::Free));
     body.resize(nn, -1);
     id.resize(nn);

@@ -9,7 +9,12 @@
 
 namespace sphimpact {
 
+/// Updated-Lagrangian SPH (neighbours and gradients in the current configuration) or the
+/// total-Lagrangian variant (in the reference configuration; see TotalLagrangian.cpp).
+enum class Formulation { UpdatedLagrangian, TotalLagrangian };
+
 struct SolverOptions {
+  Formulation formulation = Formulation::UpdatedLagrangian;
   PlaneKind plane = PlaneKind::Strain;  // 2D only: plane strain or plane stress
   KernelKind kernel = KernelKind::CubicSpline;
   double spacing = 0.0;          // m, initial particle spacing dx (also the artificial-stress reference)
@@ -19,7 +24,7 @@ struct SolverOptions {
   double av_alpha = 1.0;         // Monaghan artificial viscosity, linear term
   double av_beta = 1.0;          // quadratic term
   double av_eta = 0.1;           // singularity guard, eta^2 h^2 added to r^2
-  double as_epsilon = 0.3;       // Gray-Monaghan artificial stress factor (0 switches it off)
+  double as_epsilon = 0.3;       // Gray-Monaghan artificial stress factor (0 switches it off; UL only)
   double as_exponent = 4.0;      // n in f_ij^n = (W(r_ij) / W(dx))^n
   bool xsph = false;             // XSPH position smoothing
   double xsph_epsilon = 0.5;
@@ -32,6 +37,8 @@ struct SolverOptions {
   // Penalty contact between bodies (PenaltyContact.h): modulus k in Pa (0: the largest Young's
   // modulus of the bodies) and contact distance r_c = contact_distance_factor * spacing.
   double contact_modulus = 0.0;
+  // Total-Lagrangian hourglass control (Ganzenmueller 2015): penalty factor alpha (0 = off).
+  double hourglass_alpha = 1.0;
   double contact_distance_factor = 1.0;
 
   double h() const { return h_factor * spacing; }
@@ -56,6 +63,10 @@ struct SolverOptions {
     need(contact_modulus >= 0.0 && fin(contact_modulus), "contact_modulus must be a finite value >= 0 Pa (0 = automatic)");
     need(contact_distance_factor > 0.0 && contact_distance_factor <= 2.0,
          "contact_distance_factor must lie in (0, 2], got " + std::to_string(contact_distance_factor));
+    need(hourglass_alpha >= 0.0 && hourglass_alpha <= 100.0,
+         "hourglass_alpha must lie in [0, 100], got " + std::to_string(hourglass_alpha));
+    need(!(formulation == Formulation::TotalLagrangian && xsph),
+         "xsph must be off with the total-Lagrangian formulation (positions follow the velocity)");
     need(skin_factor >= 0.0 && skin_factor <= 1.0, "skin_factor must lie in [0, 1], got " + std::to_string(skin_factor));
   }
 };

@@ -1,4 +1,5 @@
 #include "sphimpact/solver/Simulation.h"
+#include "sphimpact/solver/FieldAccess.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -7,51 +8,8 @@
 #include <sstream>
 
 namespace sphimpact {
+using namespace detail;
 
-namespace {
-
-template <int Dim>
-using Vec = Eigen::Matrix<double, Dim, 1>;
-template <int Dim>
-using Mat = Eigen::Matrix<double, Dim, Dim>;
-
-// Symmetric 3x3 <-> stored components (xx, yy, zz, xy[, yz, zx]).
-template <int Dim>
-Eigen::Matrix3d load_sym(const std::vector<double>& f, std::size_t n, std::size_t i) {
-  Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-  S(0, 0) = f[0 * n + i]; S(1, 1) = f[1 * n + i]; S(2, 2) = f[2 * n + i];
-  S(0, 1) = S(1, 0) = f[3 * n + i];
-  if constexpr (Dim == 3) {
-    S(1, 2) = S(2, 1) = f[4 * n + i];
-    S(2, 0) = S(0, 2) = f[5 * n + i];
-  }
-  return S;
-}
-template <int Dim>
-void store_sym(std::vector<double>& f, std::size_t n, std::size_t i, const Eigen::Matrix3d& S) {
-  f[0 * n + i] = S(0, 0); f[1 * n + i] = S(1, 1); f[2 * n + i] = S(2, 2); f[3 * n + i] = S(0, 1);
-  if constexpr (Dim == 3) { f[4 * n + i] = S(1, 2); f[5 * n + i] = S(2, 0); }
-}
-template <int Dim>
-Mat<Dim> load_mat(const std::vector<double>& f, std::size_t n, std::size_t i) {
-  Mat<Dim> M;
-  for (int a = 0; a < Dim; ++a)
-    for (int b = 0; b < Dim; ++b) M(a, b) = f[(a * Dim + b) * n + i];
-  return M;
-}
-template <int Dim>
-void store_mat(std::vector<double>& f, std::size_t n, std::size_t i, const Mat<Dim>& M) {
-  for (int a = 0; a < Dim; ++a)
-    for (int b = 0; b < Dim; ++b) f[(a * Dim + b) * n + i] = M(a, b);
-}
-template <int Dim>
-Vec<Dim> load_vec(const std::vector<double>& f, std::size_t n, std::size_t i) {
-  Vec<Dim> v;
-  for (int a = 0; a < Dim; ++a) v(a) = f[a * n + i];
-  return v;
-}
-
-}  // namespace
 
 template <int Dim>
 Simulation<Dim>::Simulation(const SolverOptions& options) : opt_(options) {
@@ -113,6 +71,7 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
   art_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   initialised_ = false;
   list_valid_ = false;
+  tl_ready_ = false;
   return b;
 }
 
@@ -120,6 +79,7 @@ template <int Dim>
 void Simulation<Dim>::set_pair_factor(std::int64_t id_a, std::int64_t id_b, double f) {
   factors_.set(id_a, id_b, f);
   if (list_valid_) factors_.expand(list_, p_.id.data(), pair_f_);
+  if (tl_ready_) factors_.expand(ref_list_, p_.id.data(), ref_f_);
 }
 
 template <int Dim>
@@ -274,7 +234,15 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
   }
   n_fallbacks_ = fallbacks;
 
-  // Material update, one body (one material) at a time so the EOS type is fixed inside the loop.
+  update_materials(dt);
+}
+
+// Material update of every particle from its velocity gradient (pass 1 stored it), one body (one
+// material) at a time so the EOS type is fixed inside the loop: density, deviatoric stress,
+// plastic state, thickness, pressure, stress power into e, tau B for pass 2, artificial stress.
+template <int Dim>
+void Simulation<Dim>::update_materials(double dt) {
+  const std::size_t N = p_.n;
   const int dim = Dim;
   for (const Body& body : bodies_) {
     with_eos(body.material, [&](const auto& eos) {
@@ -321,7 +289,7 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
         store_mat<Dim>(tau_B_, N, i, tau * load_mat<Dim>(p_.correction, N, i));
         // Artificial stress (Gray, Monaghan & Swift 2001): R = -eps sum_a max(sigma_a, 0)/rho^2 n_a n_a^T.
         Mat<Dim> R = Mat<Dim>::Zero();
-        if (opt_.as_epsilon > 0.0) {
+        if (opt_.as_epsilon > 0.0 && !total_lagrangian()) {
           const Mat<Dim> sig = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * Mat<Dim>::Identity();
           Eigen::SelfAdjointEigenSolver<Mat<Dim>> es;
           es.computeDirect(sig);
@@ -454,10 +422,14 @@ void Simulation<Dim>::contact_forces() {
 
 template <int Dim>
 void Simulation<Dim>::evaluate(double dt) {
-  with_kernel<Dim>(opt_.kernel, [&](auto k) {
-    rates(k, dt);
-    forces(k, dt);
-  });
+  if (total_lagrangian()) {
+    tl_evaluate(dt);
+  } else {
+    with_kernel<Dim>(opt_.kernel, [&](auto k) {
+      rates(k, dt);
+      forces(k, dt);
+    });
+  }
   contact_forces();
   // Prescribed particles: power fed in by whatever keeps their velocity, -F.v (trapezoidal).
   const std::size_t N = p_.n;
@@ -474,7 +446,7 @@ void Simulation<Dim>::evaluate(double dt) {
   // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
   // apart from the internal energy, trapezoidal in the force (the kicks use a^n and a^{n+1}) with
   // the half-step velocity.
-  if (opt_.as_epsilon > 0.0 && dt > 0.0) {
+  if (opt_.as_epsilon > 0.0 && dt > 0.0 && !total_lagrangian()) {
     double w = 0.0;
     for (int a = 0; a < Dim; ++a)
       for (std::size_t i = 0; i < N; ++i)
@@ -582,6 +554,7 @@ Energies Simulation<Dim>::energies() const {
   }
   e.artificial_stress_work = as_work_;
   e.contact = contact_energy_;
+  e.hourglass_work = hg_work_;
   e.external_work = external_work_;
   return e;
 }

@@ -48,8 +48,11 @@ struct Energies {
   double artificial_stress_work = 0.0;  // work done by the artificial-stress forces (numerical)
   double external_work = 0.0;   // work done on the system by prescribed-velocity particles
   double contact = 0.0;         // energy stored in the contact springs between bodies
-  /// Conserved: kinetic + internal + contact - work fed in (prescribed particles, artificial stress).
-  double total() const { return kinetic + internal + contact - external_work - artificial_stress_work; }
+  double hourglass_work = 0.0;  // work done by the total-Lagrangian hourglass forces (numerical)
+  /// Conserved: kinetic + internal + contact - work fed in (prescribed particles, numerical forces).
+  double total() const {
+    return kinetic + internal + contact - external_work - artificial_stress_work - hourglass_work;
+  }
 };
 
 /// Thrown when the run goes unstable; the message says where and when.
@@ -103,6 +106,14 @@ class Simulation {
  private:
   template <class K> void rates(const K& kernel, double dt);   // pass 1 + material update
   template <class K> void forces(const K& kernel, double dt);  // pass 2
+  void update_materials(double dt);  // constitutive update from the stored velocity gradient
+  // Total-Lagrangian variant (TotalLagrangian.cpp): reference neighbours and corrected gradients
+  // once, then per step F, L = Fdot F^-1, the material update, P = J tau F^-T, and the forces.
+  void tl_setup();
+  void tl_evaluate(double dt);
+  template <class K> void tl_rates(const K& kernel, double dt);
+  template <class K> void tl_forces(const K& kernel, double dt);
+  bool total_lagrangian() const { return opt_.formulation == Formulation::TotalLagrangian; }
   void contact_forces();    // adds the penalty contact between bodies to force and acceleration
   PenaltyContact contact_law() const;
   void evaluate(double dt);
@@ -130,6 +141,13 @@ class Simulation {
   std::vector<double> art_force_, art_force_old_;  // per particle Dim: artificial-stress force now / before
   std::vector<double> volume_;        // per particle: m / rho at the start of the step (both passes)
   std::vector<double> prescribed_power_;  // per particle: -F.v of prescribed particles, last evaluation
+  // Total-Lagrangian reference data (fixed for the run): neighbours within the support in the
+  // reference configuration, per pair grad_0 W (Dim), W_0 and f_ij; per particle V_0.
+  NeighbourList ref_list_;
+  std::vector<double> ref_grad_, ref_w_, ref_f_, ref_volume_;
+  std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
+  double hg_work_ = 0.0;
+  bool tl_ready_ = false;
   bool initialised_ = false;
   bool list_valid_ = false;
   double time_ = 0.0, last_dt_ = 0.0, external_work_ = 0.0, as_work_ = 0.0;

@@ -108,12 +108,14 @@ NUMERICAL_PARAMETERS = (
     Parameter("xsph", False, doc="XSPH position smoothing"),
     Parameter("xsph_epsilon", 0.5, doc="XSPH factor", low=0.0, high=1.0),
     Parameter("kernel_correction", True, doc="corrected kernel gradients (Bonet-Lok)"),
+    Parameter("formulation", "updated", doc="updated- or total-Lagrangian SPH", choices=("updated", "total")),
+    Parameter("hourglass_alpha", 1.0, doc="total-Lagrangian hourglass penalty (0 = off)", low=0.0, high=100.0),
     Parameter("threads", 0, doc="OpenMP threads (0 = all available)", low=0),
     Parameter("frames", 40, doc="particle-field frames written to results.h5", low=1),
 )
 
 SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "xsph",
-                      "xsph_epsilon", "kernel_correction")
+                      "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha")
 
 
 @dataclass
