@@ -1,5 +1,5 @@
 """Slow physical validation (``make validate``): the oscillating plate's period against thin-plate
-theory at H/dx = 5, 10, 20."""
+theory at H/dx = 5, 10, 20 (the case's default, total-Lagrangian, formulation)."""
 import pytest
 
 from sphimpact import theory
@@ -23,8 +23,8 @@ def plate_ratio(h_over_dx, tmp_path_factory):
     return _results[h_over_dx]["period_ratio"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured period ratio 1.103 at H/dx = 10 (first-order convergence: "
-                                        "1.056 at H/dx = 20); the 5 % target is not yet met")
+@pytest.mark.xfail(strict=True, reason="measured period ratio 1.060 at H/dx = 10 (total-Lagrangian; 1.103 "
+                                        "updated-Lagrangian); the 5 % target is not yet met")
 def test_plate_period_within_5_percent_at_h_over_dx_10(tmp_path_factory):
     assert abs(plate_ratio(10, tmp_path_factory) - 1.0) < 0.05
 
@@ -33,4 +33,4 @@ def test_plate_period_converges_with_resolution(tmp_path_factory):
     e5 = abs(plate_ratio(5, tmp_path_factory) - 1.0)
     e20 = abs(plate_ratio(20, tmp_path_factory) - 1.0)
     assert e20 < e5
-    assert e20 < 0.06  # measured 0.056
+    assert e20 < 0.05

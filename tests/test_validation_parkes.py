@@ -36,6 +36,8 @@ def test_default_case_is_converged_in_tip_deflection(tmp_path_factory):
     assert abs(w20 - w10) / w20 < 0.05
 
 
+@pytest.mark.xfail(strict=True, reason="measured at H/dx = 10: W_f / theory 1.065, 1.022, 1.040 and t1 / theory "
+                                        "1.65, 0.80, 0.52 at R = 10, 41, 165: closest at R = 41, not monotone")
 def test_higher_energy_ratio_moves_sph_towards_theory(tmp_path_factory):
     # sigma0 scaled by 4 and 1/4 with V0 by sqrt(sigma0) keeps W_f / L (and the mass ratio): the
     # energy ratio goes ~10, ~40, ~160. Rigid-plastic theory neglects elastic energy, a share of
@@ -44,4 +46,4 @@ def test_higher_energy_ratio_moves_sph_towards_theory(tmp_path_factory):
             for f in (4.0, 1.0, 0.25)]
     errors = [abs(s["final_tip_deflection_ratio"] - 1.0) for s in runs]
     assert runs[0]["energy_ratio"] < runs[1]["energy_ratio"] < runs[2]["energy_ratio"]
-    assert errors[2] < errors[0]
+    assert errors[0] > errors[1] > errors[2]

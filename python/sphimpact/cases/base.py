@@ -114,6 +114,16 @@ NUMERICAL_PARAMETERS = (
     Parameter("frames", 40, doc="particle-field frames written to results.h5", low=1),
 )
 
+def numerical_parameters(**defaults) -> tuple:
+    """NUMERICAL_PARAMETERS with some defaults changed (a case's own choice, documented there)."""
+    import dataclasses
+    unknown = set(defaults) - {q.name for q in NUMERICAL_PARAMETERS}
+    if unknown:
+        raise KeyError(f"not numerical parameters: {sorted(unknown)}")
+    return tuple(dataclasses.replace(q, default=defaults[q.name]) if q.name in defaults else q
+                 for q in NUMERICAL_PARAMETERS)
+
+
 SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "xsph",
                       "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha")
 

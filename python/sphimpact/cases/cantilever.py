@@ -33,19 +33,22 @@ import numpy as np
 from .. import diagnostics, lattice, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial, J2Material
-from .base import NUMERICAL_PARAMETERS, Case, Parameter, ParameterError, require_whole_multiples
+from .base import Case, Parameter, ParameterError, numerical_parameters, require_whole_multiples
 from .runner import energy_error, make_simulation, run_case, write_summary
 
 
-# Artificial stress is off by default here: measured on the default case at H/dx = 10, eps = 0.3
+# Artificial stress is off by default here (numerical_parameters(as_epsilon=0) below): measured on
+# the default case at H/dx = 10, eps = 0.3
 # did work equal to 30 % of the input energy by the end of the run and kept plastic flow going after
 # the beam had come to rest (plastic work 1.04 J from a 0.9 J impact; the final tip deflection 12 %
 # over theory), while eps = 0 kept the balance physical (plastic work 0.84 J, deflection 2 % over).
 # Bending keeps half of every section in tension, where the artificial stress acts all the time.
-NO_ARTIFICIAL_STRESS = Parameter("as_epsilon", 0.0, doc="artificial stress factor (0 = off)", low=0.0, high=1.0)
 
 
-T_END_FACTOR = 2.5  # run to 2.5 T: past the plastic response, with an elastic period or so left
+# Default end time: 1.7 T (the beam has come to rest plastically by 1.2-1.7 T in the runs measured)
+# plus 1.25 elastic periods, so the permanent deflection is read over at least one full period of
+# the elastic vibration that is left (steel: the period, 25 ms, exceeds T = 16 ms).
+REST_FACTOR, ELASTIC_PERIODS = 1.7, 1.25
 
 
 def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx) -> tuple:
@@ -74,12 +77,12 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx) -> tuple:
         Parameter("plane", "stress", "", "2D idealisation", choices=("stress", "strain")),
         Parameter("elastic", False, "", "switch yield off (elastic reference runs)"),
         Parameter("dx", dx, "m", "particle spacing", **pos),
-        Parameter("t_end", 0.0, "s", f"end time (0: {T_END_FACTOR:g} T, T = G V0 L / M0 Parkes' response time)",
-                  low=0.0),
+        Parameter("t_end", 0.0, "s", f"end time (0: {REST_FACTOR:g} T + {ELASTIC_PERIODS:g} elastic periods, "
+                  "T = G V0 L / M0 Parkes' response time)", low=0.0),
         Parameter("hinge_rate_threshold", 0.0, "1/s",
                   "section-averaged plastic strain rate that marks a hinge (0: 0.01 V0 / H)", low=0.0),
         Parameter("series", 2000, "", "time-series samples over the run", low=10),
-    ) + tuple(NO_ARTIFICIAL_STRESS if q.name == "as_epsilon" else q for q in NUMERICAL_PARAMETERS)
+    ) + numerical_parameters(as_epsilon=0.0)
 
 
 def plastic_moment(p: dict) -> float:
@@ -129,7 +132,7 @@ def resolve_defaults(p: dict) -> dict:
                              f"got {p['striker_length']:g} m")
     T = parkes_theory(p).response_time
     if p["t_end"] == 0.0:
-        p["t_end"] = T_END_FACTOR * T
+        p["t_end"] = REST_FACTOR * T + ELASTIC_PERIODS * elastic_period(p)
     if p["hinge_rate_threshold"] == 0.0:
         p["hinge_rate_threshold"] = 0.01 * p["V0"] / p["H"]
     return p

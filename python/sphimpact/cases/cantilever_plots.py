@@ -98,7 +98,8 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
     b, E0 = p["b"], th.input_energy
     for key, label in (("kinetic_energy", "kinetic"), ("elastic_energy", "elastic"),
                        ("plastic_work", "plastic work"), ("viscous_heat", "artificial viscosity heat"),
-                       ("artificial_stress_work", "artificial stress work")):
+                       ("contact_energy", "contact"), ("artificial_stress_work", "artificial stress work"),
+                       ("hourglass_work", "hourglass work")):
         ax.plot(t / T, series[key] * b / E0, label=label)
     err = (series["total_energy"] - series["total_energy"][0]) * b / E0
     ax.plot(t / T, err, "k:", label="balance error")

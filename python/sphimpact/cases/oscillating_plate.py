@@ -17,7 +17,7 @@ import numpy as np
 from .. import lattice, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import NUMERICAL_PARAMETERS, Case, Parameter, require_whole_multiples
+from .base import Case, Parameter, numerical_parameters, require_whole_multiples
 from .runner import energy_error, make_simulation, run_case, write_summary
 
 PARAMETERS = (
@@ -29,7 +29,11 @@ PARAMETERS = (
     Parameter("dx", 0.002, "m", "particle spacing", low=0.0, low_open=True),
     Parameter("Vf", 0.01, "", "tip velocity factor (tip speed / c)", low=0.0, low_open=True, high=0.2),
     Parameter("t_end", 0.6, "s", "end time", low=0.0, low_open=True),
-) + NUMERICAL_PARAMETERS
+) + numerical_parameters(formulation="total")
+# Total-Lagrangian by default: the plate's strains are small, and the reference-configuration
+# scheme has no tensile instability, so no artificial stress is needed. Measured at H/dx = 10 (t_end
+# 0.6 s): period / theory 1.060 total-Lagrangian (hourglass_alpha 1) against 1.103 updated-Lagrangian
+# (artificial stress 0.3), energy error 3.0e-5 against 1.0e-4, and 1.3x the speed on one thread.
 
 
 def mode_velocity(x: np.ndarray, L: float, Vf: float, c: float) -> np.ndarray:

@@ -25,7 +25,8 @@ UNITS = {"position": "m", "velocity": "m/s", "density": "kg/m^3", "pressure": "P
          "deviatoric_stress": "Pa", "internal_energy": "J/kg", "displacement": "m", "time": "s",
          "kinetic_energy": "J/m", "internal_energy_total": "J/m", "viscous_heat": "J/m",
          "external_work": "J/m", "total_energy": "J/m", "plastic_work": "J/m", "elastic_energy": "J/m",
-         "artificial_stress_work": "J/m", "plastic_strain": "", "kind": "", "body": ""}
+         "artificial_stress_work": "J/m", "hourglass_work": "J/m", "contact_energy": "J/m",
+         "plastic_strain": "", "kind": "", "body": ""}
 
 
 def make_simulation(params: dict, dim: int, spacing: float, plane: str) -> _solver.Simulation:
@@ -55,7 +56,8 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
         row = {"time": s.time, "kinetic_energy": e["kinetic"], "internal_energy_total": e["internal"],
                "viscous_heat": e["viscous_heat"], "external_work": e["external_work"],
                "plastic_work": e["plastic_work"], "elastic_energy": e["elastic"],
-               "artificial_stress_work": e["artificial_stress_work"], "total_energy": e["total"]}
+               "artificial_stress_work": e["artificial_stress_work"], "hourglass_work": e["hourglass_work"],
+               "contact_energy": e["contact"], "total_energy": e["total"]}
         for name, f in probes.items():
             value = f(s)
             row[name] = float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
