@@ -31,7 +31,7 @@ print(f"mass ratio {theory.mass_ratio:.2f}, hinge reaches the root at t1 = {theo
 # %% Particles: the beam's own particles behind the root (x < 0) are the clamp; the striker is a
 # lumped mass on the last two columns, which start at the common velocity of a plastic impact.
 mat = si.J2Material(rho, E, nu, yield_stress=sigma0)
-sim = si.Simulation(dim=2, spacing=dx, plane="stress", as_epsilon=0.0)
+sim = si.Simulation(dim=2, spacing=dx, plane="stress", formulation="total", hourglass_alpha=0.1)
 x = si.lattice.rectangle(-4 * dx, L, -H / 2, H / 2, dx)
 tip = x[:, 0] > L - 2 * dx
 own = rho * dx * dx * tip.sum()                    # kg per metre depth

@@ -20,6 +20,9 @@ def test_default_regimes_match_the_issue():
     assert th.final_tip_deflection / p["L"] == pytest.approx(0.088, rel=0.02)  # W_f / L ~ 0.09
     s = resolved("parkes-steel")
     assert cantilever.energy_ratio(s) == pytest.approx(17.0, rel=0.05)      # ~17: elastic-plastic regime
+    # Both are total-Lagrangian (the updated-Lagrangian root hinge zig-zags and localises; parkes.py).
+    assert (s["formulation"], s["hourglass_alpha"]) == ("total", 0.1)
+    assert (p["formulation"], p["hourglass_alpha"]) == ("total", 0.1)
 
 
 def test_plane_strain_uses_the_von_mises_plastic_moment():

@@ -51,8 +51,9 @@ from .runner import energy_error, make_simulation, run_case, write_summary
 REST_FACTOR, ELASTIC_PERIODS = 1.7, 1.25
 
 
-def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx) -> tuple:
-    """The parameter table of a cantilever case with the given defaults."""
+def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
+    """The parameter table of a cantilever case with the given defaults (``numerics``: changed
+    defaults of the numerical parameters)."""
     pos = dict(low=0.0, low_open=True)
     return (
         Parameter("rho", rho, "kg/m^3", "density", **pos),
@@ -82,7 +83,7 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx) -> tuple:
         Parameter("hinge_rate_threshold", 0.0, "1/s",
                   "section-averaged plastic strain rate that marks a hinge (0: 0.01 V0 / H)", low=0.0),
         Parameter("series", 2000, "", "time-series samples over the run", low=10),
-    ) + numerical_parameters(as_epsilon=0.0)
+    ) + numerical_parameters(**{"as_epsilon": 0.0, **numerics})
 
 
 def plastic_moment(p: dict) -> float:
@@ -257,8 +258,9 @@ def analyse(series: dict, p: dict, centres: np.ndarray) -> dict:
     Arrival: the first time from which the hinge stays within H of the root for 0.05 T (T = G V0 L
     / M0; samples without an active hinge do not break the stay), so an early, passing yield of the
     root by the elastic flexural wave is not taken for the hinge. Arrest (max_hinge_travel): the
-    farthest xi / L the hinge reached before arrival, root samples excluded. Permanent deflection: the mid-value of the tip deflection's
-    oscillation after plastic work has stopped growing (elastic vibration remains).
+    farthest xi / L the hinge reached before arrival, root samples excluded. Permanent deflection:
+    the mid-value of the tip deflection's oscillation after plastic work has stopped growing
+    (elastic vibration remains).
     """
     t = series["time"]
     L, H = p["L"], p["H"]
@@ -330,6 +332,12 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
     }
     figures["final_tip_deflection_ratio"] = figures["final_tip_deflection"] / th.final_tip_deflection
     figures["hinge_arrival_time_ratio"] = figures["hinge_arrival_time"] / th.hinge_arrival_time
+    # Like for like: the SPH hinge counts as arrived within H of the root, and Parkes' hinge passes
+    # xi = L - H at t(xi) = m G V0 xi^2 / (3 M0 (2 G + m xi)), before t1.
+    xi_d = p["L"] - p["H"]
+    t_d = th.m * th.G * th.V0 * xi_d ** 2 / (3 * th.M0 * (2 * th.G + th.m * xi_d))
+    figures["hinge_detection_time_theory"] = t_d
+    figures["hinge_detection_time_ratio"] = figures["hinge_arrival_time"] / t_d
     summary = write_summary(out_dir, case_name, p, figures)
     store_analysis(os.path.join(out_dir, "results.h5"), a, probes.sections.centres)
     from . import cantilever_plots
