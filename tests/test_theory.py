@@ -34,6 +34,9 @@ def test_hinge_position_inverts_the_hinge_time(gamma):
     t = b.m * b.G * b.V0 * xi**2 / (3 * b.M0 * (2 * b.G + b.m * xi))
     np.testing.assert_allclose(b.hinge_position(t), xi, rtol=1e-9)
     assert b.hinge_position(2 * b.response_time) == b.L and b.hinge_position(0.0) == 0.0
+    np.testing.assert_allclose(b.hinge_time(xi), t, rtol=1e-14)
+    np.testing.assert_allclose(b.hinge_position(b.hinge_time(xi)), xi, rtol=1e-9)
+    assert b.hinge_time(b.L) == pytest.approx(b.hinge_arrival_time, rel=1e-13)
 
 
 @pytest.mark.parametrize("gamma", [0.05, 0.5, 3.0])

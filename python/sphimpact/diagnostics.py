@@ -138,50 +138,64 @@ class BeamSections:
         return eta[order], _field(values, self.n, "values")[m][order]
 
 
-def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,
-                         h: float) -> np.ndarray:
-    """Deformation gradient F (n,2,2), dimensionless, by the corrected SPH gradient in the
-    reference configuration: F_i = [sum_j V0_j (x_j - x_i) (x) grad0 W_ij] B0_i with
-    B0_i = [sum_j V0_j (X_j - X_i) (x) grad0 W_ij]^-1.
+class ReferenceGradient:
+    """The corrected SPH gradient of the reference configuration, built once: pairs, kernel
+    gradients and the correction B0 depend on the reference positions only, so a run that samples
+    F many times (the cantilever probes) pays for them once. ``deformation_gradient(position)``
+    gives F (n,2,2), dimensionless:
+    F_i = [sum_j V0_j (x_j - x_i) (x) grad0 W_ij] B0_i,  B0_i = [sum_j V0_j (X_j - X_i) (x) grad0 W_ij]^-1.
 
     Positions in m, ``reference_volume`` (n,) in m^2, ``h`` the smoothing length (m). The correction
     makes F exact for any affine motion wherever B0 exists; where the moment matrix is singular
     (det < 1e-6, e.g. a particle with collinear or no neighbours) the plain gradient is returned.
     """
-    X = np.asarray(reference_position, dtype=float)
-    if X.ndim != 2 or X.shape[1] != 2:
-        raise ValueError(f"reference_position must have shape (n, 2), got {X.shape}")
-    n = X.shape[0]
-    x = _field(position, n, "position")
-    V0 = _field(reference_volume, n, "reference_volume")
-    if x.shape != X.shape:
-        raise ValueError(f"position must have shape {X.shape}, got {x.shape}")
-    if not (np.isfinite(h) and h > 0):
-        raise ValueError(f"h must be a finite value > 0 m, got {h!r}")
-    ker = kernel(kernel_name, 2)
-    pairs = neighbour_pairs(X, ker.support * h)
-    i, j = pairs[:, 0], pairs[:, 1]
-    D = X[j] - X[i]
-    r = np.linalg.norm(D, axis=1)
-    # grad_i W_ij = dW/dr (X_i - X_j)/r; grad_j W_ji is its negative and (x_i - x_j) flips too, so
-    # the pair adds the same tensor g to both ends, weighted by the other particle's volume.
-    g = (-ker.dW(r, h) / r)[:, None] * D  # grad_i W_ij with the sign folded in, 1/m^3
-    dx = x[j] - x[i]
-    outer_x = dx[:, :, None] * g[:, None, :]
-    outer_X = D[:, :, None] * g[:, None, :]
-    A = np.zeros((n, 2, 2))
-    K = np.zeros((n, 2, 2))
-    for a, b in ((i, j), (j, i)):  # two ends of each pair, not a loop over particles
-        np.add.at(A, a, V0[b, None, None] * outer_x)
-        np.add.at(K, a, V0[b, None, None] * outer_X)
-    # Explicit 2x2 inverse; identity where the correction is singular (plain gradient).
-    det = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
-    ok = det >= _DET_MIN
-    B = np.broadcast_to(np.eye(2), (n, 2, 2)).copy()
-    dk = det[ok]
-    B[ok] = np.stack([np.stack([K[ok, 1, 1], -K[ok, 0, 1]], -1),
-                      np.stack([-K[ok, 1, 0], K[ok, 0, 0]], -1)], -2) / dk[:, None, None]
-    return A @ B
+
+    def __init__(self, reference_position, reference_volume, kernel_name: str, h: float):
+        X = np.asarray(reference_position, dtype=float)
+        if X.ndim != 2 or X.shape[1] != 2:
+            raise ValueError(f"reference_position must have shape (n, 2), got {X.shape}")
+        n = X.shape[0]
+        V0 = _field(reference_volume, n, "reference_volume")
+        if not (np.isfinite(h) and h > 0):
+            raise ValueError(f"h must be a finite value > 0 m, got {h!r}")
+        ker = kernel(kernel_name, 2)
+        pairs = neighbour_pairs(X, ker.support * h)
+        self.n, self._i, self._j, self._V0 = n, pairs[:, 0], pairs[:, 1], V0
+        D = X[self._j] - X[self._i]
+        r = np.linalg.norm(D, axis=1)
+        # grad_i W_ij = dW/dr (X_i - X_j)/r; grad_j W_ji is its negative and (x_i - x_j) flips too, so
+        # the pair adds the same tensor g to both ends, weighted by the other particle's volume.
+        self._g = (-ker.dW(r, h) / r)[:, None] * D  # grad_i W_ij with the sign folded in, 1/m^3
+        K = self._pair_sum(D)
+        # Explicit 2x2 inverse; identity where the correction is singular (plain gradient).
+        det = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
+        ok = det >= _DET_MIN
+        B = np.broadcast_to(np.eye(2), (n, 2, 2)).copy()
+        dk = det[ok]
+        B[ok] = np.stack([np.stack([K[ok, 1, 1], -K[ok, 0, 1]], -1),
+                          np.stack([-K[ok, 1, 0], K[ok, 0, 0]], -1)], -2) / dk[:, None, None]
+        self._B = B
+
+    def _pair_sum(self, d) -> np.ndarray:
+        """sum_j V0_j d_ij (x) g_ij per particle, for pair differences d (pairs, 2)."""
+        outer = d[:, :, None] * self._g[:, None, :]
+        out = np.zeros((self.n, 2, 2))
+        for a, b in ((self._i, self._j), (self._j, self._i)):  # two ends of each pair, not a loop over particles
+            np.add.at(out, a, self._V0[b, None, None] * outer)
+        return out
+
+    def deformation_gradient(self, position) -> np.ndarray:
+        x = _field(position, self.n, "position")
+        if x.shape != (self.n, 2):
+            raise ValueError(f"position must have shape {(self.n, 2)}, got {x.shape}")
+        return self._pair_sum(x[self._j] - x[self._i]) @ self._B
+
+
+def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,
+                         h: float) -> np.ndarray:
+    """Deformation gradient F (n,2,2) of one state; see ``ReferenceGradient`` (which to prefer
+    when F is wanted at many states of the same body)."""
+    return ReferenceGradient(reference_position, reference_volume, kernel_name, h).deformation_gradient(position)
 
 
 def green_lagrange_strain(F) -> np.ndarray:

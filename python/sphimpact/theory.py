@@ -99,6 +99,13 @@ class ParkesCantilever:
             1.0 + np.sqrt(1.0 + 8.0 * self.G**2 * self.V0 / (3.0 * self.M0 * self.m * tt)))
         return np.where(t <= 0, 0.0, np.minimum(xi, self.L))
 
+    def hinge_time(self, xi):
+        """Time (s) at which the travelling hinge is at distance xi (m) from the tip,
+        t(xi) = m G V0 xi^2 / (3 M0 (2 G + m xi)); t(L) = t1. Vectorised; the inverse of
+        ``hinge_position`` on [0, L]."""
+        xi = np.asarray(xi, dtype=float)
+        return self.m * self.G * self.V0 * xi ** 2 / (3 * self.M0 * (2 * self.G + self.m * xi))
+
     def tip_deflection(self, t):
         """Tip deflection W (m) at time t (s), constant after T. Vectorised."""
         t = np.asarray(t, dtype=float)

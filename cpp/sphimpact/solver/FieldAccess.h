@@ -48,4 +48,28 @@ Vec<Dim> load_vec(const std::vector<double>& f, std::size_t n, std::size_t i) {
   return v;
 }
 
+/// Monaghan artificial viscosity Pi_ij of an approaching pair (v_ij . x_ij = vx < 0; 0 otherwise):
+/// mu = h vx / (r^2 + eta^2 h^2), Pi = (-alpha c_bar mu + beta mu^2) / rho_bar. Shared by the
+/// updated- and total-Lagrangian force passes.
+inline double monaghan_viscosity(double vx, double r2, double h, double eta2_h2, double alpha, double beta,
+                                 double ci, double cj, double rhoi, double rhoj) {
+  if (!(vx < 0.0)) return 0.0;
+  const double mu = h * vx / (r2 + eta2_h2);
+  const double cbar = 0.5 * (ci + cj);
+  const double rhobar = 0.5 * (rhoi + rhoj);
+  return (-alpha * cbar * mu + beta * mu * mu) / rhobar;
+}
+
+/// Work over a step of a numerical force (artificial stress, hourglass) that derives from no stored
+/// energy: trapezoidal in the force (the kicks use a^n and a^{n+1}) with the half-step velocity,
+/// 0.5 dt sum v . (f_old + f_new). Component-major arrays of n particles and Dim components.
+template <int Dim>
+double trapezoid_work(const std::vector<double>& velocity, const std::vector<double>& force_old,
+                      const std::vector<double>& force_new, std::size_t n, double dt) {
+  double w = 0.0;
+  for (int a = 0; a < Dim; ++a)
+    for (std::size_t i = 0; i < n; ++i) w += velocity[a * n + i] * (force_old[a * n + i] + force_new[a * n + i]);
+  return 0.5 * dt * w;
+}
+
 }  // namespace sphimpact::detail

@@ -342,14 +342,8 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
       Fstress.noalias() += Vj * ((Pi + load_mat<Dim>(tau_B_, N, j)) * gradW);
       // Monaghan artificial viscosity, acting only between approaching particles.
       const Vec<Dim> vij = vi - load_vec<Dim>(p_.velocity, N, j);
-      const double vx = vij.dot(xij);
-      double PI = 0.0;
-      if (vx < 0.0) {
-        const double mu = h * vx / (r2 + eta2);
-        const double cbar = 0.5 * (ci + p_.sound_speed[j]);
-        const double rhobar = 0.5 * (rhoi + p_.density[j]);
-        PI = (-alpha * cbar * mu + beta * mu * mu) / rhobar;
-      }
+      const double PI = monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p_.sound_speed[j], rhoi,
+                                           p_.density[j]);
       const double mj = p_.mass[j];
       Fvisc.noalias() -= (mj * PI) * gradW;
       visc += 0.5 * mj * PI * vij.dot(gradW);
@@ -446,13 +440,8 @@ void Simulation<Dim>::evaluate(double dt) {
   // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
   // apart from the internal energy, trapezoidal in the force (the kicks use a^n and a^{n+1}) with
   // the half-step velocity.
-  if (opt_.as_epsilon > 0.0 && dt > 0.0 && !total_lagrangian()) {
-    double w = 0.0;
-    for (int a = 0; a < Dim; ++a)
-      for (std::size_t i = 0; i < N; ++i)
-        w += p_.velocity[a * N + i] * (art_force_old_[a * N + i] + art_force_[a * N + i]);
-    as_work_ += 0.5 * dt * w;
-  }
+  if (opt_.as_epsilon > 0.0 && dt > 0.0 && !total_lagrangian())
+    as_work_ += trapezoid_work<Dim>(p_.velocity, art_force_old_, art_force_, N, dt);
   art_force_old_ = art_force_;
 }
 

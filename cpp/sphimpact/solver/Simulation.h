@@ -111,7 +111,7 @@ class Simulation {
   // once, then per step F, L = Fdot F^-1, the material update, P = J tau F^-T, and the forces.
   void tl_setup();
   void tl_evaluate(double dt);
-  template <class K> void tl_rates(const K& kernel, double dt);
+  void tl_rates(double dt);
   template <class K> void tl_forces(const K& kernel, double dt);
   bool total_lagrangian() const { return opt_.formulation == Formulation::TotalLagrangian; }
   void contact_forces();    // adds the penalty contact between bodies to force and acceleration

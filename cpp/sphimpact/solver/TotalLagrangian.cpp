@@ -65,8 +65,7 @@ void Simulation<Dim>::tl_setup() {
 }
 
 template <int Dim>
-template <class K>
-void Simulation<Dim>::tl_rates(const K& /*kernel*/, double dt) {
+void Simulation<Dim>::tl_rates(double dt) {
   const std::size_t N = p_.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   // Volumes used by the material update's stress power: V = V0 J (m / rho with rho = rho0 / J).
@@ -146,13 +145,12 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
         const double delta = eps.dot(xij) / r;
         Fh.noalias() += (0.5 * hg * f * V0i * V0j * ref_w_[q] / Xij.squaredNorm() * E * delta / r) * xij;
       }
-      // Monaghan viscosity on the current geometry, between approaching particles.
+      // Monaghan viscosity on the current geometry, between approaching particles in the support.
+      if (r2 >= rs2) continue;
       const Vec<Dim> vij = vi - load_vec<Dim>(p_.velocity, N, j);
-      const double vx = vij.dot(xij);
-      if (vx < 0.0 && r2 < rs2) {
-        const double mu = h * vx / (r2 + eta2);
-        const double PI = (-alpha * 0.5 * (ci + p_.sound_speed[j]) * mu + beta * mu * mu) /
-                          (0.5 * (rhoi + p_.density[j]));
+      const double PI = monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p_.sound_speed[j], rhoi,
+                                           p_.density[j]);
+      if (PI != 0.0) {
         const Vec<Dim> gw = (f * kernel.dW(r, h) / r) * xij;
         const double mj = p_.mass[j];
         Fv.noalias() -= (mj * PI) * gw;
@@ -177,20 +175,11 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
 template <int Dim>
 void Simulation<Dim>::tl_evaluate(double dt) {
   if (!tl_ready_) tl_setup();
-  with_kernel<Dim>(opt_.kernel, [&](auto k) {
-    tl_rates(k, dt);
-    tl_forces(k, dt);
-  });
+  tl_rates(dt);  // gradients are stored per pair: no kernel evaluation here
+  with_kernel<Dim>(opt_.kernel, [&](auto k) { tl_forces(k, dt); });
   // Work of the hourglass forces, trapezoidal in the force with the half-step velocity (as for
   // the artificial stress of the UL solver).
-  if (dt > 0.0) {
-    const std::size_t N = p_.n;
-    double w = 0.0;
-    for (int a = 0; a < Dim; ++a)
-      for (std::size_t i = 0; i < N; ++i)
-        w += p_.velocity[a * N + i] * (hg_force_old_[a * N + i] + hg_force_[a * N + i]);
-    hg_work_ += 0.5 * dt * w;
-  }
+  if (dt > 0.0) hg_work_ += trapezoid_work<Dim>(p_.velocity, hg_force_old_, hg_force_, p_.n, dt);
   hg_force_old_ = hg_force_;
 }
 

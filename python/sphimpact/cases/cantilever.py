@@ -191,9 +191,9 @@ class CantileverProbes:
     def __init__(self, sim, p: dict, tip: np.ndarray, beam: slice):
         self.sim, self.p, self.tip, self.beam = sim, p, tip, beam
         X = sim.get("reference_position")[beam]
-        self.X = X
         self.V0 = p["dx"] ** 2 * np.ones(len(X))  # reference volumes (lattice), m^2
         self.sections = diagnostics.BeamSections(X, p["dx"], 0.0, p["L"])
+        self.gradient = diagnostics.ReferenceGradient(X, self.V0, p["kernel"], p["h_factor"] * p["dx"])
         self.y_tip0 = X[tip, 1].mean()
         # Mid-thickness particles of each section: the row(s) closest to y = 0.
         ymin = np.abs(X[:, 1]).min()
@@ -228,7 +228,7 @@ class CantileverProbes:
         sig = sim.stress()[self.beam]
         # Plane stress: the section's out-of-plane width follows the thickness ratio.
         r = self.sections.resultants(x, vol, sig[:, 0, 0] * lz, sig[:, 1, 1] * lz, sig[:, 0, 1] * lz, p["b"])
-        F = diagnostics.deformation_gradient(self.X, x, self.V0, p["kernel"], p["h_factor"] * p["dx"])
+        F = self.gradient.deformation_gradient(x)
         gamma = diagnostics.engineering_shear_strain(F)
         v = {
             "tip_deflection": -(x[self.tip, 1].mean() - self.y_tip0),   # positive along the impact
@@ -237,7 +237,8 @@ class CantileverProbes:
             "axial_force": r["axial_force"],
             "section_plastic_strain": self.sections.average(g("plastic_strain"), self.V0),
             "centroid_deflection": -r["centroid"][:, 1],
-            "shear_strain_mid": self.sections.average(np.where(self.mid, gamma, 0.0), self.mid * self.V0 + 1e-300),
+            # Mid-thickness rows only: zero weight elsewhere (every section has its mid rows).
+            "shear_strain_mid": self.sections.average(gamma, self.mid * self.V0),
         }
         for name, k in self.station_index.items():
             v[f"shear_strain_{name}"] = self.sections.profile(k, x, gamma)[1]
@@ -313,10 +314,7 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
     stats = series.pop("_stats")
     th = parkes_theory(p)
     a = analyse(series, p, probes.sections.centres)
-    final = {"position": sim.get("position"), "plastic_strain": sim.get("plastic_strain"),
-             "reference_position": sim.get("reference_position")}
-    figures_shear = {"plastic_shear_zone_length": plastic_shear_zone(series["shear_strain_mid"][-1], p,
-                                                                   probes.sections.centres)}
+    final = {"position": sim.get("position"), "plastic_strain": sim.get("plastic_strain")}
     figures = {
         "mass_ratio": th.mass_ratio, "energy_ratio": energy_ratio(p), "plastic_moment": plastic_moment(p),
         "response_time_theory": th.response_time, "elastic_period": elastic_period(p),
@@ -324,7 +322,7 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
         "final_tip_deflection": a["final_tip_deflection"], "final_tip_deflection_theory": th.final_tip_deflection,
         "max_hinge_travel": a["max_hinge_travel"],
         "rest_time": a["rest_time"], "rest_span": a["rest_span"],
-        **figures_shear,
+        "plastic_shear_zone_length": plastic_shear_zone(series["shear_strain_mid"][-1], p, probes.sections.centres),
         "plastic_work": float(series["plastic_work"][-1]) * p["b"],
         "input_energy": th.input_energy,
         "energy_error": energy_error(series),
@@ -332,10 +330,9 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
     }
     figures["final_tip_deflection_ratio"] = figures["final_tip_deflection"] / th.final_tip_deflection
     figures["hinge_arrival_time_ratio"] = figures["hinge_arrival_time"] / th.hinge_arrival_time
-    # Like for like: the SPH hinge counts as arrived within H of the root, and Parkes' hinge passes
-    # xi = L - H at t(xi) = m G V0 xi^2 / (3 M0 (2 G + m xi)), before t1.
-    xi_d = p["L"] - p["H"]
-    t_d = th.m * th.G * th.V0 * xi_d ** 2 / (3 * th.M0 * (2 * th.G + th.m * xi_d))
+    # Like for like: the SPH hinge counts as arrived within H of the root, which Parkes' hinge
+    # passes before t1.
+    t_d = float(th.hinge_time(p["L"] - p["H"]))
     figures["hinge_detection_time_theory"] = t_d
     figures["hinge_detection_time_ratio"] = figures["hinge_arrival_time"] / t_d
     summary = write_summary(out_dir, case_name, p, figures)
