@@ -18,15 +18,24 @@ namespace {
 using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
 using IntArray = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>;
 
+// Copies are in creation (id) order, whatever order the solver stores the particles in (it re-sorts
+// them for cache locality): row k of a copy is the particle with id k. Views show the storage order.
 template <int Dim>
 py::array field_array(Simulation<Dim>& sim, const std::string& name, bool copy, py::handle base) {
   auto& p = sim.particles();
   const std::size_t n = p.n;
+  const std::int64_t* id = p.id.data();
   if (name == "kind" || name == "body" || name == "id") {
     if (!copy) throw std::invalid_argument("integer fields are available as copies only");
-    if (name == "id") return py::array_t<std::int64_t>(static_cast<py::ssize_t>(n), p.id.data());
+    if (name == "id") {
+      py::array_t<std::int64_t> out(static_cast<py::ssize_t>(n));
+      for (std::size_t i = 0; i < n; ++i) out.mutable_data()[id[i]] = id[i];
+      return std::move(out);
+    }
     const auto& v = name == "kind" ? p.kind : p.body;
-    return py::array_t<std::int32_t>(static_cast<py::ssize_t>(n), v.data());
+    py::array_t<std::int32_t> out(static_cast<py::ssize_t>(n));
+    for (std::size_t i = 0; i < n; ++i) out.mutable_data()[id[i]] = v[i];
+    return std::move(out);
   }
   auto f = p.field(name);
   const py::ssize_t N = static_cast<py::ssize_t>(n), C = f.components;
@@ -39,7 +48,7 @@ py::array field_array(Simulation<Dim>& sim, const std::string& name, bool copy, 
     py::array_t<double> out(shape);
     double* o = out.mutable_data();
     for (py::ssize_t i = 0; i < N; ++i)
-      for (py::ssize_t c = 0; c < C; ++c) o[i * C + c] = data[c * N + i];
+      for (py::ssize_t c = 0; c < C; ++c) o[id[i] * C + c] = data[c * N + i];
     return std::move(out);
   }
   return py::array_t<double>(shape, strides, data, base);
@@ -69,8 +78,8 @@ void set_field(Simulation<Dim>& sim, const std::string& name, DoubleArray values
   const double* v = values.data();
   for (py::ssize_t i = 0; i < N * C; ++i)
     if (!std::isfinite(v[i])) throw std::invalid_argument("field '" + name + "' must be finite");
-  for (py::ssize_t i = 0; i < N; ++i)
-    for (py::ssize_t c = 0; c < C; ++c) (*f.data)[c * N + i] = v[i * C + c];
+  for (py::ssize_t i = 0; i < N; ++i)  // row k of values is the particle with id k (creation order)
+    for (py::ssize_t c = 0; c < C; ++c) (*f.data)[c * N + i] = v[p.id[i] * C + c];
   sim.state_modified();
 }
 
@@ -129,10 +138,23 @@ void bind_simulation(py::module_& m, const char* name) {
         d["total"] = e.total();
         return d;
       })
+      .def("timings", [](const S& s) {
+        const PhaseTimes& t = s.timings();
+        py::dict d;
+        d["neighbour_search"] = t.neighbour_search; d["gradients"] = t.gradients; d["material"] = t.material;
+        d["forces"] = t.forces; d["total"] = t.total;
+        return d;
+      })
+      .def("reset_timings", &S::reset_timings)
       .def_property_readonly("time", &S::time)
       .def_property_readonly("last_dt", &S::last_dt)
       .def_property_readonly("step_count", &S::step_count)
       .def_property_readonly("rebuild_count", &S::rebuild_count)
+      .def_property_readonly("reorder_count", &S::reorder_count)
+      .def("storage_ids", [](const S& s) {
+        const auto& id = s.particles().id;
+        return py::array_t<std::int64_t>(static_cast<py::ssize_t>(id.size()), id.data());
+      }, "Ids of the particles in storage order (the row order of views).")
       .def_property_readonly("correction_fallbacks", &S::correction_fallbacks)
       .def_property_readonly("pair_count", &S::pair_count)
       .def_property_readonly("contact_candidate_count", &S::contact_candidate_count)
@@ -212,6 +234,7 @@ void bind_solver(py::module_& m) {
                       else throw std::invalid_argument("formulation must be 'updated' or 'total', got '" + s + "'");
                     })
       .def_readwrite("contact_distance_factor", &SolverOptions::contact_distance_factor)
+      .def_readwrite("reorder", &SolverOptions::reorder)
       .def_property_readonly("h", &SolverOptions::h)
       .def("validate", &SolverOptions::validate);
 

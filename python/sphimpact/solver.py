@@ -3,11 +3,16 @@
 The hot loop is C++: ``step(n)`` and ``run(t_end, ...)`` hand whole stretches of steps to the core
 and come back to Python only at output times.
 
-Particle data: ``get(name)`` returns a **copy** (safe to keep). ``view(name)`` returns a **view** on
-the solver's own arrays: it sees every later step, and while it (or any slice of it) is alive the
-particle arrays are pinned, so adding a body raises instead of leaving the view dangling. Views are
-read-only unless ``writable=True``; a writable view marks the state as modified, so the next step
-re-evaluates pressures, corrections and forces from what was written.
+Particle data: ``get(name)`` returns a **copy** (safe to keep), row k being the particle with id k,
+i.e. the k-th particle added (creation order), and ``set`` takes rows in the same order. The solver
+stores particles re-sorted along a space-filling curve for cache locality (option ``reorder``,
+default on: the updated-Lagrangian solver re-sorts at neighbour-list rebuilds, the total-Lagrangian
+one once at its first step). ``view(name)`` returns a **view** on the solver's own arrays, in that
+*storage* order (``storage_ids()`` gives the id of each row): it sees every later step, and while it
+(or any slice of it) is alive the particle arrays are pinned, so adding a body raises instead of
+leaving the view dangling, and the solver does not re-sort. Views are read-only unless
+``writable=True``; a writable view marks the state as modified, so the next step re-evaluates
+pressures, corrections and forces from what was written.
 """
 from __future__ import annotations
 
@@ -24,7 +29,7 @@ KINDS = {"free": 0, "fixed": 1, "prescribed": 2}
 _OPTION_NAMES = ("plane", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "av_alpha", "av_beta",
                  "av_eta", "as_epsilon", "as_exponent", "xsph", "xsph_epsilon", "kernel_correction",
                  "correction_threshold", "skin_factor", "speed_limit", "contact_modulus",
-                 "contact_distance_factor", "formulation", "hourglass_alpha")
+                 "contact_distance_factor", "formulation", "hourglass_alpha", "reorder")
 
 
 def set_num_threads(n: int) -> None:
@@ -77,7 +82,8 @@ class Simulation:
     contact_distance_factor (contact distance / dx, 1), formulation (``"updated"``-Lagrangian,
     default, or ``"total"``-Lagrangian: neighbours and gradients fixed in the reference
     configuration, no tensile instability, artificial stress not applied) and hourglass_alpha
-    (total-Lagrangian hourglass penalty, Ganzenmueller 2015, 1; 0 = off).
+    (total-Lagrangian hourglass penalty, Ganzenmueller 2015, 1; 0 = off), reorder (re-sort the
+    storage along a Morton curve for cache locality, on; copies are in creation order either way).
     """
 
     def __init__(self, dim: int = 2, **options):
@@ -201,6 +207,26 @@ class Simulation:
         in J (2D: J per metre of depth)."""
         return self._core.energies()
 
+    def storage_ids(self) -> np.ndarray:
+        """Id (creation index) of the particle in each row of a view."""
+        return self._core.storage_ids()
+
+    @property
+    def reorder_count(self) -> int:
+        """How many times the solver re-sorted its storage."""
+        return self._core.reorder_count
+
+    def timings(self) -> dict:
+        """Wall time, s, spent in each phase of the steps taken since the start or the last
+        ``reset_timings()``: neighbour_search (cell lists, displacement checks, the total-Lagrangian
+        reference list), gradients (pass 1: correction and velocity gradient, or F and L), material
+        (stress update, EOS, plasticity), forces (pass 2 and contact) and total (whole steps; the rest
+        is the time step, integration and bookkeeping). Measured with a steady clock, ~10 reads a step."""
+        return self._core.timings()
+
+    def reset_timings(self) -> None:
+        self._core.reset_timings()
+
     field_names = tuple(_core.Simulation2D.field_names) + ("kind", "body", "id")
 
     def get(self, name: str) -> np.ndarray:
@@ -210,7 +236,8 @@ class Simulation:
         return self._core.get(name)
 
     def view(self, name: str, writable: bool = False) -> np.ndarray:
-        """A live view of a float particle field (no copy); see the module docstring for its rules."""
+        """A live view of a float particle field (no copy), rows in storage order (``storage_ids()``);
+        see the module docstring for its rules."""
         self._check_field(name)
         arr = self._core._view(name, _Pin(self._core))
         if writable:

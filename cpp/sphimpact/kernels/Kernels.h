@@ -5,12 +5,24 @@
 // Every kernel is W(r, h) = sigma_d / h^d * w(q), q = r / h, with compact support q < support().
 // dW returns dW/dr (a scalar; the gradient is dW * r_vec / r). Normalisations are chosen so that
 // the integral of W over R^d is 1; the tests check it numerically in 1D, 2D and 3D.
+// q = r * (1 / h) and sigma / h^d are written so that, inlined into a pair loop with h fixed, the
+// compiler hoists the divisions out of the loop (a division per pair is ~15 cycles of latency).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
 namespace sphimpact {
 
 constexpr double kPi = 3.14159265358979323846;
+
+/// x^N for a small non-negative integer N by repeated multiplication: std::pow(double, int) calls
+/// the general libm pow, which cost 13 % of a total-Lagrangian step when the kernels used it.
+template <int N>
+constexpr double ipow(double x) {
+  static_assert(N >= 0, "non-negative powers only");
+  if constexpr (N == 0) return 1.0;
+  else return ipow<N - 1>(x) * x;
+}
 
 /// Cubic B-spline M4 (Monaghan & Lattanzio 1985), support 2h.
 ///   w(q) = 1 - 3/2 q^2 + 3/4 q^3 (0<=q<1),  1/4 (2-q)^3 (1<=q<2),  0 otherwise.
@@ -21,17 +33,18 @@ struct CubicSpline {
   static constexpr double sigma() {
     return Dim == 1 ? 2.0 / 3.0 : (Dim == 2 ? 10.0 / (7.0 * kPi) : 1.0 / kPi);
   }
+  // Branch-free: with t = (2 - q)+ and u = (1 - q)+, w = (t^3 - 4 u^3) / 4 and dw/dq = -3/4 (t^2 - 4 u^2)
+  // (the B-spline as a sum of truncated powers). Which piece a pair falls in is unpredictable, and a
+  // mispredicted branch per pair costs more than the extra terms.
   static double W(double r, double h) {
-    const double q = r / h, f = sigma() / std::pow(h, Dim);
-    if (q < 1.0) return f * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-    if (q < 2.0) { const double t = 2.0 - q; return f * 0.25 * t * t * t; }
-    return 0.0;
+    const double q = r * (1.0 / h), f = sigma() / ipow<Dim>(h);
+    const double t = std::max(2.0 - q, 0.0), u = std::max(1.0 - q, 0.0);
+    return 0.25 * f * (t * t * t - 4.0 * u * u * u);
   }
   static double dW(double r, double h) {
-    const double q = r / h, f = sigma() / std::pow(h, Dim + 1);
-    if (q < 1.0) return f * (-3.0 * q + 2.25 * q * q);
-    if (q < 2.0) { const double t = 2.0 - q; return -f * 0.75 * t * t; }
-    return 0.0;
+    const double q = r * (1.0 / h), f = sigma() / ipow<Dim + 1>(h);
+    const double t = std::max(2.0 - q, 0.0), u = std::max(1.0 - q, 0.0);
+    return -0.75 * f * (t * t - 4.0 * u * u);
   }
 };
 
@@ -44,17 +57,16 @@ struct WendlandC2 {
   static constexpr double sigma() {
     return Dim == 1 ? 5.0 / 8.0 : (Dim == 2 ? 7.0 / (4.0 * kPi) : 21.0 / (16.0 * kPi));
   }
+  // Branch-free: t = (1 - q/2)+ vanishes outside the support.
   static double W(double r, double h) {
-    const double q = r / h;
-    if (q >= 2.0) return 0.0;
-    const double t = 1.0 - 0.5 * q, f = sigma() / std::pow(h, Dim);
+    const double q = r * (1.0 / h);
+    const double t = std::max(1.0 - 0.5 * q, 0.0), f = sigma() / ipow<Dim>(h);
     if constexpr (Dim == 1) return f * t * t * t * (1.5 * q + 1.0);
     else return f * t * t * t * t * (2.0 * q + 1.0);
   }
   static double dW(double r, double h) {
-    const double q = r / h;
-    if (q >= 2.0) return 0.0;
-    const double t = 1.0 - 0.5 * q, f = sigma() / std::pow(h, Dim + 1);
+    const double q = r * (1.0 / h);
+    const double t = std::max(1.0 - 0.5 * q, 0.0), f = sigma() / ipow<Dim + 1>(h);
     // d/dq: 1D -3 q t^2;  2D/3D -5 q t^3.
     if constexpr (Dim == 1) return f * (-3.0 * q * t * t);
     else return f * (-5.0 * q * t * t * t);
@@ -70,23 +82,18 @@ struct QuinticSpline {
   static constexpr double sigma() {
     return Dim == 1 ? 1.0 / 120.0 : (Dim == 2 ? 7.0 / (478.0 * kPi) : 1.0 / (120.0 * kPi));
   }
+  // Branch-free truncated powers: a = (3 - q)+, b = (2 - q)+, c = (1 - q)+.
   static double W(double r, double h) {
-    const double q = r / h;
-    if (q >= 3.0) return 0.0;
-    const double a = 3.0 - q, b = 2.0 - q, c = 1.0 - q;
-    double w = a * a * a * a * a;
-    if (q < 2.0) w -= 6.0 * b * b * b * b * b;
-    if (q < 1.0) w += 15.0 * c * c * c * c * c;
-    return sigma() / std::pow(h, Dim) * w;
+    const double q = r * (1.0 / h);
+    const double a = std::max(3.0 - q, 0.0), b = std::max(2.0 - q, 0.0), c = std::max(1.0 - q, 0.0);
+    const double a2 = a * a, b2 = b * b, c2 = c * c;
+    return sigma() / ipow<Dim>(h) * (a2 * a2 * a - 6.0 * b2 * b2 * b + 15.0 * c2 * c2 * c);
   }
   static double dW(double r, double h) {
-    const double q = r / h;
-    if (q >= 3.0) return 0.0;
-    const double a = 3.0 - q, b = 2.0 - q, c = 1.0 - q;
-    double w = -5.0 * a * a * a * a;
-    if (q < 2.0) w += 30.0 * b * b * b * b;
-    if (q < 1.0) w -= 75.0 * c * c * c * c;
-    return sigma() / std::pow(h, Dim + 1) * w;
+    const double q = r * (1.0 / h);
+    const double a = std::max(3.0 - q, 0.0), b = std::max(2.0 - q, 0.0), c = std::max(1.0 - q, 0.0);
+    const double a2 = a * a, b2 = b * b, c2 = c * c;
+    return sigma() / ipow<Dim + 1>(h) * (-5.0 * a2 * a2 + 30.0 * b2 * b2 - 75.0 * c2 * c2);
   }
 };
 

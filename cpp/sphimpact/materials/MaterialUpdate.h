@@ -63,7 +63,7 @@ MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, 
     t.S = S0 + dt * (2.0 * G * dev + W * S0 - S0 * W);
     t.S -= t.S.trace() / 3.0 * Eigen::Matrix3d::Identity();  // exactly deviatoric before the return
     t.ret = radial_return(str, G, dt, mp.plastic_strain, mp.plastic_work, t.S);
-    t.lz = lz_n * std::exp(dt * dzz);
+    t.lz = dzz == 0.0 ? lz_n : lz_n * std::exp(dt * dzz);  // plane strain and 3D: no libm call
     t.p = eos.pressure(rho / t.lz, mp.internal_energy);
     return t;
   };

@@ -5,6 +5,7 @@
 //
 // Ownership: the ParticleStore owns every array. The arrays are reallocated only by append(), which
 // refuses while Python views of them are alive (pin count > 0), so a view can never dangle.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
@@ -60,43 +61,40 @@ struct ParticleStore {
   int pins = 0;               // live Python views; append() refuses while > 0
   std::int64_t next_id = 0;   // ids are never reused, whatever reordering does to indices
 
+  /// Visit every float field as f(name, vector, components), in the order of field_names(). The one
+  /// list of fields: lookup by name, growth and reordering all go through it.
+  template <class F>
+  void for_each_field(F&& f) {
+    f("position", position, Dim); f("reference_position", reference_position, Dim);
+    f("velocity", velocity, Dim); f("prescribed_velocity", prescribed_velocity, Dim);
+    f("mass", mass, 1); f("density", density, 1); f("thickness_ratio", thickness_ratio, 1);
+    f("deviatoric_stress", deviatoric_stress, kSym); f("internal_energy", internal_energy, 1);
+    f("viscous_heat", viscous_heat, 1); f("pressure", pressure, 1); f("sound_speed", sound_speed, 1);
+    f("acceleration", acceleration, Dim); f("force", force, Dim);
+    f("velocity_gradient", velocity_gradient, Dim * Dim); f("correction", correction, Dim * Dim);
+    f("xsph_velocity", xsph_velocity, Dim); f("plastic_strain", plastic_strain, 1);
+    f("plastic_work", plastic_work, 1); f("added_mass", added_mass, 1);
+    f("plastic_strain_rate", plastic_strain_rate, 1); f("flow_stress", flow_stress, 1);
+    f("deformation_gradient", deformation_gradient, Dim * Dim);
+  }
+
   /// A named float field and its component count, for bindings and writers.
   struct FieldRef {
     std::vector<double>* data = nullptr;
     int components = 0;
   };
   FieldRef field(const std::string& name) {
-    if (name == "position") return {&position, Dim};
-    if (name == "reference_position") return {&reference_position, Dim};
-    if (name == "velocity") return {&velocity, Dim};
-    if (name == "prescribed_velocity") return {&prescribed_velocity, Dim};
-    if (name == "mass") return {&mass, 1};
-    if (name == "density") return {&density, 1};
-    if (name == "thickness_ratio") return {&thickness_ratio, 1};
-    if (name == "deviatoric_stress") return {&deviatoric_stress, kSym};
-    if (name == "internal_energy") return {&internal_energy, 1};
-    if (name == "viscous_heat") return {&viscous_heat, 1};
-    if (name == "pressure") return {&pressure, 1};
-    if (name == "sound_speed") return {&sound_speed, 1};
-    if (name == "acceleration") return {&acceleration, Dim};
-    if (name == "force") return {&force, Dim};
-    if (name == "velocity_gradient") return {&velocity_gradient, Dim * Dim};
-    if (name == "correction") return {&correction, Dim * Dim};
-    if (name == "xsph_velocity") return {&xsph_velocity, Dim};
-    if (name == "plastic_strain") return {&plastic_strain, 1};
-    if (name == "plastic_work") return {&plastic_work, 1};
-    if (name == "added_mass") return {&added_mass, 1};
-    if (name == "plastic_strain_rate") return {&plastic_strain_rate, 1};
-    if (name == "flow_stress") return {&flow_stress, 1};
-    if (name == "deformation_gradient") return {&deformation_gradient, Dim * Dim};
-    throw std::invalid_argument("unknown particle field '" + name + "'");
+    FieldRef out;
+    for_each_field([&](const char* nm, std::vector<double>& v, int c) {
+      if (name == nm) out = {&v, c};
+    });
+    if (!out.data) throw std::invalid_argument("unknown particle field '" + name + "'");
+    return out;
   }
   static std::vector<std::string> field_names() {
-    return {"position", "reference_position", "velocity", "prescribed_velocity", "mass", "density",
-            "thickness_ratio", "deviatoric_stress", "internal_energy", "viscous_heat", "pressure",
-            "sound_speed", "acceleration", "force", "velocity_gradient", "correction", "xsph_velocity",
-            "plastic_strain", "plastic_work", "added_mass", "plastic_strain_rate", "flow_stress",
-            "deformation_gradient"};
+    std::vector<std::string> names;
+    ParticleStore<Dim>().for_each_field([&](const char* nm, std::vector<double>&, int) { names.push_back(nm); });
+    return names;
   }
 
   double* comp(std::vector<double>& f, int c) { return f.data() + static_cast<std::size_t>(c) * n; }
@@ -110,24 +108,45 @@ struct ParticleStore {
       throw std::runtime_error("cannot add particles while " + std::to_string(pins) +
                                " view(s) of the particle arrays are alive; delete the views first");
     const std::size_t old = n, nn = n + add;
-    auto grow = [&](std::vector<double>& f, int ncomp) {
+    for_each_field([&](const char*, std::vector<double>& f, int ncomp) {
       std::vector<double> g(static_cast<std::size_t>(ncomp) * nn, 0.0);
       for (int c = 0; c < ncomp; ++c)
         for (std::size_t i = 0; i < old; ++i) g[c * nn + i] = f[c * old + i];
       f.swap(g);
-    };
-    grow(position, Dim); grow(reference_position, Dim); grow(velocity, Dim);
-    grow(prescribed_velocity, Dim); grow(mass, 1); grow(density, 1); grow(thickness_ratio, 1);
-    grow(deviatoric_stress, kSym); grow(internal_energy, 1); grow(viscous_heat, 1);
-    grow(pressure, 1); grow(sound_speed, 1); grow(acceleration, Dim); grow(force, Dim);
-    grow(velocity_gradient, Dim * Dim); grow(correction, Dim * Dim); grow(xsph_velocity, Dim);
-    grow(plastic_strain, 1); grow(plastic_work, 1); grow(added_mass, 1); grow(plastic_strain_rate, 1);
-    grow(flow_stress, 1); grow(deformation_gradient, Dim * Dim);
+    });
     kind.resize(nn, static_cast<std::int32_t>(ParticleKind::Free));
     body.resize(nn, -1);
     id.resize(nn);
     for (std::size_t i = old; i < nn; ++i) id[i] = next_id++;
     n = nn;
+  }
+
+  /// Reorder the particles: the particle at index order[k] moves to index k (order is a permutation
+  /// of 0..n-1). Every field moves with it, ids included, so identities survive. In place for the
+  /// caller (a live view keeps its memory but would see other particles: the solver does not reorder
+  /// while the store is pinned).
+  void permute(const std::vector<std::uint32_t>& order) {
+    if (order.size() != n) throw std::invalid_argument("permute: order must list every particle once");
+    std::vector<double> tmp;
+    for_each_field([&](const char*, std::vector<double>& f, int ncomp) { permute_field(f, ncomp, order, tmp); });
+    auto permute_int = [&](auto& v) {
+      auto g = v;
+      for (std::size_t k = 0; k < n; ++k) g[k] = v[order[k]];
+      v.swap(g);
+    };
+    permute_int(kind);
+    permute_int(body);
+    permute_int(id);
+  }
+
+  /// Reorder one component-major array of ncomp components the same way (for solver-side state).
+  void permute_field(std::vector<double>& f, int ncomp, const std::vector<std::uint32_t>& order,
+                     std::vector<double>& tmp) const {
+    if (f.empty()) return;
+    tmp.resize(f.size());
+    for (int c = 0; c < ncomp; ++c)
+      for (std::size_t k = 0; k < n; ++k) tmp[c * n + k] = f[c * n + order[k]];
+    std::copy(tmp.begin(), tmp.end(), f.begin());  // keep f's buffer: a view of it stays valid
   }
 };
 

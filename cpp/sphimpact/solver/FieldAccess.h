@@ -2,6 +2,7 @@
 // Load and store one particle's vectors and tensors from the component-major field arrays
 // (field[c * n + i]); shared by the solver's passes. Internal to the solver.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -49,15 +50,19 @@ Vec<Dim> load_vec(const std::vector<double>& f, std::size_t n, std::size_t i) {
 }
 
 /// Monaghan artificial viscosity Pi_ij of an approaching pair (v_ij . x_ij = vx < 0; 0 otherwise):
-/// mu = h vx / (r^2 + eta^2 h^2), Pi = (-alpha c_bar mu + beta mu^2) / rho_bar. Shared by the
-/// updated- and total-Lagrangian force passes.
+/// mu = h min(vx, 0) / (r^2 + eta^2 h^2), Pi = (-alpha c_bar mu + beta mu^2) / rho_bar. Shared by
+/// the updated- and total-Lagrangian force passes. Branch-free on purpose: whether a pair approaches
+/// is a coin toss to the branch predictor, and a mispredicted branch per pair cost more than the
+/// arithmetic (mu = 0 gives Pi = 0 exactly).
 inline double monaghan_viscosity(double vx, double r2, double h, double eta2_h2, double alpha, double beta,
                                  double ci, double cj, double rhoi, double rhoj) {
-  if (!(vx < 0.0)) return 0.0;
-  const double mu = h * vx / (r2 + eta2_h2);
+  // With d = r^2 + eta^2 h^2 and hv = h min(vx, 0): Pi = hv (beta hv - alpha c_bar d) / (d^2 rho_bar),
+  // one division per pair instead of two (divisions dominated the pair loop's latency).
+  const double hv = h * std::min(vx, 0.0);
+  const double d = r2 + eta2_h2;
   const double cbar = 0.5 * (ci + cj);
   const double rhobar = 0.5 * (rhoi + rhoj);
-  return (-alpha * cbar * mu + beta * mu * mu) / rhobar;
+  return hv * (beta * hv - alpha * cbar * d) / (d * d * rhobar);
 }
 
 /// Work over a step of a numerical force (artificial stress, hourglass) that derives from no stored

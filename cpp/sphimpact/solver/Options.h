@@ -40,6 +40,11 @@ struct SolverOptions {
   // Total-Lagrangian hourglass control (Ganzenmueller 2015): penalty factor alpha (0 = off).
   double hourglass_alpha = 1.0;
   double contact_distance_factor = 1.0;
+  // Re-sort particles along a space-filling curve (SpatialOrder.h) for cache locality: updated-
+  // Lagrangian at every neighbour-list rebuild, total-Lagrangian once before the reference list is
+  // built. Never while Python views pin the store. Public accessors return particles in creation
+  // (id) order either way; only the storage order changes.
+  bool reorder = true;
 
   double h() const { return h_factor * spacing; }
 

@@ -79,14 +79,39 @@ template <int Dim>
 void Simulation<Dim>::set_pair_factor(std::int64_t id_a, std::int64_t id_b, double f) {
   factors_.set(id_a, id_b, f);
   if (list_valid_) factors_.expand(list_, p_.id.data(), pair_f_);
-  if (tl_ready_) factors_.expand(ref_list_, p_.id.data(), ref_f_);
+  if (tl_ready_) tl_pair_factors();
+}
+
+template <int Dim>
+void Simulation<Dim>::reorder_particles() {
+  if (!opt_.reorder || p_.pins > 0 || p_.n < 2) return;
+  std::vector<std::uint32_t> order = spatial_order<Dim>(p_.position.data(), p_.n, 0.5 * opt_.spacing, p_.body.data());
+  bool identity = true;
+  for (std::size_t k = 0; k < order.size() && identity; ++k) identity = order[k] == k;
+  if (identity) return;
+  p_.permute(order);
+  // Solver state carried from one step to the next moves with its particles; everything else is
+  // recomputed before it is read.
+  std::vector<double> tmp;
+  p_.permute_field(tau_old_, Dim * Dim, order, tmp);
+  p_.permute_field(art_force_old_, Dim, order, tmp);
+  p_.permute_field(prescribed_power_, 1, order, tmp);
+  list_valid_ = false;  // the lists hold indices
+  ++n_reorders_;
 }
 
 template <int Dim>
 void Simulation<Dim>::rebuild_neighbours() {
+  PhaseTimer timer(times_.neighbour_search);
   const double radius = support_radius();
-  build_neighbour_list<Dim>(p_.position.data(), p_.n, radius * (1.0 + opt_.skin_factor),
-                            p_.body.data(), GroupMode::Same, list_);
+  // Updated-Lagrangian: re-sort as the particles move. Total-Lagrangian: the reference list holds
+  // indices for the whole run, so the storage order was fixed once in tl_setup.
+  if (!total_lagrangian()) reorder_particles();
+  // The total-Lagrangian sums run over the reference list: the current-configuration SPH list is
+  // not needed there (only the contact list below is).
+  if (!total_lagrangian())
+    build_neighbour_list<Dim>(p_.position.data(), p_.n, radius * (1.0 + opt_.skin_factor),
+                              p_.body.data(), GroupMode::Same, list_);
   // Contact candidates: other bodies within r_c plus the same skin (rebuilt on the same trigger).
   if (bodies_.size() > 1)
     build_neighbour_list<Dim>(p_.position.data(), p_.n, contact_law().distance + opt_.skin_factor * radius,
@@ -102,6 +127,10 @@ void Simulation<Dim>::rebuild_neighbours() {
 template <int Dim>
 void Simulation<Dim>::maybe_rebuild() {
   if (!list_valid_) { rebuild_neighbours(); return; }
+  if (total_lagrangian() && bodies_.size() == 1) return;  // no current-configuration list to keep
+  bool rebuild = false;
+  {
+    PhaseTimer timer(times_.neighbour_search);  // the displacement check is part of the search's cost
   const double radius = support_radius();
   const double half_skin = 0.5 * opt_.skin_factor * radius;
   const std::int64_t N = static_cast<std::int64_t>(p_.n);
@@ -115,7 +144,9 @@ void Simulation<Dim>::maybe_rebuild() {
     }
     max2 = std::max(max2, d2);
   }
-  if (!(max2 < half_skin * half_skin)) rebuild_neighbours();
+    rebuild = !(max2 < half_skin * half_skin);
+  }
+  if (rebuild) rebuild_neighbours();
 }
 
 template <int Dim>
@@ -199,6 +230,8 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) volume_[ii] = p_.mass[ii] / p_.density[ii];
 
+  {
+  PhaseTimer timer(times_.gradients);
 #pragma omp parallel for schedule(static) reduction(+ : fallbacks)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
@@ -232,6 +265,7 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
     store_mat<Dim>(p_.velocity_gradient, N, i, Lraw * B);
     for (int a = 0; a < Dim; ++a) p_.xsph_velocity[a * N + i] = opt_.xsph_epsilon * xsph(a);
   }
+  }
   n_fallbacks_ = fallbacks;
 
   update_materials(dt);
@@ -242,6 +276,7 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
 // plastic state, thickness, pressure, stress power into e, tau B for pass 2, artificial stress.
 template <int Dim>
 void Simulation<Dim>::update_materials(double dt) {
+  PhaseTimer timer(times_.material);
   const std::size_t N = p_.n;
   const int dim = Dim;
   for (const Body& body : bodies_) {
@@ -318,6 +353,7 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
   const bool art = opt_.as_epsilon > 0.0;
   const double inv_wdx = 1.0 / kernel.W(opt_.spacing, h);
   const double nexp = opt_.as_exponent;
+  PhaseTimer timer(times_.forces);
 
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
@@ -348,7 +384,8 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
       Fvisc.noalias() -= (mj * PI) * gradW;
       visc += 0.5 * mj * PI * vij.dot(gradW);
       if (art) {
-        const double phi = std::pow(kernel.W(r, h) * inv_wdx, nexp);
+        const double w = kernel.W(r, h) * inv_wdx;
+        const double phi = nexp == 4.0 ? (w * w) * (w * w) : std::pow(w, nexp);  // 4: the usual n, no libm pow
         Fart.noalias() += (mj * phi) * ((Ri + load_mat<Dim>(art_stress_, N, j)) * gradW);
       }
     }
@@ -384,6 +421,7 @@ template <int Dim>
 void Simulation<Dim>::contact_forces() {
   contact_energy_ = 0.0;
   if (contact_list_.size() == 0) return;
+  PhaseTimer timer(times_.forces);
   const PenaltyContact law = contact_law();
   const std::size_t N = p_.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
@@ -448,6 +486,11 @@ void Simulation<Dim>::evaluate(double dt) {
 template <int Dim>
 void Simulation<Dim>::refresh() {
   if (p_.n == 0) throw std::runtime_error("the simulation has no particles; add a body first");
+  if (total_lagrangian() && !tl_ready_) {
+    // The reference list built next keeps its indices for the whole run: fix the order now.
+    PhaseTimer timer(times_.neighbour_search);
+    reorder_particles();
+  }
   maybe_rebuild();
   // Stored tau of the start of the next step must match the state: one dt = 0 evaluation.
   evaluate(0.0);
@@ -457,6 +500,7 @@ void Simulation<Dim>::refresh() {
 template <int Dim>
 void Simulation<Dim>::step() {
   if (!initialised_) refresh();
+  PhaseTimer timer(times_.total);
   advance(checked_dt());
 }
 
@@ -514,6 +558,7 @@ std::size_t Simulation<Dim>::advance_to(double t_end, std::size_t max_steps) {
   if (!std::isfinite(t_end)) throw std::invalid_argument("t_end must be finite");
   if (!initialised_) refresh();
   std::size_t k = 0;
+  PhaseTimer timer(times_.total);
   while (time_ < t_end && k < max_steps) {
     const double dt = checked_dt();
     const double remaining = t_end - time_;

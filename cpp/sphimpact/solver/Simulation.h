@@ -16,6 +16,7 @@
 //   v^{n+1/2} = v^n + dt/2 a^n;  x^{n+1} = x^n + dt (v^{n+1/2} + xsph);  rebuild neighbours if needed;
 //   pass 1 at x^{n+1}, v^{n+1/2}: B, L -> rho, S, e advanced by dt (stress power trapezoidal);
 //   pass 2 at x^{n+1}: forces, viscous heat -> a^{n+1};  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
+#include <Eigen/Dense>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -26,8 +27,10 @@
 #include "sphimpact/materials/MaterialUpdate.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/neighbours/SpatialOrder.h"
 #include "sphimpact/particles/ParticleStore.h"
 #include "sphimpact/solver/Options.h"
+#include "sphimpact/solver/PhaseTimes.h"
 
 namespace sphimpact {
 
@@ -82,9 +85,14 @@ class Simulation {
   double last_dt() const { return last_dt_; }
   std::size_t step_count() const { return n_steps_; }
   std::size_t rebuild_count() const { return n_rebuilds_; }
+  std::size_t reorder_count() const { return n_reorders_; }
   std::size_t correction_fallbacks() const { return n_fallbacks_; }
-  std::size_t pair_count() const { return list_.size(); }
+  /// Pairs in the neighbour list the SPH sums use (the reference list in total-Lagrangian runs).
+  std::size_t pair_count() const { return total_lagrangian() ? ref_list_.size() : list_.size(); }
   std::size_t contact_candidate_count() const { return contact_list_.size(); }
+  /// Wall time per phase since the start (or the last reset_timings()).
+  const PhaseTimes& timings() const { return times_; }
+  void reset_timings() { times_ = PhaseTimes{}; }
   const SolverOptions& options() const { return opt_; }
   const std::vector<Body>& bodies() const { return bodies_; }
   ParticleStore<Dim>& particles() { return p_; }
@@ -112,8 +120,17 @@ class Simulation {
   void tl_setup();
   void tl_evaluate(double dt);
   void tl_rates(double dt);
+  void tl_pair_factors();  // f_ij of every reference pair from factors_
+  /// grad_0 W of the reference pair (i, j) as seen from i (the owner, lower index, stores +g).
+  Eigen::Matrix<double, Dim, 1> ref_gradient(std::size_t i, std::size_t j, std::size_t u) const {
+    Eigen::Matrix<double, Dim, 1> g;
+    const double sign = j > i ? 1.0 : -1.0;
+    for (int a = 0; a < Dim; ++a) g(a) = sign * ref_grad_[u * Dim + a];
+    return g;
+  }
   template <class K> void tl_forces(const K& kernel, double dt);
   bool total_lagrangian() const { return opt_.formulation == Formulation::TotalLagrangian; }
+  void reorder_particles();  // re-sort storage along a space-filling curve (options: reorder)
   void contact_forces();    // adds the penalty contact between bodies to force and acceleration
   PenaltyContact contact_law() const;
   void evaluate(double dt);
@@ -142,17 +159,22 @@ class Simulation {
   std::vector<double> volume_;        // per particle: m / rho at the start of the step (both passes)
   std::vector<double> prescribed_power_;  // per particle: -F.v of prescribed particles, last evaluation
   // Total-Lagrangian reference data (fixed for the run): neighbours within the support in the
-  // reference configuration, per pair grad_0 W (Dim), W_0 and f_ij; per particle V_0.
+  // reference configuration; for every list entry the number u of its unordered pair; per pair
+  // grad_0 W at the lower index (Dim), W_0 / |X_ij|^2 (hourglass) and f_ij; per particle V_0.
+  // Per pair, each step: the force on the lower index, its hourglass coefficient, the viscous heat.
   NeighbourList ref_list_;
-  std::vector<double> ref_grad_, ref_w_, ref_f_, ref_volume_;
+  std::vector<std::uint32_t> ref_entry_pair_;
+  std::vector<double> ref_grad_, ref_hg_, ref_f_, ref_volume_;
+  std::vector<double> pair_force_, pair_hg_, pair_heat_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
   double hg_work_ = 0.0;
+  PhaseTimes times_;
   bool tl_ready_ = false;
   bool initialised_ = false;
   bool list_valid_ = false;
   double time_ = 0.0, last_dt_ = 0.0, external_work_ = 0.0, as_work_ = 0.0;
   double first_dt_ = 0.0;
-  std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_fallbacks_ = 0;
+  std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_fallbacks_ = 0, n_reorders_ = 0;
 };
 
 }  // namespace sphimpact

@@ -11,6 +11,14 @@
 //   delta_ij = ((F_i + F_j) X_ij - 2 x_ij) . x_ij / |x_ij|,
 //   f_i += alpha/2 sum_j V0_i V0_j W0_ij / |X_ij|^2 E delta_ij x_ij / |x_ij|,
 // a central pair force (momentum exact) whose work is tracked as numerical work.
+//
+// Pairs. The reference list is fixed, so each unordered pair {i, j} is numbered once (u, owned by
+// its lower index) and its reference data kept once: grad_0 W_ij (antisymmetric, the entry of the
+// higher index uses -g), V0_j W0_ij / |X_ij|^2 for the hourglass term, and f_ij. Every pair force is
+// antisymmetric (stress, viscosity and hourglass all are), so the force pass computes each pair
+// once into a per-pair buffer, in parallel over owners, and then every particle gathers its pairs
+// in its fixed neighbour order: half the pair arithmetic, and still bit-identical for any number of
+// threads (no particle is written by two threads, no sum depends on the schedule).
 // There is no tensile instability in this frame, so the artificial stress is not applied.
 #include <Eigen/Dense>
 #include <cmath>
@@ -26,49 +34,93 @@ void Simulation<Dim>::tl_setup() {
   const std::size_t N = p_.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   const double radius = support_radius();
+  PhaseTimer timer(times_.neighbour_search);  // the reference list and its per-pair data, once
   build_neighbour_list<Dim>(p_.reference_position.data(), N, radius, p_.body.data(), GroupMode::Same, ref_list_);
-  factors_.expand(ref_list_, p_.id.data(), ref_f_);
+  // Number the unordered pairs: u in the order of the owners' (lower index) entries.
   const std::size_t P = ref_list_.size();
-  ref_grad_.assign(static_cast<std::size_t>(Dim) * P, 0.0);
-  ref_w_.assign(P, 0.0);
+  ref_entry_pair_.assign(P, 0);
+  std::size_t U = 0;
+  for (std::size_t i = 0; i < N; ++i)
+    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q)
+      if (ref_list_.index[q] > i) ref_entry_pair_[q] = static_cast<std::uint32_t>(U++);
+  if (U > 0xFFFFFFFFull) throw std::runtime_error("more than 2^32 particle pairs");
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {  // the higher index's entry points to the owner's pair
+    const std::size_t i = static_cast<std::size_t>(ii);
+    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+      const std::size_t j = ref_list_.index[q];
+      if (j > i) continue;
+      for (std::size_t r = ref_list_.offset[j]; r < ref_list_.offset[j + 1]; ++r)
+        if (ref_list_.index[r] == i) { ref_entry_pair_[q] = ref_entry_pair_[r]; break; }
+    }
+  }
   ref_volume_.assign(N, 0.0);
   for (const Body& b : bodies_)
     for (std::size_t i = b.begin; i < b.end; ++i) ref_volume_[i] = p_.mass[i] / b.material.density;
+  ref_grad_.assign(static_cast<std::size_t>(Dim) * U, 0.0);
+  ref_hg_.assign(U, 0.0);
+  tl_pair_factors();
+  pair_force_.assign(static_cast<std::size_t>(Dim) * U, 0.0);
+  pair_hg_.assign(U, 0.0);
+  pair_heat_.assign(U, 0.0);
   hg_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   hg_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   const double h = opt_.h();
-  const double min_det = std::pow(opt_.correction_threshold, Dim);
   with_kernel<Dim>(opt_.kernel, [&](auto kernel) {
 #pragma omp parallel for schedule(static)
     for (std::int64_t ii = 0; ii < NN; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
-      Mat<Dim> K = Mat<Dim>::Zero();
       for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
         const std::size_t j = ref_list_.index[q];
+        if (j < i) continue;
+        const std::size_t u = ref_entry_pair_[q];
         const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
         const double R = Xij.norm();
         const Vec<Dim> g = (kernel.dW(R, h) / R) * Xij;  // grad_0 of W_ij at i
-        for (int a = 0; a < Dim; ++a) ref_grad_[q * Dim + a] = g(a);
-        ref_w_[q] = kernel.W(R, h);
-        K.noalias() -= (ref_f_[q] * ref_volume_[j] * Xij) * g.transpose();  // (X_j - X_i) (x) g
+        for (int a = 0; a < Dim; ++a) ref_grad_[u * Dim + a] = g(a);
+        ref_hg_[u] = kernel.W(R, h) / (R * R);
       }
-      Mat<Dim> B = Mat<Dim>::Identity();
-      if (opt_.kernel_correction) {
-        const double det = K.determinant();
-        if (std::isfinite(det) && det > min_det) B = K.inverse();
-      }
-      store_mat<Dim>(p_.correction, N, i, B);
     }
   });
+  const double min_det = std::pow(opt_.correction_threshold, Dim);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
+    Mat<Dim> K = Mat<Dim>::Zero();
+    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+      const std::size_t j = ref_list_.index[q];
+      const Vec<Dim> g = ref_gradient(i, j, ref_entry_pair_[q]);
+      const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
+      K.noalias() -= (ref_f_[ref_entry_pair_[q]] * ref_volume_[j] * Xij) * g.transpose();  // (X_j - X_i) (x) g
+    }
+    Mat<Dim> B = Mat<Dim>::Identity();
+    if (opt_.kernel_correction) {
+      const double det = K.determinant();
+      if (std::isfinite(det) && det > min_det) B = K.inverse();
+    }
+    store_mat<Dim>(p_.correction, N, i, B);
+  }
   tl_ready_ = true;
+}
+
+template <int Dim>
+void Simulation<Dim>::tl_pair_factors() {
+  const std::size_t N = p_.n;
+  ref_f_.assign(ref_hg_.size(), 1.0);
+  if (factors_.size() == 0) return;
+  for (std::size_t i = 0; i < N; ++i)
+    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q)
+      if (ref_list_.index[q] > i) ref_f_[ref_entry_pair_[q]] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
 }
 
 template <int Dim>
 void Simulation<Dim>::tl_rates(double dt) {
   const std::size_t N = p_.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
-  // Volumes used by the material update's stress power: V = V0 J (m / rho with rho = rho0 / J).
+  {
+  PhaseTimer timer(times_.gradients);
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
@@ -76,9 +128,9 @@ void Simulation<Dim>::tl_rates(double dt) {
     Mat<Dim> F = Mat<Dim>::Zero(), Fd = Mat<Dim>::Zero();
     for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
       const std::size_t j = ref_list_.index[q];
-      Vec<Dim> g;
-      for (int a = 0; a < Dim; ++a) g(a) = ref_grad_[q * Dim + a];
-      const double Vj = ref_f_[q] * ref_volume_[j];
+      const std::size_t u = ref_entry_pair_[q];
+      const Vec<Dim> g = ref_gradient(i, j, u);
+      const double Vj = ref_f_[u] * ref_volume_[j];
       F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
       Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
     }
@@ -92,8 +144,10 @@ void Simulation<Dim>::tl_rates(double dt) {
     const Mat<Dim> L = (std::isfinite(J) && J > 1e-12) ? Mat<Dim>(Fd * F.inverse()) : Mat<Dim>::Zero();
     store_mat<Dim>(p_.velocity_gradient, N, i, L);
   }
+  }
   update_materials(dt);
   // Pass-2 input: P B0 = J tau F^-T B0 (tau_old_ now holds this step's tau).
+  PhaseTimer timer(times_.material);
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
@@ -115,6 +169,9 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   const double rs2 = std::pow(K::support() * h, 2);
   const double eta2 = opt_.av_eta * opt_.av_eta * h * h;
   const double alpha = opt_.av_alpha, beta = opt_.av_beta, hg = opt_.hourglass_alpha;
+  PhaseTimer timer(times_.forces);
+  // 1. Each pair once, by its owner i < j: the force on i (j gets minus it), the hourglass part's
+  //    coefficient c (force c x_ij on i), and the viscous heating per unit of the other's mass.
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
@@ -122,44 +179,64 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
     const Mat<Dim> PBi = load_mat<Dim>(tau_B_, N, i);
     const Mat<Dim> Fi = load_mat<Dim>(p_.deformation_gradient, N, i);
-    const double V0i = ref_volume_[i], rhoi = p_.density[i], ci = p_.sound_speed[i];
-    const double E = bodies_[p_.body[i]].material.youngs_modulus;
-    Vec<Dim> Fs = Vec<Dim>::Zero(), Fv = Vec<Dim>::Zero(), Fh = Vec<Dim>::Zero();
+    const double V0i = ref_volume_[i], mi = p_.mass[i], rhoi = p_.density[i], ci = p_.sound_speed[i];
+    const double hg_scale = 0.5 * hg * V0i * bodies_[p_.body[i]].material.youngs_modulus;
+    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+      const std::size_t j = ref_list_.index[q];
+      if (j < i) continue;
+      const std::size_t u = ref_entry_pair_[q];
+      const double f = ref_f_[u];
+      const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
+      const double r2 = xij.squaredNorm();
+      Vec<Dim> force = Vec<Dim>::Zero();
+      double c_hg = 0.0, heat = 0.0;
+      if (f != 0.0 && r2 != 0.0) {
+        Vec<Dim> g;
+        for (int a = 0; a < Dim; ++a) g(a) = f * ref_grad_[u * Dim + a];
+        const double V0j = ref_volume_[j];
+        force.noalias() = (V0i * V0j) * ((PBi + load_mat<Dim>(tau_B_, N, j)) * g);
+        const double r = std::sqrt(r2), inv_r = 1.0 / r;  // the pair's one division for r
+        // Hourglass: deviation of the pair from the mean affine map of its two ends,
+        // delta / r = eps . x_ij / r^2.
+        if (hg > 0.0) {
+          const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
+          const Vec<Dim> eps = (Fi + load_mat<Dim>(p_.deformation_gradient, N, j)) * Xij - 2.0 * xij;
+          c_hg = hg_scale * f * V0j * ref_hg_[u] * eps.dot(xij) * (inv_r * inv_r);
+        }
+        // Monaghan viscosity on the current geometry, between approaching particles in the support
+        // (evaluated for every pair: Pi = 0 for receding ones, cheaper than a branch on it).
+        double c_visc = 0.0;
+        if (r2 < rs2) {
+          const Vec<Dim> vij = vi - load_vec<Dim>(p_.velocity, N, j);
+          const double PI = monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p_.sound_speed[j],
+                                               rhoi, p_.density[j]);
+          const double gw = f * kernel.dW(r, h) * inv_r;  // f grad W = gw x_ij
+          c_visc = -mi * p_.mass[j] * PI * gw;
+          heat = 0.5 * PI * gw * vij.dot(xij);
+        }
+        force.noalias() += (c_hg + c_visc) * xij;
+      }
+      for (int a = 0; a < Dim; ++a) pair_force_[u * Dim + a] = force(a);
+      pair_hg_[u] = c_hg;
+      pair_heat_[u] = heat;
+    }
+  }
+  // 2. Every particle gathers its pairs in its own neighbour order.
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
+    Vec<Dim> F = Vec<Dim>::Zero(), Fh = Vec<Dim>::Zero();
     double visc = 0.0;
     for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
       const std::size_t j = ref_list_.index[q];
-      const double f = ref_f_[q];
-      if (f == 0.0) continue;
-      Vec<Dim> g;
-      for (int a = 0; a < Dim; ++a) g(a) = f * ref_grad_[q * Dim + a];
-      const double V0j = ref_volume_[j];
-      Fs.noalias() += V0j * ((PBi + load_mat<Dim>(tau_B_, N, j)) * g);
-      const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
-      const double r2 = xij.squaredNorm();
-      if (r2 == 0.0) continue;
-      const double r = std::sqrt(r2);
-      // Hourglass: deviation of the pair from the mean affine map of its two ends.
-      if (hg > 0.0) {
-        const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
-        const Vec<Dim> eps = (Fi + load_mat<Dim>(p_.deformation_gradient, N, j)) * Xij - 2.0 * xij;
-        const double delta = eps.dot(xij) / r;
-        Fh.noalias() += (0.5 * hg * f * V0i * V0j * ref_w_[q] / Xij.squaredNorm() * E * delta / r) * xij;
-      }
-      // Monaghan viscosity on the current geometry, between approaching particles in the support.
-      if (r2 >= rs2) continue;
-      const Vec<Dim> vij = vi - load_vec<Dim>(p_.velocity, N, j);
-      const double PI = monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p_.sound_speed[j], rhoi,
-                                           p_.density[j]);
-      if (PI != 0.0) {
-        const Vec<Dim> gw = (f * kernel.dW(r, h) / r) * xij;
-        const double mj = p_.mass[j];
-        Fv.noalias() -= (mj * PI) * gw;
-        visc += 0.5 * mj * PI * vij.dot(gw);
-      }
+      const std::size_t u = ref_entry_pair_[q];
+      const double sign = j > i ? 1.0 : -1.0;
+      for (int a = 0; a < Dim; ++a) F(a) += sign * pair_force_[u * Dim + a];
+      Fh.noalias() += pair_hg_[u] * (xi - load_vec<Dim>(p_.position, N, j));
+      visc += p_.mass[j] * pair_heat_[u];
     }
-    const double mi = p_.mass[i];
-    const Vec<Dim> F = V0i * Fs + mi * Fv + Fh;
-    const double inertia = mi + p_.added_mass[i];
+    const double inertia = p_.mass[i] + p_.added_mass[i];
     for (int a = 0; a < Dim; ++a) {
       p_.force[a * N + i] = F(a);
       p_.acceleration[a * N + i] = F(a) / inertia;
@@ -189,5 +266,7 @@ template void Simulation<2>::tl_setup();
 template void Simulation<3>::tl_setup();
 template void Simulation<2>::tl_evaluate(double);
 template void Simulation<3>::tl_evaluate(double);
+template void Simulation<2>::tl_pair_factors();
+template void Simulation<3>::tl_pair_factors();
 
 }  // namespace sphimpact

@@ -1,0 +1,30 @@
+#pragma once
+// Wall time spent in each phase of the time step, accumulated over the run, so that a benchmark can
+// say where the time goes (in particular the neighbour-search share) without a profiler. A clock read
+// costs ~20 ns and there are about ten per step: negligible against a step of ~1e3 particles.
+#include <chrono>
+
+namespace sphimpact {
+
+struct PhaseTimes {
+  double neighbour_search = 0.0;  // s: cell lists (current and, total-Lagrangian, reference) and pair data
+  double gradients = 0.0;         // s: pass 1 (correction, velocity gradient) or F, Fdot and L
+  double material = 0.0;          // s: constitutive update (stress, EOS, plasticity) and pass-2 stress input
+  double forces = 0.0;            // s: pass 2 (stress, viscosity, artificial stress or hourglass) + contact
+  double total = 0.0;             // s: whole steps (the rest is time step, integration, energy sums)
+};
+
+/// Adds the wall time of its scope to a PhaseTimes member.
+class PhaseTimer {
+ public:
+  explicit PhaseTimer(double& sink) : sink_(sink), start_(std::chrono::steady_clock::now()) {}
+  ~PhaseTimer() { sink_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  PhaseTimer(const PhaseTimer&) = delete;
+  PhaseTimer& operator=(const PhaseTimer&) = delete;
+
+ private:
+  double& sink_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace sphimpact
