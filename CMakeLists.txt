@@ -24,7 +24,8 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/kernels/Kernels.cpp
   cpp/sphimpact/neighbours/CellList.cpp
   cpp/sphimpact/solver/Simulation.cpp
-  cpp/sphimpact/solver/TotalLagrangian.cpp)
+  cpp/sphimpact/solver/TotalLagrangian.cpp
+  cpp/sphimpact/beam/FibreBeam.cpp)
 target_include_directories(sphimpact_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sphimpact_core PUBLIC Eigen3::Eigen)
 target_compile_options(sphimpact_core PUBLIC -Wall -Wextra)
@@ -43,7 +44,8 @@ if(SPHIMPACT_BUILD_PYTHON)
     cpp/bindings/kernels.cpp
     cpp/bindings/neighbours.cpp
     cpp/bindings/materials.cpp
-    cpp/bindings/solver.cpp)
+    cpp/bindings/solver.cpp
+    cpp/bindings/beam.cpp)
   target_link_libraries(_core PRIVATE sphimpact_core)
   install(TARGETS _core LIBRARY DESTINATION sphimpact)
 endif()
@@ -60,7 +62,8 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_materials.cpp
     tests/cpp/test_strength.cpp
     tests/cpp/test_contact.cpp
-    tests/cpp/test_solver.cpp)
+    tests/cpp/test_solver.cpp
+    tests/cpp/test_beam.cpp)
   target_link_libraries(sphimpact_cpp_tests PRIVATE sphimpact_core GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(sphimpact_cpp_tests)

@@ -7,6 +7,7 @@ void bind_kernels(py::module_& m);
 void bind_neighbours(py::module_& m);
 void bind_materials(py::module_& m);
 void bind_solver(py::module_& m);
+void bind_beam(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "sphimpact C++ core (SPH for elastic-plastic solid dynamics); use the sphimpact package";
@@ -14,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   bind_neighbours(m);
   bind_materials(m);
   bind_solver(m);
+  bind_beam(m);
 }
