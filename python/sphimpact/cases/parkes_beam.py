@@ -1,13 +1,19 @@
 """``parkes-beam``: the Parkes cantilever with the fibre beam model (``sphimpact.beam``) instead of SPH.
 
 Same parameter keys and defaults as ``parkes`` (``preset=parkes-steel`` switches every default to
-those of ``parkes-steel``; keys set explicitly still win), plus the beam's own: ``elements`` (0: L /
-H = 10 elements: 100 for parkes, 200 for parkes-steel), ``fibres``, ``plastic_shear``, ``kinematics``. The SPH numerical
-keys (kernel, cfl, ...) are accepted and unused. The striker is always a point mass G at the tip
+those of ``parkes-steel``; keys set explicitly still win), plus the beam's own: ``elements`` (default
+10 per depth H: 100 for parkes, 200 for parkes-steel), ``fibres``, ``plastic_shear``,
+``kinematics``. The SPH numerical keys (kernel, cfl, ...) are accepted and unused. The striker is always a point mass G at the tip
 node, starting at the common velocity of a perfectly plastic impact with the node's own mass (impulse
 exactly G V0), whatever ``striker`` says. ``plane=strain`` runs the fibres with E / (1 - nu^2) and
 the von Mises plane-strain yield stress 2 sigma0 / sqrt 3 (exact for the fully plastic moment; an
 approximation while the section is partly elastic).
+
+Shear is plastic by default (``plastic_shear``: each fibre yields under sqrt(sigma^2 + 3 tau^2) = Y,
+the J2 condition of the beam's stress state, as in the SPH material). Measured (parkes, E raised to
+17.9 TPa, energy ratio 10 500): with plastic shear the hinge reaches the root at 1.02 of Parkes'
+time (like for like, within H of the root) and W_f is 1.003 of theory; with elastic shear 0.84 and
+1.017 (the unbounded elastic shear force under the striker feeds the root early).
 
 The analysis is the SPH case's (``cantilever.analyse``): the hinge is the element of peak
 section-averaged plastic strain rate above ``hinge_rate_threshold``, elements within H of the tip
@@ -35,7 +41,7 @@ BEAM_PARAMETERS = (
     Parameter("preset", "parkes", "", "defaults of which SPH case", choices=tuple(PRESETS)),
     Parameter("elements", 100, "", "beam elements (default: 10 per depth H)", low=1),
     Parameter("fibres", 20, "", "fibres (layers) through the depth", low=2),
-    Parameter("plastic_shear", False, "", "shear stress in the fibres' yield condition (else elastic shear)"),
+    Parameter("plastic_shear", True, "", "shear stress in the fibres' yield condition (false: elastic shear)"),
     Parameter("kinematics", "corotational", "", "beam kinematics", choices=("corotational", "linear")),
 )
 
