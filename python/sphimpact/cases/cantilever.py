@@ -335,10 +335,16 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
     t_d = float(th.hinge_time(p["L"] - p["H"]))
     figures["hinge_detection_time_theory"] = t_d
     figures["hinge_detection_time_ratio"] = figures["hinge_arrival_time"] / t_d
+    # The fibre beam model of the same cantilever (parkes_beam; seconds): the third curve of the
+    # comparison theory / beam / SPH.
+    from . import parkes_beam
+    beam = parkes_beam.reference(p)
+    for key in ("final_tip_deflection", "hinge_arrival_time", "max_hinge_travel", "energy_error"):
+        figures[f"{key}_beam"] = beam["figures"][key]
     summary = write_summary(out_dir, case_name, p, figures)
     store_analysis(os.path.join(out_dir, "results.h5"), a, probes.sections.centres)
     from . import cantilever_plots
-    cantilever_plots.plot_all(out_dir, series, a, p, th, probes, final)
+    cantilever_plots.plot_all(out_dir, series, a, p, th, probes, final, beam=beam)
     return summary
 
 

@@ -1,4 +1,5 @@
-"""Figures of a struck-cantilever run (PNG files in the run directory), against Parkes' theory."""
+"""Figures of a struck-cantilever run (PNG files in the run directory), against Parkes' theory and,
+when given, the fibre beam model of the same cantilever (``parkes_beam.reference``)."""
 from __future__ import annotations
 
 import os
@@ -16,7 +17,8 @@ def _plt():
     return plt
 
 
-def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict) -> list[str]:
+def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
+             beam: dict | None = None) -> list[str]:
     plt = _plt()
     T, L, M0 = th.response_time, p["L"], th.M0
     t = series["time"]
@@ -35,6 +37,9 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
     ax.plot(ts / T, th.hinge_position(ts) / L, "k-", label="Parkes (rigid-plastic)")
     ax.plot(a["hinge_time"] / T, a["hinge_xi"] / L, ".", ms=3, label="SPH: peak plastic strain rate")
     ax.plot(a["moment_time"] / T, a["moment_xi"] / L, "x", ms=3, alpha=0.5, label="SPH: |M| max, >= 0.9 M0")
+    if beam is not None:
+        ab = beam["analysis"]
+        ax.plot(ab["hinge_time"] / T, ab["hinge_xi"] / L, "+", ms=4, color="C3", label="beam model: peak rate")
     ax.axhline(1.0, color="0.6", lw=0.8)
     ax.set_xlim(0, min(1.2, t[-1] / T))
     ax.set_ylim(0, 1.05)
@@ -48,6 +53,9 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
     ax.plot(t * 1e3, series["tip_deflection"] * 1e3, label="SPH")
     ax.plot(t * 1e3, th.tip_deflection(t) * 1e3, "k--", label="Parkes")
     ax.axhline(a["final_tip_deflection"] * 1e3, color="C0", ls=":", lw=1, label="SPH permanent")
+    if beam is not None:
+        sb = beam["series"]
+        ax.plot(sb["time"] * 1e3, sb["tip_deflection"] * 1e3, color="C3", lw=1, label="beam model")
     ax.set_xlabel("time (ms)")
     ax.set_ylabel("tip deflection W (mm)")
     ax.legend()
@@ -58,6 +66,9 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
     x = probes.sections.centres
     ax.plot(x * 1e3, a["final_profile"] * 1e3, label="SPH permanent centreline")
     ax.plot(x * 1e3, th.final_profile(np.clip(x, 0, L)) * 1e3, "k--", label="Parkes final profile")
+    if beam is not None:
+        ax.plot(beam["centres"] * 1e3, beam["analysis"]["final_profile"] * 1e3, color="C3", lw=1,
+                label="beam model permanent")
     ax.set_xlabel("distance from root (mm)")
     ax.set_ylabel("deflection (mm)")
     ax.legend()
