@@ -15,12 +15,12 @@ from .kernels import Kernel, kernel
 from .neighbours import neighbour_pairs
 from .materials import ElasticMaterial, J2Material, JohnsonCookMaterial
 from .solver import Simulation, Body, set_num_threads, get_max_threads
-from . import diagnostics, lattice, theory
+from . import beam, diagnostics, lattice, theory
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Kernel", "kernel", "neighbour_pairs", "ElasticMaterial", "J2Material", "JohnsonCookMaterial",
     "Simulation", "Body", "InstabilityError",
-    "set_num_threads", "get_max_threads", "diagnostics", "lattice", "theory", "__version__",
+    "set_num_threads", "get_max_threads", "beam", "diagnostics", "lattice", "theory", "__version__",
 ]
