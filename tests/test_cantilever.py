@@ -68,11 +68,19 @@ def test_short_run_writes_figures_and_summary_keys(short_run):
     out, s, _ = short_run
     for key in ("mass_ratio", "energy_ratio", "hinge_arrival_time", "hinge_arrival_time_theory",
                 "final_tip_deflection", "final_tip_deflection_theory", "max_hinge_travel", "energy_error",
-                "wall_seconds"):
+                "wall_seconds", "final_tip_deflection_beam", "hinge_arrival_time_beam", "max_hinge_travel_beam"):
         assert key in s
     for name in cantilever_plots.FIGURES:
         assert (out / name).stat().st_size > 1000
     assert json.loads((out / "summary.json").read_text())["case"] == "parkes"
+
+
+def test_short_run_carries_the_beam_model_of_the_same_cantilever(short_run):
+    _, s, _ = short_run
+    # The beam reference runs the same t_end (0.25 T here): still moving, so its "permanent"
+    # deflection is the mid-value of a rising tip; it must follow the SPH tip closely this early.
+    assert s["final_tip_deflection_beam"] == pytest.approx(s["final_tip_deflection"], rel=0.2)
+    assert s["energy_error_beam"] < 5e-3
 
 
 def test_short_run_energy_balance_and_dissipation(short_run):
