@@ -152,3 +152,51 @@ def test_run_calls_back_at_output_times(rubber):
     times = []
     sim.run(0.01, every=0.0025, callback=lambda s: times.append(s.time))
     np.testing.assert_allclose(times, [0, 0.0025, 0.005, 0.0075, 0.01], atol=1e-15)
+
+
+@pytest.mark.parametrize("formulation", ["updated", "total"])
+def test_results_do_not_depend_on_the_input_order(formulation, rubber):
+    # The storage is re-sorted along a Morton curve of half-spacing cells, so it depends on the
+    # positions only: a shuffled input must give bit-identical results, row for row by creation id.
+    def run(perm):
+        sim = si.Simulation(dim=2, spacing=0.01, formulation=formulation)
+        x = si.lattice.rectangle(0, 0.2, 0, 0.1, 0.01)
+        v = 0.3 * np.random.default_rng(7).standard_normal(x.shape)
+        sim.add_body("block", x[perm], rubber, velocities=v[perm])
+        sim.step(60)
+        return sim, {f: sim.get(f) for f in ("position", "velocity", "deviatoric_stress")}
+
+    n = 200
+    ordered, a = run(np.arange(n))
+    perm = np.random.default_rng(1).permutation(n)
+    shuffled, b = run(perm)
+    assert shuffled.reorder_count >= 1
+    assert not np.array_equal(shuffled.storage_ids(), np.arange(n))  # stored in its own order...
+    for f in a:
+        assert np.array_equal(b[f], a[f][perm]), f  # ...yet get() is in creation order, bit for bit
+
+
+def test_reorder_off_keeps_the_creation_order(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01, reorder=False)
+    x = si.lattice.rectangle(0, 0.1, 0, 0.1, 0.01)
+    perm = np.random.default_rng(2).permutation(len(x))
+    sim.add_body("block", x[perm], rubber)
+    sim.step(5)
+    assert sim.reorder_count == 0
+    assert np.array_equal(sim.storage_ids(), np.arange(len(x)))
+    np.testing.assert_array_equal(sim.view("reference_position"), x[perm])
+
+
+def test_timings_account_for_the_steps(rubber):
+    sim = si.Simulation(dim=2, spacing=0.01)
+    block(sim, rubber, n=20, jitter=0.1, seed=8)
+    sim.step(2)
+    sim.reset_timings()
+    sim.step(40)
+    t = sim.timings()
+    phases = ("neighbour_search", "gradients", "material", "forces")
+    assert set(t) == set(phases) | {"total"}
+    assert all(t[k] > 0.0 for k in phases)  # random velocities: the list is rebuilt within 40 steps
+    assert sum(t[k] for k in phases) <= t["total"]
+    sim.reset_timings()
+    assert all(v == 0.0 for v in sim.timings().values())

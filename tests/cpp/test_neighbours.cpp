@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 #include <set>
 #include <utility>
@@ -9,6 +10,7 @@
 
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/neighbours/SpatialOrder.h"
 
 using namespace sphimpact;
 
@@ -82,4 +84,34 @@ TEST(PairFactors, StoredByIdAndExpanded) {
   f.set(7, 3, 1.0);  // back to intact: forgotten
   EXPECT_EQ(f.size(), 0u);
   EXPECT_THROW(f.set(1, 2, 1.5), std::invalid_argument);
+}
+
+TEST(SpatialOrder, MortonCodesInterleaveTheCellBits) {
+  const std::uint64_t a[2] = {0b11, 0b00}, b[2] = {0b00, 0b11}, c[3] = {1, 1, 1}, d[3] = {0, 0, 2};
+  EXPECT_EQ(morton_code<2>(a), 0b0101u);
+  EXPECT_EQ(morton_code<2>(b), 0b1010u);
+  EXPECT_EQ(morton_code<3>(c), 0b111u);
+  EXPECT_EQ(morton_code<3>(d), 0b100000u);
+}
+TEST(SpatialOrder, IsAPermutationKeepingGroupsContiguousAndNeighboursClose) {
+  const std::size_t n = 400;
+  auto x = random_points<2>(n, false, 9);
+  std::vector<std::int32_t> g(n);
+  for (std::size_t i = 0; i < n; ++i) g[i] = i < 150 ? 0 : 1;  // two bodies, contiguous ranges
+  const auto order = spatial_order<2>(x.data(), n, 0.01, g.data());
+  std::vector<std::uint32_t> sorted(order);
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(sorted[k], k);
+  for (std::size_t k = 0; k < n; ++k) EXPECT_EQ(g[order[k]], k < 150 ? 0 : 1);  // ranges unchanged
+  // Locality: consecutive particles in the new order are much closer than in the random input.
+  auto mean_step = [&](auto idx) {
+    double s = 0.0;
+    for (std::size_t k = 151; k < n; ++k) {
+      const std::size_t i = idx(k - 1), j = idx(k);
+      s += std::hypot(x[i] - x[j], x[n + i] - x[n + j]);
+    }
+    return s / (n - 151);
+  };
+  EXPECT_LT(mean_step([&](std::size_t k) { return order[k]; }),
+            0.3 * mean_step([](std::size_t k) { return k; }));
 }
