@@ -194,7 +194,7 @@ def test_timings_account_for_the_steps(rubber):
     sim.reset_timings()
     sim.step(40)
     t = sim.timings()
-    phases = ("neighbour_search", "gradients", "material", "forces")
+    phases = ("neighbour_search", "rates", "forces")
     assert set(t) == set(phases) | {"total"}
     assert all(t[k] > 0.0 for k in phases)  # random velocities: the list is rebuilt within 40 steps
     assert sum(t[k] for k in phases) <= t["total"]

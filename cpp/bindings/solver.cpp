@@ -141,7 +141,7 @@ void bind_simulation(py::module_& m, const char* name) {
       .def("timings", [](const S& s) {
         const PhaseTimes& t = s.timings();
         py::dict d;
-        d["neighbour_search"] = t.neighbour_search; d["gradients"] = t.gradients; d["material"] = t.material;
+        d["neighbour_search"] = t.neighbour_search; d["rates"] = t.rates;
         d["forces"] = t.forces; d["total"] = t.total;
         return d;
       })

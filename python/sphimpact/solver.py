@@ -218,10 +218,11 @@ class Simulation:
 
     def timings(self) -> dict:
         """Wall time, s, spent in each phase of the steps taken since the start or the last
-        ``reset_timings()``: neighbour_search (cell lists, displacement checks, the total-Lagrangian
-        reference list), gradients (pass 1: correction and velocity gradient, or F and L), material
-        (stress update, EOS, plasticity), forces (pass 2 and contact) and total (whole steps; the rest
-        is the time step, integration and bookkeeping). Measured with a steady clock, ~10 reads a step."""
+        ``reset_timings()``: neighbour_search (cell lists, displacement checks, re-sorting, the
+        total-Lagrangian reference list), rates (per particle the velocity gradient, i.e. pass 1 or F
+        and L, fused with the stress update, EOS and plasticity), forces (pass 2 and contact) and total
+        (whole steps; the rest is integration and bookkeeping). Measured with a steady clock, a few
+        reads a step."""
         return self._core.timings()
 
     def reset_timings(self) -> None:

@@ -8,8 +8,8 @@ namespace sphimpact {
 
 struct PhaseTimes {
   double neighbour_search = 0.0;  // s: cell lists (current and, total-Lagrangian, reference) and pair data
-  double gradients = 0.0;         // s: pass 1 (correction, velocity gradient) or F, Fdot and L
-  double material = 0.0;          // s: constitutive update (stress, EOS, plasticity) and pass-2 stress input
+  double rates = 0.0;             // s: per particle the velocity gradient (pass 1: correction and L, or F,
+                                  //    Fdot and L) and the constitutive update (stress, EOS, plasticity)
   double forces = 0.0;            // s: pass 2 (stress, viscosity, artificial stress or hourglass) + contact
   double total = 0.0;             // s: whole steps (the rest is time step, integration, energy sums)
 };

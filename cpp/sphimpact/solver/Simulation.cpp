@@ -1,5 +1,6 @@
 #include "sphimpact/solver/Simulation.h"
 #include "sphimpact/solver/FieldAccess.h"
+#include "sphimpact/solver/MaterialPass.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -56,6 +57,7 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
     p_.thickness_ratio[i] = 1.0;
     p_.sound_speed[i] = c0;
     p_.kind[i] = kinds ? kinds[k] : 0;
+    if (p_.kind[i] == static_cast<int>(ParticleKind::PrescribedVelocity)) has_prescribed_ = true;
     if (p_.kind[i] == static_cast<int>(ParticleKind::Fixed))
       for (int a = 0; a < Dim; ++a) p_.velocity[a * N + i] = 0.0;
     p_.body[i] = b;
@@ -150,7 +152,7 @@ void Simulation<Dim>::maybe_rebuild() {
 }
 
 template <int Dim>
-double Simulation<Dim>::stable_dt() {
+typename Simulation<Dim>::MotionStats Simulation<Dim>::measure_motion() const {
   const std::int64_t N = static_cast<std::int64_t>(p_.n);
   double smax = 0.0, amax = 0.0, over = 0.0;
   bool finite = true;
@@ -168,6 +170,18 @@ double Simulation<Dim>::stable_dt() {
     amax = std::max(amax, a2);
     over = std::max(over, v / (limit * c));
   }
+  return MotionStats{smax, amax, over, finite};
+}
+
+template <int Dim>
+double Simulation<Dim>::stable_dt() {
+  // The closing kick of a step measures the motion on the way (one loop less per step); anything
+  // that changes the state since then invalidates it.
+  if (!motion_valid_) motion_ = measure_motion();
+  const std::int64_t N = static_cast<std::int64_t>(p_.n);
+  const double smax = motion_.max_signal_speed, amax = motion_.max_acceleration2, over = motion_.max_speed_ratio;
+  const bool finite = motion_.finite;
+  const double limit = opt_.speed_limit;
   if (!finite) check_finite("time-step estimate");
   if (over > 1.0) {
     // A particle faster than speed_limit x its sound speed is a blow-up, not physics of this code.
@@ -214,8 +228,10 @@ void Simulation<Dim>::check_finite(const char* where) const {
   }
 }
 
-// Pass 1: kernel-correction matrix, velocity gradient, XSPH term; then the material update of
-// density, deviatoric stress, thickness and stress power. With dt = 0 it only refreshes.
+// Pass 1, fused with the material update (MaterialPass.h): per particle the kernel-correction
+// matrix, velocity gradient and XSPH term, then density, deviatoric stress, thickness, stress power.
+// With dt = 0 it only refreshes. The gather reads start-of-step data only (positions, velocities,
+// the volumes below), never what the update writes, so gather and update share one loop.
 template <int Dim>
 template <class K>
 void Simulation<Dim>::rates(const K& kernel, double dt) {
@@ -224,22 +240,18 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
   const double h = opt_.h();
   const double rs2 = std::pow(K::support() * h, 2);
   const double min_det = std::pow(opt_.correction_threshold, Dim);
-  std::size_t fallbacks = 0;
+  PhaseTimer timer(times_.rates);
   // The volumes of this step, V = m / rho at its start: pass 2 must use the very same ones, or the
   // force is no longer the exact transpose of the gradient (momentum and energy would drift).
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) volume_[ii] = p_.mass[ii] / p_.density[ii];
 
-  {
-  PhaseTimer timer(times_.gradients);
-#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
+  auto gradient = [&](std::size_t i) -> std::size_t {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
     const Vec<Dim> vi = load_vec<Dim>(p_.velocity, N, i);
     Mat<Dim> Km = Mat<Dim>::Zero(), Lraw = Mat<Dim>::Zero();
     Vec<Dim> xsph = Vec<Dim>::Zero();
-    const double rhoi = p_.density[i];
+    const double rhoi = p_.mass[i] / volume_[i];  // start-of-step density (the update overwrites it)
     for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
       const std::size_t j = list_.index[q];
       const Vec<Dim> xji = load_vec<Dim>(p_.position, N, j) - xi;
@@ -253,91 +265,21 @@ void Simulation<Dim>::rates(const K& kernel, double dt) {
       Km.noalias() += (Vj * xji) * gradW.transpose();
       Lraw.noalias() += (Vj * vji) * gradW.transpose();
       if (opt_.xsph)
-        xsph += (f * p_.mass[j] / (0.5 * (rhoi + p_.density[j])) * kernel.W(r, h)) * vji;
+        xsph += (f * p_.mass[j] / (0.5 * (rhoi + p_.mass[j] / volume_[j])) * kernel.W(r, h)) * vji;
     }
     Mat<Dim> B = Mat<Dim>::Identity();
+    std::size_t fallback = 0;
     if (opt_.kernel_correction) {
       const double det = Km.determinant();
       if (std::isfinite(det) && det > min_det) B = Km.inverse();
-      else ++fallbacks;
+      else fallback = 1;
     }
     store_mat<Dim>(p_.correction, N, i, B);
     store_mat<Dim>(p_.velocity_gradient, N, i, Lraw * B);
     for (int a = 0; a < Dim; ++a) p_.xsph_velocity[a * N + i] = opt_.xsph_epsilon * xsph(a);
-  }
-  }
-  n_fallbacks_ = fallbacks;
-
-  update_materials(dt);
-}
-
-// Material update of every particle from its velocity gradient (pass 1 stored it), one body (one
-// material) at a time so the EOS type is fixed inside the loop: density, deviatoric stress,
-// plastic state, thickness, pressure, stress power into e, tau B for pass 2, artificial stress.
-template <int Dim>
-void Simulation<Dim>::update_materials(double dt) {
-  PhaseTimer timer(times_.material);
-  const std::size_t N = p_.n;
-  const int dim = Dim;
-  for (const Body& body : bodies_) {
-    with_eos(body.material, [&](const auto& eos) {
-      const std::int64_t b0 = static_cast<std::int64_t>(body.begin), b1 = static_cast<std::int64_t>(body.end);
-#pragma omp parallel for schedule(static)
-      for (std::int64_t ii = b0; ii < b1; ++ii) {
-        const std::size_t i = static_cast<std::size_t>(ii);
-        Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
-        L.template topLeftCorner<Dim, Dim>() = load_mat<Dim>(p_.velocity_gradient, N, i);
-        MaterialPoint mp;
-        mp.S = load_sym<Dim>(p_.deviatoric_stress, N, i);
-        mp.density = p_.density[i];
-        mp.thickness_ratio = p_.thickness_ratio[i];
-        mp.internal_energy = p_.internal_energy[i];
-        mp.plastic_strain = p_.plastic_strain[i];
-        mp.plastic_work = p_.plastic_work[i];
-        const double rho_old = mp.density;
-        const Mat<Dim> tau_old = load_mat<Dim>(tau_old_, N, i);
-        MaterialResponse r = dt > 0.0
-            ? material_update(body.material, eos, dim, opt_.plane, L, dt, mp)
-            : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
-        // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
-        Mat<Dim> tau = mp.thickness_ratio *
-                       (mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * Mat<Dim>::Identity());
-        if (dt > 0.0) {
-          // Stress power, trapezoidal in tau, on the mid-step density: m de = V tau : D dt.
-          const Mat<Dim> D = 0.5 * (L.template topLeftCorner<Dim, Dim>() +
-                                    L.template topLeftCorner<Dim, Dim>().transpose());
-          const double rho_mid = 0.5 * (rho_old + mp.density);
-          p_.internal_energy[i] += dt * (0.5 * (tau_old + tau)).cwiseProduct(D).sum() / rho_mid;
-        }
-        store_sym<Dim>(p_.deviatoric_stress, N, i, mp.S);
-        p_.density[i] = mp.density;
-        p_.thickness_ratio[i] = mp.thickness_ratio;
-        p_.pressure[i] = r.pressure;
-        p_.sound_speed[i] = r.sound_speed;
-        p_.flow_stress[i] = r.flow_stress;
-        if (dt > 0.0) {
-          p_.plastic_strain[i] = mp.plastic_strain;
-          p_.plastic_work[i] = mp.plastic_work;
-          p_.plastic_strain_rate[i] = mp.plastic_strain_rate;
-        }
-        store_mat<Dim>(tau_old_, N, i, tau);
-        store_mat<Dim>(tau_B_, N, i, tau * load_mat<Dim>(p_.correction, N, i));
-        // Artificial stress (Gray, Monaghan & Swift 2001): R = -eps sum_a max(sigma_a, 0)/rho^2 n_a n_a^T.
-        Mat<Dim> R = Mat<Dim>::Zero();
-        if (opt_.as_epsilon > 0.0 && !total_lagrangian()) {
-          const Mat<Dim> sig = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * Mat<Dim>::Identity();
-          Eigen::SelfAdjointEigenSolver<Mat<Dim>> es;
-          es.computeDirect(sig);
-          const double inv_rho2 = 1.0 / (mp.density * mp.density);
-          for (int a = 0; a < Dim; ++a) {
-            const double s = es.eigenvalues()(a);
-            if (s > 0.0) R -= (opt_.as_epsilon * s * inv_rho2) * es.eigenvectors().col(a) * es.eigenvectors().col(a).transpose();
-          }
-        }
-        store_mat<Dim>(art_stress_, N, i, R);
-      }
-    });
-  }
+    return fallback;
+  };
+  n_fallbacks_ = update_materials(dt, gradient);
 }
 
 // Pass 2: internal forces, accelerations, viscous heating and artificial-stress work.
@@ -466,7 +408,7 @@ void Simulation<Dim>::evaluate(double dt) {
   // Prescribed particles: power fed in by whatever keeps their velocity, -F.v (trapezoidal).
   const std::size_t N = p_.n;
   double power_new = 0.0, power_old = 0.0;
-  for (std::size_t i = 0; i < N; ++i) {
+  for (std::size_t i = 0; i < N && has_prescribed_; ++i) {
     if (p_.kind[i] != static_cast<int>(ParticleKind::PrescribedVelocity)) continue;
     double pw = 0.0;
     for (int a = 0; a < Dim; ++a) pw -= p_.force[a * N + i] * p_.velocity[a * N + i];
@@ -478,9 +420,10 @@ void Simulation<Dim>::evaluate(double dt) {
   // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
   // apart from the internal energy, trapezoidal in the force (the kicks use a^n and a^{n+1}) with
   // the half-step velocity.
-  if (opt_.as_epsilon > 0.0 && dt > 0.0 && !total_lagrangian())
-    as_work_ += trapezoid_work<Dim>(p_.velocity, art_force_old_, art_force_, N, dt);
-  art_force_old_ = art_force_;
+  if (opt_.as_epsilon > 0.0 && !total_lagrangian()) {
+    if (dt > 0.0) as_work_ += trapezoid_work<Dim>(p_.velocity, art_force_old_, art_force_, N, dt);
+    art_force_old_ = art_force_;
+  }
 }
 
 template <int Dim>
@@ -494,6 +437,7 @@ void Simulation<Dim>::refresh() {
   maybe_rebuild();
   // Stored tau of the start of the next step must match the state: one dt = 0 evaluation.
   evaluate(0.0);
+  motion_valid_ = false;  // new accelerations
   initialised_ = true;
 }
 
@@ -524,30 +468,48 @@ template <int Dim>
 void Simulation<Dim>::advance(double dt) {
   const std::size_t N = p_.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
-  auto kick = [&](double half) {
-#pragma omp parallel for schedule(static)
-    for (std::int64_t ii = 0; ii < NN; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const int k = p_.kind[i];
-      for (int a = 0; a < Dim; ++a) {
-        double& v = p_.velocity[a * N + i];
-        if (k == static_cast<int>(ParticleKind::Free)) v += half * p_.acceleration[a * N + i];
-        else if (k == static_cast<int>(ParticleKind::Fixed)) v = 0.0;
-        else v = p_.prescribed_velocity[a * N + i];
-      }
+  const double half = 0.5 * dt;
+  auto kick = [&](std::size_t i) {
+    const int k = p_.kind[i];
+    for (int a = 0; a < Dim; ++a) {
+      double& v = p_.velocity[a * N + i];
+      if (k == static_cast<int>(ParticleKind::Free)) v += half * p_.acceleration[a * N + i];
+      else if (k == static_cast<int>(ParticleKind::Fixed)) v = 0.0;
+      else v = p_.prescribed_velocity[a * N + i];
     }
   };
-  kick(0.5 * dt);
+  // Opening kick and drift in one loop.
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
+    kick(i);
     if (p_.kind[i] == static_cast<int>(ParticleKind::Fixed)) continue;
     for (int a = 0; a < Dim; ++a)
       p_.position[a * N + i] += dt * (p_.velocity[a * N + i] + p_.xsph_velocity[a * N + i]);
   }
   maybe_rebuild();
   evaluate(dt);
-  kick(0.5 * dt);
+  // Closing kick, measuring on the way what the next time step needs (as measure_motion does).
+  double smax = 0.0, amax = 0.0, over = 0.0;
+  bool finite = true;
+  const double limit = opt_.speed_limit;
+#pragma omp parallel for schedule(static) reduction(max : smax, amax, over) reduction(&& : finite)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    kick(i);
+    double v2 = 0.0, a2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
+      a2 += p_.acceleration[a * N + i] * p_.acceleration[a * N + i];
+    }
+    const double v = std::sqrt(v2), c = p_.sound_speed[i];
+    finite = finite && std::isfinite(v + c) && std::isfinite(a2);
+    smax = std::max(smax, c + v);
+    amax = std::max(amax, a2);
+    over = std::max(over, v / (limit * c));
+  }
+  motion_ = MotionStats{smax, amax, over, finite};
+  motion_valid_ = true;
   time_ += dt;
   last_dt_ = dt;
   ++n_steps_;

@@ -106,7 +106,7 @@ class Simulation {
   void rebuild_neighbours();
   /// Call after particle fields were written from outside: the next step rebuilds neighbours and
   /// re-evaluates the rates before moving.
-  void state_modified() { initialised_ = false; list_valid_ = false; }
+  void state_modified() { initialised_ = false; list_valid_ = false; motion_valid_ = false; }
   /// Recompute pressure, sound speed, correction and accelerations of the current state (after
   /// fields were changed from outside, e.g. an initial stress); time does not advance.
   void refresh();
@@ -114,7 +114,9 @@ class Simulation {
  private:
   template <class K> void rates(const K& kernel, double dt);   // pass 1 + material update
   template <class K> void forces(const K& kernel, double dt);  // pass 2
-  void update_materials(double dt);  // constitutive update from the stored velocity gradient
+  // Per-particle velocity gradient (the formulation's gather) and constitutive update in one loop
+  // (MaterialPass.h); returns the number of kernel-correction fallbacks.
+  template <class Gradient> std::size_t update_materials(double dt, const Gradient& gradient);
   // Total-Lagrangian variant (TotalLagrangian.cpp): reference neighbours and corrected gradients
   // once, then per step F, L = Fdot F^-1, the material update, P = J tau F^-T, and the forces.
   void tl_setup();
@@ -141,6 +143,16 @@ class Simulation {
     return with_kernel<Dim>(opt_.kernel, [](auto k) { return k.support(); }) * opt_.h();
   }
   void check_finite(const char* where) const;
+  // What the time step needs from the motion: max (c + |v|), max |a|^2, max |v| / (speed_limit c),
+  // and whether all of it was finite.
+  struct MotionStats {
+    double max_signal_speed = 0.0, max_acceleration2 = 0.0, max_speed_ratio = 0.0;
+    bool finite = true;
+  };
+  MotionStats measure_motion() const;
+  MotionStats motion_;
+  bool motion_valid_ = false;
+  bool has_prescribed_ = false;  // any prescribed-velocity particle (their power is summed each step)
 
   SolverOptions opt_;
   ParticleStore<Dim> p_;

@@ -24,6 +24,7 @@
 #include <cmath>
 
 #include "sphimpact/solver/FieldAccess.h"
+#include "sphimpact/solver/MaterialPass.h"
 #include "sphimpact/solver/Simulation.h"
 
 namespace sphimpact {
@@ -115,15 +116,12 @@ void Simulation<Dim>::tl_pair_factors() {
       if (ref_list_.index[q] > i) ref_f_[ref_entry_pair_[q]] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
 }
 
+// F, Fdot and L = Fdot F^-1 of each particle, fused with its material update (MaterialPass.h).
 template <int Dim>
 void Simulation<Dim>::tl_rates(double dt) {
   const std::size_t N = p_.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
-  {
-  PhaseTimer timer(times_.gradients);
-#pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
+  PhaseTimer timer(times_.rates);
+  auto gradient = [&](std::size_t i) -> std::size_t {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     Mat<Dim> F = Mat<Dim>::Zero(), Fd = Mat<Dim>::Zero();
     for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
@@ -143,21 +141,9 @@ void Simulation<Dim>::tl_rates(double dt) {
     // finite-state check reports the blow-up if it persists).
     const Mat<Dim> L = (std::isfinite(J) && J > 1e-12) ? Mat<Dim>(Fd * F.inverse()) : Mat<Dim>::Zero();
     store_mat<Dim>(p_.velocity_gradient, N, i, L);
-  }
-  }
-  update_materials(dt);
-  // Pass-2 input: P B0 = J tau F^-T B0 (tau_old_ now holds this step's tau).
-  PhaseTimer timer(times_.material);
-#pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    const Mat<Dim> F = load_mat<Dim>(p_.deformation_gradient, N, i);
-    const double J = F.determinant();
-    const Mat<Dim> PB = (std::isfinite(J) && J > 1e-12)
-        ? Mat<Dim>(J * load_mat<Dim>(tau_old_, N, i) * F.inverse().transpose() * load_mat<Dim>(p_.correction, N, i))
-        : Mat<Dim>::Zero();
-    store_mat<Dim>(tau_B_, N, i, PB);
-  }
+    return 0;
+  };
+  update_materials(dt, gradient);
 }
 
 template <int Dim>
@@ -170,9 +156,12 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   const double eta2 = opt_.av_eta * opt_.av_eta * h * h;
   const double alpha = opt_.av_alpha, beta = opt_.av_beta, hg = opt_.hourglass_alpha;
   PhaseTimer timer(times_.forces);
+  // One parallel region, two loops (the barrier between them is cheaper than a second fork/join).
+#pragma omp parallel
+  {
   // 1. Each pair once, by its owner i < j: the force on i (j gets minus it), the hourglass part's
   //    coefficient c (force c x_ij on i), and the viscous heating per unit of the other's mass.
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
@@ -222,7 +211,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     }
   }
   // 2. Every particle gathers its pairs in its own neighbour order.
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
@@ -247,6 +236,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       p_.viscous_heat[i] += dt * visc;
     }
   }
+  }  // omp parallel
 }
 
 template <int Dim>

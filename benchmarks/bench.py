@@ -1,0 +1,269 @@
+"""sphimpact benchmark suite: ``make bench`` (or ``python benchmarks/bench.py``).
+
+For every workload (workloads.py) on 1 and 2 threads, in a fresh process each (so peak memory is
+its own): particle-steps per second, simulated time per wall second, peak memory per particle and
+the share of the step spent in neighbour search, the median of several timed repetitions after a
+warm-up (set-up, JIT-free: the first steps build lists and reference data and are not timed).
+
+Side by side with PySPH (Debian package python3-pysph; the script installs nothing and skips this
+part with a message when it is absent): PySPH's own oscillating plate is timed from its "Run took"
+line at two step counts (the difference removes set-up and compilation), and sphimpact runs the
+identical case (same particles, kernel, h; PySPH's scheme and time step) for the same steps.
+
+Writes bench.json (every figure, the machine, the commit) and prints a table. Units: seconds, bytes.
+Run it alone on the machine: two multi-threaded jobs at once distort every figure.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+PYSPH_PYTHON = "/usr/bin/python3"
+PYSPH_MODULE = "pysph.examples.solid_mech.oscillating_plate"
+# Work per timed repetition, in particle-steps: ~1-3 s on one core.
+WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "parkes": 4e6,
+        "block-3d": 1.5e6, "pysph-plate-ul": 3e6, "pysph-plate-tl": 6e6}
+
+
+# ------------------------------------------------------------------------------------ worker
+def worker(name: str, threads: int, reps: int, steps: int | None) -> dict:
+    """Runs in its own process: build, warm up, time `reps` repetitions; print one JSON line."""
+    sys.path.insert(0, HERE)
+    import sphimpact as si
+    from workloads import WORKLOADS
+    si.set_num_threads(threads)
+    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # after imports
+    sim, note = WORKLOADS[name]()
+    n = sim.n_particles
+    sim.step(3)  # lists, reference data, first rates: not part of the step cost
+    if steps is None:
+        steps = max(10, int(WORK[name] / n))
+    rates, sim_rates, nshare = [], [], []
+    for _ in range(reps):
+        sim.reset_timings()
+        t0, w0 = sim.time, time.perf_counter()
+        sim.step(steps)
+        wall = time.perf_counter() - w0
+        t = sim.timings()
+        rates.append(n * steps / wall)
+        sim_rates.append((sim.time - t0) / wall)
+        nshare.append(t["neighbour_search"] / t["total"])
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return {
+        "workload": name, "note": note, "threads": threads, "particles": n, "steps_per_rep": steps,
+        "repetitions": reps, "pairs": sim.pair_count,
+        "particle_steps_per_s": statistics.median(rates), "particle_steps_per_s_all": rates,
+        "simulated_s_per_wall_s": statistics.median(sim_rates), "dt": sim.last_dt,
+        "neighbour_search_share": statistics.median(nshare),
+        "peak_memory_per_particle_B": (peak - base) / n,
+        "phase_shares": {k: v / t["total"] for k, v in t.items() if k != "total"},
+    }
+
+
+def run_worker(name: str, threads: int, reps: int, steps: int | None = None) -> dict:
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS="1")
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", name, "--threads", str(threads),
+           "--reps", str(reps)] + (["--steps", str(steps)] if steps else [])
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"benchmark {name} ({threads} threads) failed:\n{out.stderr.strip()}")
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+# ------------------------------------------------------------------------------------- PySPH
+def pysph_available() -> str | None:
+    """None if PySPH can run here, else why not."""
+    if not os.path.exists(PYSPH_PYTHON):
+        return f"{PYSPH_PYTHON} not found"
+    r = subprocess.run([PYSPH_PYTHON, "-c", "import pysph"], capture_output=True, text=True)
+    if r.returncode != 0:
+        return "PySPH is not installed (Debian: apt-get install python3-pysph)"
+    return None
+
+
+def pysph_run_seconds(steps: int, threads: int, out_dir: str) -> float:
+    cmd = [PYSPH_PYTHON, "-m", PYSPH_MODULE, "--max-steps", str(steps), "--disable-output", "-d", out_dir]
+    if threads > 1:
+        cmd.append("--openmp")
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS="1")
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    m = re.search(r"Run took:\s*([0-9.eE+-]+)\s*secs", r.stdout + r.stderr)
+    if r.returncode != 0 or not m:
+        raise RuntimeError(f"PySPH run failed: {' '.join(cmd)}\n{(r.stdout + r.stderr)[-2000:]}")
+    return float(m.group(1))
+
+
+def pysph_benchmark(threads: int, reps: int, n1: int, n2: int) -> dict:
+    """Seconds per PySPH step from the difference of two runs (n2 - n1 steps), median of reps."""
+    from workloads import PYSPH, pysph_particles
+    plate, wall = pysph_particles()
+    n = len(plate) + len(wall)
+    with tempfile.TemporaryDirectory() as d:
+        pysph_run_seconds(1, threads, d)  # compiles (or loads the cached) extension
+        per_step = []
+        for _ in range(reps):
+            t1, t2 = pysph_run_seconds(n1, threads, d), pysph_run_seconds(n2, threads, d)
+            per_step.append((t2 - t1) / (n2 - n1))
+    s = statistics.median(per_step)
+    return {"workload": "pysph-own", "threads": threads, "particles": n, "steps": [n1, n2],
+            "seconds_per_step": s, "seconds_per_step_all": per_step, "particle_steps_per_s": n / s,
+            "dt": PYSPH["dt"], "simulated_s_per_wall_s": PYSPH["dt"] / s,
+            "evaluations_per_step": 2}
+
+
+# ------------------------------------------------------------------------- period on PySPH's case
+def period_on_pysph_case(t_end: float = 0.6) -> dict:
+    """Our default scheme on PySPH's particles: the period of the tracked tip particle."""
+    sys.path.insert(0, HERE)
+    import numpy as np
+    import sphimpact as si
+    from sphimpact import theory
+    from sphimpact.cases.oscillating_plate import crossing_period
+    from workloads import PYSPH, pysph_amplitude_index, pysph_plate
+    sim, note = pysph_plate("tl")
+    k = pysph_amplitude_index()
+    ts, ys = [], []
+    y0 = sim.get("position")[k, 1]
+
+    def sample(s):
+        ts.append(s.time)
+        ys.append(s.get("position")[k, 1] - y0)
+
+    wall = time.perf_counter()
+    sim.run(t_end, every=t_end / 2000, callback=sample)
+    wall = time.perf_counter() - wall
+    T_th = theory.plate_first_mode_period(PYSPH["E"], PYSPH["nu"], PYSPH["rho"], PYSPH["L"], PYSPH["H"])
+    T, n = crossing_period(np.array(ts), np.array(ys), 0.05 * T_th)
+    return {"note": note, "t_end": t_end, "period": T, "period_theory": T_th, "period_ratio": T / T_th,
+            "zero_crossings": n, "wall_s_with_sampling": wall, "threads": si.get_max_threads()}
+
+
+# ----------------------------------------------------------------------------------- machine
+def machine() -> dict:
+    info = {"python": platform.python_version(), "platform": platform.platform(), "cpus": os.cpu_count()}
+    try:
+        lscpu = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        for key in ("Model name", "L2 cache", "L3 cache"):
+            m = re.search(rf"^{key}:\s*(.+)$", lscpu, re.M)
+            if m:
+                info[key.lower().replace(" ", "_")] = m.group(1).strip()
+        with open("/proc/meminfo") as f:
+            info["memory_GB"] = round(int(f.readline().split()[1]) / 1024 ** 2, 1)
+    except OSError:
+        pass
+    try:
+        info["commit"] = subprocess.run(["git", "-C", HERE, "rev-parse", "--short", "HEAD"], capture_output=True,
+                                        text=True).stdout.strip()
+    except OSError:
+        pass
+    return info
+
+
+# ---------------------------------------------------------------------------------- reporting
+def table(results: list[dict], pysph: list[dict], ratios: dict) -> str:
+    rows = [f"{'workload':<16}{'thr':>4}{'particles':>10}{'M p-steps/s':>13}{'sim s/wall s':>14}"
+            f"{'B/particle':>12}{'nbr share':>11}"]
+    for r in results:
+        rows.append(f"{r['workload']:<16}{r['threads']:>4}{r['particles']:>10}{r['particle_steps_per_s'] / 1e6:>13.3f}"
+                    f"{r['simulated_s_per_wall_s']:>14.4g}{r['peak_memory_per_particle_B']:>12.0f}"
+                    f"{100 * r['neighbour_search_share']:>10.1f}%")
+    for r in pysph:
+        rows.append(f"{'PySPH (own)':<16}{r['threads']:>4}{r['particles']:>10}{r['particle_steps_per_s'] / 1e6:>13.3f}"
+                    f"{r['simulated_s_per_wall_s']:>14.4g}{'-':>12}{'-':>11}")
+    for k, v in ratios.items():
+        rows.append(f"{k}: {v:.2f}")
+    return "\n".join(rows)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=os.path.join(HERE, "bench.json"))
+    ap.add_argument("--reps", type=int, default=3, help="timed repetitions per measurement (median reported)")
+    # pysph-plate-ul is run by the PySPH comparison itself, for PySPH's step counts.
+    ap.add_argument("--workloads", default=",".join(w for w in WORK if w != "pysph-plate-ul"),
+                    help=f"comma-separated subset of {', '.join(WORK)}")
+    ap.add_argument("--threads", default="1,2")
+    ap.add_argument("--no-pysph", action="store_true", help="skip the side-by-side run of PySPH")
+    ap.add_argument("--no-period", action="store_true", help="skip our period on PySPH's particles")
+    ap.add_argument("--worker")
+    ap.add_argument("--steps", type=int)
+    args = ap.parse_args(argv)
+    if args.worker:
+        print(json.dumps(worker(args.worker, int(args.threads), args.reps, args.steps)))
+        return 0
+    sys.path.insert(0, HERE)
+    names = [w for w in args.workloads.split(",") if w]
+    unknown = [w for w in names if w not in WORK]
+    if unknown:
+        print(f"bench: unknown workload(s) {', '.join(unknown)} (known: {', '.join(WORK)})", file=sys.stderr)
+        return 2
+    thread_counts = [int(t) for t in args.threads.split(",")]
+    results = []
+    for name in names:
+        for th in thread_counts:
+            r = run_worker(name, th, args.reps)
+            results.append(r)
+            print(f"  {name:<16} {th} thread(s): {r['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s", flush=True)
+    pysph, ratios, skipped = [], {}, None
+    if not args.no_pysph:
+        skipped = pysph_available()
+        if skipped:
+            print(f"bench: PySPH comparison skipped: {skipped}")
+        else:
+            ours = {(r["workload"], r["threads"]): r for r in results}
+            for th in thread_counts:
+                steps = 300  # our side: the same number of steps, PySPH's scheme and dt
+                same = run_worker("pysph-plate-ul", th, args.reps, steps=steps)
+                results.append(same)
+                pr = pysph_benchmark(th, args.reps, 200, 1200)
+                pysph.append(pr)
+                ratios[f"step rate vs PySPH, identical case and scheme, {th} thread(s)"] = \
+                    same["particle_steps_per_s"] / pr["particle_steps_per_s"]
+                tl = ours.get(("pysph-plate-tl", th))
+                if tl:
+                    ratios[f"simulated time per wall s vs PySPH, same particles, our defaults, {th} thread(s)"] = \
+                        tl["simulated_s_per_wall_s"] / pr["simulated_s_per_wall_s"]
+                print(f"  PySPH own plate  {th} thread(s): {pr['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s",
+                      flush=True)
+    scaling = {}
+    for name in names:
+        one = next((r for r in results if r["workload"] == name and r["threads"] == 1), None)
+        two = next((r for r in results if r["workload"] == name and r["threads"] == 2), None)
+        if one and two:
+            scaling[name] = two["particle_steps_per_s"] / one["particle_steps_per_s"]
+    plates = [r for r in results if r["workload"].startswith("plate-") and r["threads"] == 1]
+    cost_spread = (max(r["particle_steps_per_s"] for r in plates) / min(r["particle_steps_per_s"] for r in plates)
+                   if len(plates) > 1 else None)
+    period = None
+    if not args.no_period:
+        period = period_on_pysph_case()
+    report = {"machine": machine(), "date": time.strftime("%Y-%m-%d %H:%M:%S"), "results": results,
+              "pysph": pysph, "pysph_skipped": skipped, "ratios": ratios, "two_thread_speedup": scaling,
+              "plate_cost_per_particle_step_max_over_min": cost_spread, "period_on_pysph_particles": period,
+              "units": {"particle_steps_per_s": "1/s", "simulated_s_per_wall_s": "s/s",
+                        "peak_memory_per_particle_B": "bytes (peak RSS growth from before the set-up, / particles)",
+                        "neighbour_search_share": "fraction of the step's wall time"}}
+    with open(args.out, "w") as f:
+        json.dump(report, f, indent=1)
+    print(table(results, pysph, ratios))
+    print("two-thread speed-up: " + ", ".join(f"{k} {v:.2f}x" for k, v in scaling.items()))
+    if cost_spread:
+        print(f"plate cost per particle-step, max/min over H/dx = 10..80: {cost_spread:.2f}")
+    if period:
+        print(f"our period on PySPH's particles (TL defaults): {period['period_ratio']:.3f} x theory")
+    print(f"bench: wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,119 @@
+#pragma once
+// The per-particle pass shared by both formulations (internal to the solver; included by
+// Simulation.cpp and TotalLagrangian.cpp): the formulation's velocity gradient of particle i, then
+// its constitutive update, in one loop. One body (one material) at a time, so the EOS type is fixed
+// inside the loop. Fusing the gather with the update saves a pass over memory and, more so on two
+// threads, a parallel region per step (each costs a fork/join that is not negligible against a
+// step of ~1e3 particles).
+#include <Eigen/Dense>
+
+#include "sphimpact/solver/FieldAccess.h"
+#include "sphimpact/solver/Simulation.h"
+
+namespace sphimpact {
+
+// gradient(i) computes and stores particle i's velocity gradient (and its correction, or F) from
+// start-of-step data only; it returns 1 if the kernel correction fell back to the identity there.
+// Then: density, deviatoric stress, plastic state, thickness, pressure, stress power into e, the
+// force pass's stress input (UL: tau B; TL: P B0 = J tau F^-T B0) and the artificial stress.
+// Returns the number of correction fallbacks.
+template <int Dim>
+template <class Gradient>
+std::size_t Simulation<Dim>::update_materials(double dt, const Gradient& gradient) {
+  using detail::load_mat;
+  using detail::load_sym;
+  using detail::store_mat;
+  using detail::store_sym;
+  using M = Eigen::Matrix<double, Dim, Dim>;
+  const std::size_t N = p_.n;
+  const int dim = Dim;
+  const bool tl = total_lagrangian();
+  std::size_t fallbacks = 0;
+  for (const Body& body : bodies_) {
+    with_eos(body.material, [&](const auto& eos) {
+      const std::int64_t b0 = static_cast<std::int64_t>(body.begin), b1 = static_cast<std::int64_t>(body.end);
+      auto update = [&](std::size_t i) {
+        Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+        L.template topLeftCorner<Dim, Dim>() = load_mat<Dim>(p_.velocity_gradient, N, i);
+        MaterialPoint mp;
+        mp.S = load_sym<Dim>(p_.deviatoric_stress, N, i);
+        mp.density = p_.density[i];
+        mp.thickness_ratio = p_.thickness_ratio[i];
+        mp.internal_energy = p_.internal_energy[i];
+        mp.plastic_strain = p_.plastic_strain[i];
+        mp.plastic_work = p_.plastic_work[i];
+        const double rho_old = mp.density;
+        const M tau_old = load_mat<Dim>(tau_old_, N, i);
+        MaterialResponse r = dt > 0.0
+            ? material_update(body.material, eos, dim, opt_.plane, L, dt, mp)
+            : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
+        // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
+        const M sigma = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * M::Identity();
+        const M tau = mp.thickness_ratio * sigma;
+        if (dt > 0.0) {
+          // Stress power, trapezoidal in tau, on the mid-step density: m de = V tau : D dt.
+          const M Lp = L.template topLeftCorner<Dim, Dim>();
+          const M D = 0.5 * (Lp + Lp.transpose());
+          const double rho_mid = 0.5 * (rho_old + mp.density);
+          p_.internal_energy[i] += dt * (0.5 * (tau_old + tau)).cwiseProduct(D).sum() / rho_mid;
+        }
+        store_sym<Dim>(p_.deviatoric_stress, N, i, mp.S);
+        p_.density[i] = mp.density;
+        p_.thickness_ratio[i] = mp.thickness_ratio;
+        p_.pressure[i] = r.pressure;
+        p_.sound_speed[i] = r.sound_speed;
+        p_.flow_stress[i] = r.flow_stress;
+        if (dt > 0.0) {
+          p_.plastic_strain[i] = mp.plastic_strain;
+          p_.plastic_work[i] = mp.plastic_work;
+          p_.plastic_strain_rate[i] = mp.plastic_strain_rate;
+        }
+        store_mat<Dim>(tau_old_, N, i, tau);
+        const M B = load_mat<Dim>(p_.correction, N, i);
+        if (tl) {
+          // First Piola-Kirchhoff stress times the reference correction: J tau F^-T B0. An inverted
+          // or collapsed neighbourhood carries none (the finite-state check reports a blow-up).
+          const M F = load_mat<Dim>(p_.deformation_gradient, N, i);
+          const double J = F.determinant();
+          store_mat<Dim>(tau_B_, N, i, (std::isfinite(J) && J > 1e-12) ? M(J * tau * F.inverse().transpose() * B)
+                                                                       : M(M::Zero()));
+        } else {
+          store_mat<Dim>(tau_B_, N, i, tau * B);
+          // Artificial stress (Gray, Monaghan & Swift 2001): R = -eps sum_a max(sigma_a, 0)/rho^2 n_a n_a^T.
+          M R = M::Zero();
+          if (opt_.as_epsilon > 0.0) {
+            Eigen::SelfAdjointEigenSolver<M> es;
+            es.computeDirect(sigma);
+            const double inv_rho2 = 1.0 / (mp.density * mp.density);
+            for (int a = 0; a < Dim; ++a) {
+              const double s = es.eigenvalues()(a);
+              if (s > 0.0) R -= (opt_.as_epsilon * s * inv_rho2) * es.eigenvectors().col(a) * es.eigenvectors().col(a).transpose();
+            }
+          }
+          store_mat<Dim>(art_stress_, N, i, R);
+        }
+      };
+      // Each particle's update is independent, so the schedule cannot change the results. Elastic
+      // bodies: static, so each thread keeps its particles (and their cache lines) step after step.
+      // Plastic bodies: dynamic chunks, because plastic particles (a hinge, the zone under a striker)
+      // cost several times an elastic one (return mapping, plane-stress iteration) and cluster in
+      // space, hence in storage (measured on the parkes case, 2 threads: 1.75x against 1.5x static).
+      if (body.material.strength.plastic()) {
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fallbacks)
+        for (std::int64_t ii = b0; ii < b1; ++ii) {
+          fallbacks += gradient(static_cast<std::size_t>(ii));
+          update(static_cast<std::size_t>(ii));
+        }
+      } else {
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+        for (std::int64_t ii = b0; ii < b1; ++ii) {
+          fallbacks += gradient(static_cast<std::size_t>(ii));
+          update(static_cast<std::size_t>(ii));
+        }
+      }
+    });
+  }
+  return fallbacks;
+}
+
+}  // namespace sphimpact
