@@ -161,3 +161,24 @@ def test_plastic_shear_zone_is_the_run_from_the_tip():
     g[:40:2] = 2e-3          # zig-zag noise near the root does not count
     assert cantilever.plastic_shear_zone(g, p, c) == pytest.approx(6 * p["dx"])
     assert cantilever.plastic_shear_zone(np.zeros(100), p, c) == 0.0
+
+
+@pytest.mark.parametrize("striker", ["lumped", "body"])
+def test_plastic_run_is_bit_identical_for_one_and_two_threads(striker):
+    # The plastic update runs with a dynamic schedule (plastic particles cost more); every particle's
+    # update is independent, so the thread count must not change a single bit.
+    import sphimpact as si
+
+    def run(threads):
+        si.set_num_threads(threads)
+        sim, _ = cantilever.build(resolved(dx=0.0025, striker=striker))
+        sim.step(300)
+        return {f: sim.get(f) for f in ("position", "velocity", "deviatoric_stress", "plastic_strain")}
+
+    try:
+        one, two = run(1), run(2)
+    finally:
+        si.set_num_threads(2)
+    assert two["plastic_strain"].max() > 0.0  # the run did yield
+    for f in one:
+        assert np.array_equal(one[f], two[f]), f
