@@ -158,18 +158,7 @@ typename Simulation<Dim>::MotionStats Simulation<Dim>::measure_motion() const {
   bool finite = true;
   const double limit = opt_.speed_limit;
 #pragma omp parallel for schedule(static) reduction(max : smax, amax, over) reduction(&& : finite)
-  for (std::int64_t i = 0; i < N; ++i) {
-    double v2 = 0.0, a2 = 0.0;
-    for (int a = 0; a < Dim; ++a) {
-      v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
-      a2 += p_.acceleration[a * N + i] * p_.acceleration[a * N + i];
-    }
-    const double v = std::sqrt(v2), c = p_.sound_speed[i];
-    finite = finite && std::isfinite(v + c) && std::isfinite(a2);
-    smax = std::max(smax, c + v);
-    amax = std::max(amax, a2);
-    over = std::max(over, v / (limit * c));
-  }
+  for (std::int64_t i = 0; i < N; ++i) measure_point(static_cast<std::size_t>(i), limit, smax, amax, over, finite);
   return MotionStats{smax, amax, over, finite};
 }
 
@@ -497,16 +486,7 @@ void Simulation<Dim>::advance(double dt) {
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     kick(i);
-    double v2 = 0.0, a2 = 0.0;
-    for (int a = 0; a < Dim; ++a) {
-      v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
-      a2 += p_.acceleration[a * N + i] * p_.acceleration[a * N + i];
-    }
-    const double v = std::sqrt(v2), c = p_.sound_speed[i];
-    finite = finite && std::isfinite(v + c) && std::isfinite(a2);
-    smax = std::max(smax, c + v);
-    amax = std::max(amax, a2);
-    over = std::max(over, v / (limit * c));
+    measure_point(i, limit, smax, amax, over, finite);
   }
   motion_ = MotionStats{smax, amax, over, finite};
   motion_valid_ = true;

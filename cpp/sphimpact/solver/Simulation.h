@@ -17,6 +17,8 @@
 //   pass 1 at x^{n+1}, v^{n+1/2}: B, L -> rho, S, e advanced by dt (stress power trapezoidal);
 //   pass 2 at x^{n+1}: forces, viscous heat -> a^{n+1};  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -150,6 +152,20 @@ class Simulation {
     bool finite = true;
   };
   MotionStats measure_motion() const;
+  // Particle i's contribution to the MotionStats maxima (inside a max-reduction loop).
+  void measure_point(std::size_t i, double limit, double& smax, double& amax, double& over, bool& finite) const {
+    const std::size_t N = p_.n;
+    double v2 = 0.0, a2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      v2 += p_.velocity[a * N + i] * p_.velocity[a * N + i];
+      a2 += p_.acceleration[a * N + i] * p_.acceleration[a * N + i];
+    }
+    const double v = std::sqrt(v2), c = p_.sound_speed[i];
+    finite = finite && std::isfinite(v + c) && std::isfinite(a2);
+    smax = std::max(smax, c + v);
+    amax = std::max(amax, a2);
+    over = std::max(over, v / (limit * c));
+  }
   MotionStats motion_;
   bool motion_valid_ = false;
   bool has_prescribed_ = false;  // any prescribed-velocity particle (their power is summed each step)
