@@ -190,7 +190,8 @@ class Simulation {
   // reference configuration; for every list entry the number u of its unordered pair; per pair
   // grad_0 W at the lower index (Dim), W_0 / |X_ij|^2 (hourglass) and f_ij; per particle V_0.
   // Per pair, each step: the force on the lower index, its hourglass coefficient, the viscous heat.
-  NeighbourList ref_list_;
+  NeighbourList ref_list_;          // rows sorted by index; entries >= ref_split_[i] are owned by i
+  std::vector<std::size_t> ref_split_;
   std::vector<std::uint32_t> ref_entry_pair_;
   std::vector<double> ref_grad_, ref_hg_, ref_f_, ref_volume_;
   std::vector<double> pair_force_, pair_hg_, pair_heat_;

@@ -21,6 +21,7 @@
 // threads (no particle is written by two threads, no sum depends on the schedule).
 // There is no tensile instability in this frame, so the artificial stress is not applied.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "sphimpact/solver/FieldAccess.h"
@@ -37,22 +38,33 @@ void Simulation<Dim>::tl_setup() {
   const double radius = support_radius();
   PhaseTimer timer(times_.neighbour_search);  // the reference list and its per-pair data, once
   build_neighbour_list<Dim>(p_.reference_position.data(), N, radius, p_.body.data(), GroupMode::Same, ref_list_);
-  // Number the unordered pairs: u in the order of the owners' (lower index) entries.
+  // Each particle's neighbours in ascending index: the lower ones (j < i) first, then the ones it
+  // owns (j > i) from ref_split_[i] on, so the pair loops need no branch on j < i (in Morton order
+  // that test is a coin toss to the branch predictor) and read their neighbours in memory order.
   const std::size_t P = ref_list_.size();
+  ref_split_.assign(N, 0);
+  auto row_begin = [&](std::size_t i) { return ref_list_.index.begin() + static_cast<std::ptrdiff_t>(ref_list_.offset[i]); };
+  auto row_end = [&](std::size_t i) { return ref_list_.index.begin() + static_cast<std::ptrdiff_t>(ref_list_.offset[i + 1]); };
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    std::sort(row_begin(i), row_end(i));
+    ref_split_[i] = static_cast<std::size_t>(std::upper_bound(row_begin(i), row_end(i), static_cast<std::uint32_t>(i)) -
+                                             ref_list_.index.begin());
+  }
+  // Number the unordered pairs: u in the order of the owners' entries.
   ref_entry_pair_.assign(P, 0);
   std::size_t U = 0;
   for (std::size_t i = 0; i < N; ++i)
-    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q)
-      if (ref_list_.index[q] > i) ref_entry_pair_[q] = static_cast<std::uint32_t>(U++);
+    for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q) ref_entry_pair_[q] = static_cast<std::uint32_t>(U++);
   if (U > 0xFFFFFFFFull) throw std::runtime_error("more than 2^32 particle pairs");
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {  // the higher index's entry points to the owner's pair
     const std::size_t i = static_cast<std::size_t>(ii);
-    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+    for (std::size_t q = ref_list_.offset[i]; q < ref_split_[i]; ++q) {
       const std::size_t j = ref_list_.index[q];
-      if (j > i) continue;
-      for (std::size_t r = ref_list_.offset[j]; r < ref_list_.offset[j + 1]; ++r)
-        if (ref_list_.index[r] == i) { ref_entry_pair_[q] = ref_entry_pair_[r]; break; }
+      const auto it = std::lower_bound(row_begin(j), row_end(j), static_cast<std::uint32_t>(i));
+      ref_entry_pair_[q] = ref_entry_pair_[static_cast<std::size_t>(it - ref_list_.index.begin())];
     }
   }
   ref_volume_.assign(N, 0.0);
@@ -72,9 +84,8 @@ void Simulation<Dim>::tl_setup() {
     for (std::int64_t ii = 0; ii < NN; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
-      for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+      for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q) {
         const std::size_t j = ref_list_.index[q];
-        if (j < i) continue;
         const std::size_t u = ref_entry_pair_[q];
         const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
         const double R = Xij.norm();
@@ -124,14 +135,19 @@ void Simulation<Dim>::tl_rates(double dt) {
   auto gradient = [&](std::size_t i) -> std::size_t {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     Mat<Dim> F = Mat<Dim>::Zero(), Fd = Mat<Dim>::Zero();
-    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
-      const std::size_t j = ref_list_.index[q];
-      const std::size_t u = ref_entry_pair_[q];
-      const Vec<Dim> g = ref_gradient(i, j, u);
-      const double Vj = ref_f_[u] * ref_volume_[j];
-      F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
-      Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
-    }
+    // Lower neighbours see the owner's gradient negated: fold the sign into the volume.
+    auto gather = [&](std::size_t q0, std::size_t q1, double sign) {
+      for (std::size_t q = q0; q < q1; ++q) {
+        const std::size_t j = ref_list_.index[q];
+        const std::size_t u = ref_entry_pair_[q];
+        const Vec<Dim> g = load_vec_at<Dim>(ref_grad_, u);
+        const double Vj = sign * ref_f_[u] * ref_volume_[j];
+        F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
+        Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
+      }
+    };
+    gather(ref_list_.offset[i], ref_split_[i], -1.0);
+    gather(ref_split_[i], ref_list_.offset[i + 1], 1.0);
     const Mat<Dim> B = load_mat<Dim>(p_.correction, N, i);
     F = F * B;
     Fd = Fd * B;
@@ -170,9 +186,8 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     const Mat<Dim> Fi = load_mat<Dim>(p_.deformation_gradient, N, i);
     const double V0i = ref_volume_[i], mi = p_.mass[i], rhoi = p_.density[i], ci = p_.sound_speed[i];
     const double hg_scale = 0.5 * hg * V0i * bodies_[p_.body[i]].material.youngs_modulus;
-    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+    for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q) {
       const std::size_t j = ref_list_.index[q];
-      if (j < i) continue;
       const std::size_t u = ref_entry_pair_[q];
       const double f = ref_f_[u];
       const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
@@ -217,14 +232,17 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
     Vec<Dim> F = Vec<Dim>::Zero(), Fh = Vec<Dim>::Zero();
     double visc = 0.0;
-    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
-      const std::size_t j = ref_list_.index[q];
-      const std::size_t u = ref_entry_pair_[q];
-      const double sign = j > i ? 1.0 : -1.0;
-      for (int a = 0; a < Dim; ++a) F(a) += sign * pair_force_[u * Dim + a];
-      Fh.noalias() += pair_hg_[u] * (xi - load_vec<Dim>(p_.position, N, j));
-      visc += p_.mass[j] * pair_heat_[u];
-    }
+    auto gather = [&](std::size_t q0, std::size_t q1, double sign) {
+      for (std::size_t q = q0; q < q1; ++q) {
+        const std::size_t j = ref_list_.index[q];
+        const std::size_t u = ref_entry_pair_[q];
+        for (int a = 0; a < Dim; ++a) F(a) += sign * pair_force_[u * Dim + a];
+        Fh.noalias() += pair_hg_[u] * (xi - load_vec<Dim>(p_.position, N, j));
+        visc += p_.mass[j] * pair_heat_[u];
+      }
+    };
+    gather(ref_list_.offset[i], ref_split_[i], -1.0);  // pairs owned by lower neighbours: minus their force
+    gather(ref_split_[i], ref_list_.offset[i + 1], 1.0);
     const double inertia = p_.mass[i] + p_.added_mass[i];
     for (int a = 0; a < Dim; ++a) {
       p_.force[a * N + i] = F(a);
