@@ -1,26 +1,18 @@
 """Figures of a ``parkes-beam`` run (PNG files in the run directory), against Parkes' theory."""
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png", "energies.png")
 
 
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, centres: np.ndarray) -> list[str]:
-    from .cantilever_plots import _plt
+    from .cantilever_plots import _plt, figure_saver
     plt = _plt()
     T, L, M0 = th.response_time, p["L"], th.M0
     t = series["time"]
     paths = []
-
-    def save(fig, name):
-        path = os.path.join(out_dir, name)
-        fig.tight_layout()
-        fig.savefig(path, dpi=120)
-        plt.close(fig)
-        paths.append(path)
+    save = figure_saver(out_dir, plt, paths)
 
     fig, ax = plt.subplots(figsize=(6, 4))
     ts = np.linspace(0, th.hinge_arrival_time, 400)

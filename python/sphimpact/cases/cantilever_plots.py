@@ -17,19 +17,24 @@ def _plt():
     return plt
 
 
-def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
-             beam: dict | None = None) -> list[str]:
-    plt = _plt()
-    T, L, M0 = th.response_time, p["L"], th.M0
-    t = series["time"]
-    paths = []
-
+def figure_saver(out_dir: str, plt, paths: list):
+    """save(fig, name): lay out, write out_dir/name at 120 dpi, close, and append the path to paths."""
     def save(fig, name):
         path = os.path.join(out_dir, name)
         fig.tight_layout()
         fig.savefig(path, dpi=120)
         plt.close(fig)
         paths.append(path)
+    return save
+
+
+def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
+             beam: dict | None = None) -> list[str]:
+    plt = _plt()
+    T, L, M0 = th.response_time, p["L"], th.M0
+    t = series["time"]
+    paths = []
+    save = figure_saver(out_dir, plt, paths)
 
     # Hinge travel xi/L against t/T.
     fig, ax = plt.subplots(figsize=(6, 4))
