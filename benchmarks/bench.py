@@ -143,8 +143,14 @@ def period_on_pysph_case(t_end: float = 0.6) -> dict:
     sim.run(t_end, every=t_end / 2000, callback=sample)
     wall = time.perf_counter() - wall
     T_th = theory.plate_first_mode_period(PYSPH["E"], PYSPH["nu"], PYSPH["rho"], PYSPH["L"], PYSPH["H"])
+    # PySPH's rows sit at y = -H/2 ... H/2 (node-centred), so its particles fill H + dx, not H: thin-
+    # plate theory for that thickness is the fairer reference for the particles (T ~ 1/H).
+    H_eff = PYSPH["H"] + PYSPH["dx"]
+    T_eff = theory.plate_first_mode_period(PYSPH["E"], PYSPH["nu"], PYSPH["rho"], PYSPH["L"], H_eff)
     T, n = crossing_period(np.array(ts), np.array(ys), 0.05 * T_th)
     return {"note": note, "t_end": t_end, "period": T, "period_theory": T_th, "period_ratio": T / T_th,
+            "period_theory_particle_thickness": T_eff, "period_ratio_particle_thickness": T / T_eff,
+            "particle_thickness": H_eff,
             "zero_crossings": n, "wall_s_with_sampling": wall, "threads": si.get_max_threads()}
 
 
@@ -260,7 +266,8 @@ def main(argv=None) -> int:
     if cost_spread:
         print(f"plate cost per particle-step, max/min over H/dx = 10..80: {cost_spread:.2f}")
     if period:
-        print(f"our period on PySPH's particles (TL defaults): {period['period_ratio']:.3f} x theory")
+        print(f"our period on PySPH's particles (TL defaults): {period['period_ratio']:.3f} x theory for H, "
+              f"{period['period_ratio_particle_thickness']:.3f} x theory for the particles' H + dx")
     print(f"bench: wrote {args.out}")
     return 0
 
