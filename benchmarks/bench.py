@@ -202,7 +202,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-pysph", action="store_true", help="skip the side-by-side run of PySPH")
     ap.add_argument("--no-period", action="store_true", help="skip our period on PySPH's particles")
     ap.add_argument("--worker")
-    ap.add_argument("--steps", type=int)
+    ap.add_argument("--steps", type=int, help="steps per timed repetition (default: ~%g particle-steps)" % 6e6)
     args = ap.parse_args(argv)
     if args.worker:
         print(json.dumps(worker(args.worker, int(args.threads), args.reps, args.steps)))
@@ -217,7 +217,7 @@ def main(argv=None) -> int:
     results = []
     for name in names:
         for th in thread_counts:
-            r = run_worker(name, th, args.reps)
+            r = run_worker(name, th, args.reps, args.steps)
             results.append(r)
             print(f"  {name:<16} {th} thread(s): {r['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s", flush=True)
     pysph, ratios, skipped = [], {}, None

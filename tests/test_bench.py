@@ -1,0 +1,44 @@
+"""The benchmark script (benchmarks/bench.py) keeps working: a tiny run writes a complete bench.json,
+and the PySPH comparison is skipped with a message when PySPH is absent."""
+import json
+import os
+import sys
+
+
+BENCH = os.path.join(os.path.dirname(__file__), os.pardir, "benchmarks")
+sys.path.insert(0, BENCH)
+import bench  # noqa: E402
+
+
+def test_tiny_run_writes_every_figure(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    rc = bench.main(["--workloads", "plate-10,pysph-plate-tl", "--threads", "1,2", "--reps", "2", "--steps", "20",
+                     "--no-pysph", "--no-period", "--out", str(out)])
+    assert rc == 0
+    d = json.loads(out.read_text())
+    assert {r["workload"] for r in d["results"]} == {"plate-10", "pysph-plate-tl"}
+    for r in d["results"]:
+        assert r["particles"] == {"plate-10": 1040, "pysph-plate-tl": 1593}[r["workload"]]
+        assert r["particle_steps_per_s"] > 0 and len(r["particle_steps_per_s_all"]) == 2
+        assert 0.0 <= r["neighbour_search_share"] <= 1.0
+        assert 0 < r["peak_memory_per_particle_B"] < 20_000
+        assert r["simulated_s_per_wall_s"] > 0
+    assert set(d["two_thread_speedup"]) == {"plate-10", "pysph-plate-tl"}
+    assert d["machine"]["cpus"] >= 1
+    assert "plate-10" in capsys.readouterr().out  # the table
+
+
+def test_pysph_absent_is_a_message_not_a_failure(monkeypatch):
+    monkeypatch.setattr(bench, "PYSPH_PYTHON", "/nonexistent/python3")
+    assert "not found" in bench.pysph_available()
+
+
+def test_unknown_workload_is_a_one_line_error(capsys):
+    assert bench.main(["--workloads", "nope"]) == 2
+    assert "unknown workload" in capsys.readouterr().err
+
+
+def test_pysph_particles_are_pysph_s_count():
+    from workloads import pysph_particles
+    plate, wall = pysph_particles()
+    assert (len(plate), len(wall)) == (1386, 207)  # what PySPH's example reports
