@@ -36,13 +36,41 @@ WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "par
 
 
 # ------------------------------------------------------------------------------------ worker
+def _status_kB(key: str) -> int | None:
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith(key + ":"):
+                    return int(line.split()[1])
+    except OSError:
+        pass
+    return None
+
+
+def reset_peak_memory() -> int:
+    """Reset the peak-RSS mark (Linux: /proc/self/clear_refs 5) and return the current RSS, bytes;
+    elsewhere fall back to the lifetime peak (getrusage), which can hide a small growth."""
+    try:
+        with open("/proc/self/clear_refs", "w") as f:
+            f.write("5")
+        return 1024 * _status_kB("VmRSS")
+    except (OSError, TypeError):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def peak_memory() -> int:
+    """Peak RSS since reset_peak_memory(), bytes."""
+    hwm = _status_kB("VmHWM")
+    return 1024 * hwm if hwm is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
 def worker(name: str, threads: int, reps: int, steps: int | None) -> dict:
     """Runs in its own process: build, warm up, time `reps` repetitions; print one JSON line."""
     sys.path.insert(0, HERE)
     import sphimpact as si
     from workloads import WORKLOADS
     si.set_num_threads(threads)
-    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024  # after imports
+    base = reset_peak_memory()  # after imports: the set-up and the run are what is measured
     sim, note = WORKLOADS[name]()
     n = sim.n_particles
     sim.step(3)  # lists, reference data, first rates: not part of the step cost
@@ -58,7 +86,7 @@ def worker(name: str, threads: int, reps: int, steps: int | None) -> dict:
         rates.append(n * steps / wall)
         sim_rates.append((sim.time - t0) / wall)
         nshare.append(t["neighbour_search"] / t["total"])
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    peak = peak_memory()
     return {
         "workload": name, "note": note, "threads": threads, "particles": n, "steps_per_rep": steps,
         "repetitions": reps, "pairs": sim.pair_count,
@@ -257,7 +285,8 @@ def main(argv=None) -> int:
               "pysph": pysph, "pysph_skipped": skipped, "ratios": ratios, "two_thread_speedup": scaling,
               "plate_cost_per_particle_step_max_over_min": cost_spread, "period_on_pysph_particles": period,
               "units": {"particle_steps_per_s": "1/s", "simulated_s_per_wall_s": "s/s",
-                        "peak_memory_per_particle_B": "bytes (peak RSS growth from before the set-up, / particles)",
+                        "peak_memory_per_particle_B": "bytes (peak RSS from before the set-up, VmHWM reset there, "
+                                                      "minus the RSS then, / particles)",
                         "neighbour_search_share": "fraction of the step's wall time"}}
     with open(args.out, "w") as f:
         json.dump(report, f, indent=1)

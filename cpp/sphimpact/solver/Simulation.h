@@ -129,7 +129,7 @@ class Simulation {
   Eigen::Matrix<double, Dim, 1> ref_gradient(std::size_t i, std::size_t j, std::size_t u) const {
     Eigen::Matrix<double, Dim, 1> g;
     const double sign = j > i ? 1.0 : -1.0;
-    for (int a = 0; a < Dim; ++a) g(a) = sign * ref_grad_[u * Dim + a];
+    for (int a = 0; a < Dim; ++a) g(a) = sign * pair_ref_[u * kPairRecord + a];
     return g;
   }
   template <class K> void tl_forces(const K& kernel, double dt);
@@ -193,8 +193,12 @@ class Simulation {
   NeighbourList ref_list_;          // rows sorted by index; entries >= ref_split_[i] are owned by i
   std::vector<std::size_t> ref_split_;
   std::vector<std::uint32_t> ref_entry_pair_;
-  std::vector<double> ref_grad_, ref_hg_, ref_f_, ref_volume_;
-  std::vector<double> pair_force_, pair_hg_, pair_heat_;
+  // Per pair, one record of kPairRecord doubles (one read brings all of a pair's data; on a
+  // 64 000-particle plate the separate arrays made the step memory-bound):
+  //   pair_ref_: grad_0 W (Dim), W_0 / |X_ij|^2 at kHg, f_ij at kF   (fixed for the run)
+  //   pair_out_: force on the owner (Dim), hourglass coefficient at kHg, viscous heat at kF (per step)
+  static constexpr int kPairRecord = Dim + 2, kHg = Dim, kF = Dim + 1;
+  std::vector<double> pair_ref_, pair_out_, ref_volume_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
   double hg_work_ = 0.0;
   PhaseTimes times_;

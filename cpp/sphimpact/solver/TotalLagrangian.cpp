@@ -70,12 +70,9 @@ void Simulation<Dim>::tl_setup() {
   ref_volume_.assign(N, 0.0);
   for (const Body& b : bodies_)
     for (std::size_t i = b.begin; i < b.end; ++i) ref_volume_[i] = p_.mass[i] / b.material.density;
-  ref_grad_.assign(static_cast<std::size_t>(Dim) * U, 0.0);
-  ref_hg_.assign(U, 0.0);
+  pair_ref_.assign(static_cast<std::size_t>(kPairRecord) * U, 0.0);
   tl_pair_factors();
-  pair_force_.assign(static_cast<std::size_t>(Dim) * U, 0.0);
-  pair_hg_.assign(U, 0.0);
-  pair_heat_.assign(U, 0.0);
+  pair_out_.assign(static_cast<std::size_t>(kPairRecord) * U, 0.0);
   hg_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   hg_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   const double h = opt_.h();
@@ -90,8 +87,9 @@ void Simulation<Dim>::tl_setup() {
         const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
         const double R = Xij.norm();
         const Vec<Dim> g = (kernel.dW(R, h) / R) * Xij;  // grad_0 of W_ij at i
-        for (int a = 0; a < Dim; ++a) ref_grad_[u * Dim + a] = g(a);
-        ref_hg_[u] = kernel.W(R, h) / (R * R);
+        double* rec = &pair_ref_[u * kPairRecord];
+        for (int a = 0; a < Dim; ++a) rec[a] = g(a);
+        rec[kHg] = kernel.W(R, h) / (R * R);
       }
     }
   });
@@ -105,7 +103,7 @@ void Simulation<Dim>::tl_setup() {
       const std::size_t j = ref_list_.index[q];
       const Vec<Dim> g = ref_gradient(i, j, ref_entry_pair_[q]);
       const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
-      K.noalias() -= (ref_f_[ref_entry_pair_[q]] * ref_volume_[j] * Xij) * g.transpose();  // (X_j - X_i) (x) g
+      K.noalias() -= (pair_ref_[ref_entry_pair_[q] * kPairRecord + kF] * ref_volume_[j] * Xij) * g.transpose();  // (X_j - X_i) (x) g
     }
     Mat<Dim> B = Mat<Dim>::Identity();
     if (opt_.kernel_correction) {
@@ -120,11 +118,11 @@ void Simulation<Dim>::tl_setup() {
 template <int Dim>
 void Simulation<Dim>::tl_pair_factors() {
   const std::size_t N = p_.n;
-  ref_f_.assign(ref_hg_.size(), 1.0);
+  for (std::size_t u = 0; u * kPairRecord < pair_ref_.size(); ++u) pair_ref_[u * kPairRecord + kF] = 1.0;
   if (factors_.size() == 0) return;
   for (std::size_t i = 0; i < N; ++i)
-    for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q)
-      if (ref_list_.index[q] > i) ref_f_[ref_entry_pair_[q]] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
+    for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q)
+      pair_ref_[ref_entry_pair_[q] * kPairRecord + kF] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
 }
 
 // F, Fdot and L = Fdot F^-1 of each particle, fused with its material update (MaterialPass.h).
@@ -140,8 +138,10 @@ void Simulation<Dim>::tl_rates(double dt) {
       for (std::size_t q = q0; q < q1; ++q) {
         const std::size_t j = ref_list_.index[q];
         const std::size_t u = ref_entry_pair_[q];
-        const Vec<Dim> g = load_vec_at<Dim>(ref_grad_, u);
-        const double Vj = sign * ref_f_[u] * ref_volume_[j];
+        const double* rec = &pair_ref_[u * kPairRecord];
+        Vec<Dim> g;
+        for (int a = 0; a < Dim; ++a) g(a) = rec[a];
+        const double Vj = sign * rec[kF] * ref_volume_[j];
         F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
         Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
       }
@@ -189,14 +189,15 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q) {
       const std::size_t j = ref_list_.index[q];
       const std::size_t u = ref_entry_pair_[q];
-      const double f = ref_f_[u];
+      const double* rec = &pair_ref_[u * kPairRecord];
+      const double f = rec[kF];
       const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
       const double r2 = xij.squaredNorm();
       Vec<Dim> force = Vec<Dim>::Zero();
       double c_hg = 0.0, heat = 0.0;
       if (f != 0.0 && r2 != 0.0) {
         Vec<Dim> g;
-        for (int a = 0; a < Dim; ++a) g(a) = f * ref_grad_[u * Dim + a];
+        for (int a = 0; a < Dim; ++a) g(a) = f * rec[a];
         const double V0j = ref_volume_[j];
         force.noalias() = (V0i * V0j) * ((PBi + load_mat<Dim>(tau_B_, N, j)) * g);
         const double r = std::sqrt(r2), inv_r = 1.0 / r;  // the pair's one division for r
@@ -205,7 +206,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
         if (hg > 0.0) {
           const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
           const Vec<Dim> eps = (Fi + load_mat<Dim>(p_.deformation_gradient, N, j)) * Xij - 2.0 * xij;
-          c_hg = hg_scale * f * V0j * ref_hg_[u] * eps.dot(xij) * (inv_r * inv_r);
+          c_hg = hg_scale * f * V0j * rec[kHg] * eps.dot(xij) * (inv_r * inv_r);
         }
         // Monaghan viscosity on the current geometry, between approaching particles in the support
         // (evaluated for every pair: Pi = 0 for receding ones, cheaper than a branch on it).
@@ -220,9 +221,10 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
         }
         force.noalias() += (c_hg + c_visc) * xij;
       }
-      for (int a = 0; a < Dim; ++a) pair_force_[u * Dim + a] = force(a);
-      pair_hg_[u] = c_hg;
-      pair_heat_[u] = heat;
+      double* out = &pair_out_[u * kPairRecord];
+      for (int a = 0; a < Dim; ++a) out[a] = force(a);
+      out[kHg] = c_hg;
+      out[kF] = heat;
     }
   }
   // 2. Every particle gathers its pairs in its own neighbour order.
@@ -236,9 +238,10 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       for (std::size_t q = q0; q < q1; ++q) {
         const std::size_t j = ref_list_.index[q];
         const std::size_t u = ref_entry_pair_[q];
-        for (int a = 0; a < Dim; ++a) F(a) += sign * pair_force_[u * Dim + a];
-        Fh.noalias() += pair_hg_[u] * (xi - load_vec<Dim>(p_.position, N, j));
-        visc += p_.mass[j] * pair_heat_[u];
+        const double* out = &pair_out_[u * kPairRecord];
+        for (int a = 0; a < Dim; ++a) F(a) += sign * out[a];
+        Fh.noalias() += out[kHg] * (xi - load_vec<Dim>(p_.position, N, j));
+        visc += p_.mass[j] * out[kF];
       }
     };
     gather(ref_list_.offset[i], ref_split_[i], -1.0);  // pairs owned by lower neighbours: minus their force
