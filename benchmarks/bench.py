@@ -1,9 +1,11 @@
 """sphimpact benchmark suite: ``make bench`` (or ``python benchmarks/bench.py``).
 
-For every workload (workloads.py) on 1 and 2 threads, in a fresh process each (so peak memory is
-its own): particle-steps per second, simulated time per wall second, peak memory per particle and
-the share of the step spent in neighbour search, the median of several timed repetitions after a
-warm-up (set-up, JIT-free: the first steps build lists and reference data and are not timed).
+For every workload (workloads.py), in a fresh process each (so peak memory is its own): particle-
+steps per second, simulated time per wall second, peak memory per particle and the share of the step
+spent in neighbour search on 1 and 2 threads, the median of several timed repetitions after a warm-up
+(the first steps build lists and reference data and are not timed). Each round times the thread
+counts back to back, and the two-thread speed-up is the median of the per-round ratios: on a shared
+machine a noisy spell then hits both sides of a ratio alike.
 
 Side by side with PySPH (Debian package python3-pysph; the script installs nothing and skips this
 part with a message when it is absent): PySPH's own oscillating plate is timed from its "Run took"
@@ -64,47 +66,62 @@ def peak_memory() -> int:
     return 1024 * hwm if hwm is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-def worker(name: str, threads: int, reps: int, steps: int | None) -> dict:
-    """Runs in its own process: build, warm up, time `reps` repetitions; print one JSON line."""
+def worker(name: str, thread_counts: list[int], reps: int, steps: int | None) -> list[dict]:
+    """Runs in its own process: build, warm up, then `reps` rounds, each timing one stretch of steps
+    on every thread count in turn (interleaved, so that a noisy spell of the machine hits all thread
+    counts alike and the speed-up is taken pair by pair); one result per thread count."""
     sys.path.insert(0, HERE)
     import sphimpact as si
     from workloads import WORKLOADS
-    si.set_num_threads(threads)
     base = reset_peak_memory()  # after imports: the set-up and the run are what is measured
+    si.set_num_threads(thread_counts[0])
     sim, note = WORKLOADS[name]()
     n = sim.n_particles
     sim.step(3)  # lists, reference data, first rates: not part of the step cost
     if steps is None:
         steps = max(10, int(WORK[name] / n))
-    rates, sim_rates, nshare = [], [], []
+    rates = {th: [] for th in thread_counts}
+    sim_rates = {th: [] for th in thread_counts}
+    nshare = {th: [] for th in thread_counts}
+    shares = {}
     for _ in range(reps):
-        sim.reset_timings()
-        t0, w0 = sim.time, time.perf_counter()
-        sim.step(steps)
-        wall = time.perf_counter() - w0
-        t = sim.timings()
-        rates.append(n * steps / wall)
-        sim_rates.append((sim.time - t0) / wall)
-        nshare.append(t["neighbour_search"] / t["total"])
+        for th in thread_counts:
+            si.set_num_threads(th)
+            sim.reset_timings()
+            t0, w0 = sim.time, time.perf_counter()
+            sim.step(steps)
+            wall = time.perf_counter() - w0
+            t = sim.timings()
+            rates[th].append(n * steps / wall)
+            sim_rates[th].append((sim.time - t0) / wall)
+            nshare[th].append(t["neighbour_search"] / t["total"])
+            shares[th] = {k: v / t["total"] for k, v in t.items() if k != "total"}
     peak = peak_memory()
-    return {
-        "workload": name, "note": note, "threads": threads, "particles": n, "steps_per_rep": steps,
-        "repetitions": reps, "pairs": sim.pair_count,
-        "particle_steps_per_s": statistics.median(rates), "particle_steps_per_s_all": rates,
-        "simulated_s_per_wall_s": statistics.median(sim_rates), "dt": sim.last_dt,
-        "neighbour_search_share": statistics.median(nshare),
-        "peak_memory_per_particle_B": (peak - base) / n,
-        "phase_shares": {k: v / t["total"] for k, v in t.items() if k != "total"},
-    }
+    out = []
+    for th in thread_counts:
+        r = {
+            "workload": name, "note": note, "threads": th, "particles": n, "steps_per_rep": steps,
+            "repetitions": reps, "pairs": sim.pair_count,
+            "particle_steps_per_s": statistics.median(rates[th]), "particle_steps_per_s_all": rates[th],
+            "simulated_s_per_wall_s": statistics.median(sim_rates[th]), "dt": sim.last_dt,
+            "neighbour_search_share": statistics.median(nshare[th]),
+            "peak_memory_per_particle_B": (peak - base) / n,
+            "phase_shares": shares[th],
+        }
+        if th != thread_counts[0]:
+            r["speedup_over_first_thread_count"] = statistics.median(
+                [b / a for a, b in zip(rates[thread_counts[0]], rates[th])])
+        out.append(r)
+    return out
 
 
-def run_worker(name: str, threads: int, reps: int, steps: int | None = None) -> dict:
-    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS="1")
-    cmd = [sys.executable, os.path.abspath(__file__), "--worker", name, "--threads", str(threads),
-           "--reps", str(reps)] + (["--steps", str(steps)] if steps else [])
+def run_worker(name: str, thread_counts: list[int], reps: int, steps: int | None = None) -> list[dict]:
+    env = dict(os.environ, OMP_NUM_THREADS=str(max(thread_counts)), OPENBLAS_NUM_THREADS="1")
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", name,
+           "--threads", ",".join(map(str, thread_counts)), "--reps", str(reps)] + (["--steps", str(steps)] if steps else [])
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if out.returncode != 0:
-        raise RuntimeError(f"benchmark {name} ({threads} threads) failed:\n{out.stderr.strip()}")
+        raise RuntimeError(f"benchmark {name} failed:\n{out.stderr.strip()}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -233,7 +250,7 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, help="steps per timed repetition (default: ~%g particle-steps)" % 6e6)
     args = ap.parse_args(argv)
     if args.worker:
-        print(json.dumps(worker(args.worker, int(args.threads), args.reps, args.steps)))
+        print(json.dumps(worker(args.worker, [int(t) for t in args.threads.split(",")], args.reps, args.steps)))
         return 0
     sys.path.insert(0, HERE)
     names = [w for w in args.workloads.split(",") if w]
@@ -244,10 +261,10 @@ def main(argv=None) -> int:
     thread_counts = [int(t) for t in args.threads.split(",")]
     results = []
     for name in names:
-        for th in thread_counts:
-            r = run_worker(name, th, args.reps, args.steps)
+        for r in run_worker(name, thread_counts, args.reps, args.steps):
             results.append(r)
-            print(f"  {name:<16} {th} thread(s): {r['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s", flush=True)
+            print(f"  {name:<16} {r['threads']} thread(s): {r['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s",
+                  flush=True)
     pysph, ratios, skipped = [], {}, None
     if not args.no_pysph:
         skipped = pysph_available()
@@ -255,10 +272,11 @@ def main(argv=None) -> int:
             print(f"bench: PySPH comparison skipped: {skipped}")
         else:
             ours = {(r["workload"], r["threads"]): r for r in results}
+            # Our side: the same case for 300 steps a repetition, PySPH's scheme and dt.
+            same_all = {r["threads"]: r for r in run_worker("pysph-plate-ul", thread_counts, args.reps, steps=300)}
+            results.extend(same_all.values())
             for th in thread_counts:
-                steps = 300  # our side: the same number of steps, PySPH's scheme and dt
-                same = run_worker("pysph-plate-ul", th, args.reps, steps=steps)
-                results.append(same)
+                same = same_all[th]
                 pr = pysph_benchmark(th, args.reps, 200, 1200)
                 pysph.append(pr)
                 ratios[f"step rate vs PySPH, identical case and scheme, {th} thread(s)"] = \
@@ -269,12 +287,9 @@ def main(argv=None) -> int:
                         tl["simulated_s_per_wall_s"] / pr["simulated_s_per_wall_s"]
                 print(f"  PySPH own plate  {th} thread(s): {pr['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s",
                       flush=True)
-    scaling = {}
-    for name in names:
-        one = next((r for r in results if r["workload"] == name and r["threads"] == 1), None)
-        two = next((r for r in results if r["workload"] == name and r["threads"] == 2), None)
-        if one and two:
-            scaling[name] = two["particle_steps_per_s"] / one["particle_steps_per_s"]
+    # Two-thread speed-up: the median of the per-round ratios (1 and 2 threads timed back to back).
+    scaling = {r["workload"]: r["speedup_over_first_thread_count"] for r in results
+               if r["threads"] == 2 and thread_counts[0] == 1 and "speedup_over_first_thread_count" in r}
     plates = [r for r in results if r["workload"].startswith("plate-") and r["threads"] == 1]
     cost_spread = (max(r["particle_steps_per_s"] for r in plates) / min(r["particle_steps_per_s"] for r in plates)
                    if len(plates) > 1 else None)
