@@ -49,14 +49,6 @@ Vec<Dim> load_vec(const std::vector<double>& f, std::size_t n, std::size_t i) {
   return v;
 }
 
-/// Item k of an item-major array of Dim-vectors (f[k * Dim + a]), e.g. per-pair data.
-template <int Dim>
-Vec<Dim> load_vec_at(const std::vector<double>& f, std::size_t k) {
-  Vec<Dim> v;
-  for (int a = 0; a < Dim; ++a) v(a) = f[k * Dim + a];
-  return v;
-}
-
 /// Monaghan artificial viscosity Pi_ij of an approaching pair (v_ij . x_ij = vx < 0; 0 otherwise):
 /// mu = h min(vx, 0) / (r^2 + eta^2 h^2), Pi = (-alpha c_bar mu + beta mu^2) / rho_bar. Shared by
 /// the updated- and total-Lagrangian force passes. Branch-free on purpose: whether a pair approaches

@@ -14,7 +14,7 @@
 //
 // Pairs. The reference list is fixed, so each unordered pair {i, j} is numbered once (u, owned by
 // its lower index) and its reference data kept once: grad_0 W_ij (antisymmetric, the entry of the
-// higher index uses -g), V0_j W0_ij / |X_ij|^2 for the hourglass term, and f_ij. Every pair force is
+// higher index uses -g), W0_ij / |X_ij|^2 for the hourglass term, and f_ij. Every pair force is
 // antisymmetric (stress, viscosity and hourglass all are), so the force pass computes each pair
 // once into a per-pair buffer, in parallel over owners, and then every particle gathers its pairs
 // in its fixed neighbour order: half the pair arithmetic, and still bit-identical for any number of
