@@ -28,6 +28,67 @@ def figure_saver(out_dir: str, plt, paths: list):
     return save
 
 
+# Figure pieces shared by the SPH cantilever (``plot_all`` here) and the beam model (``beam_plots``):
+# each draws what both show, labelled by the model; the caller adds its overlays and saves.
+def hinge_travel(ax, th, a: dict, model: str) -> None:
+    """Parkes' hinge path and the model's (peak section plastic strain rate), xi/L against t/T."""
+    T, L = th.response_time, th.L
+    ts = np.linspace(0, th.hinge_arrival_time, 400)
+    ax.plot(ts / T, th.hinge_position(ts) / L, "k-", label="Parkes (rigid-plastic)")
+    ax.plot(a["hinge_time"] / T, a["hinge_xi"] / L, ".", ms=3, label=f"{model}: peak plastic strain rate")
+
+
+def finish_hinge_travel(ax, t_end: float, T: float) -> None:
+    ax.axhline(1.0, color="0.6", lw=0.8)
+    ax.set_xlim(0, min(1.2, t_end / T))
+    ax.set_ylim(0, 1.05)
+    ax.set_xlabel("t / T")
+    ax.set_ylabel("hinge distance from tip  xi / L")
+    ax.legend(loc="lower right")
+
+
+def tip_deflection(ax, th, t, w, w_final: float, model: str) -> None:
+    """The model's tip deflection W(t), Parkes' and the model's permanent value, mm against ms."""
+    ax.plot(t * 1e3, w * 1e3, label=model)
+    ax.plot(t * 1e3, th.tip_deflection(t) * 1e3, "k--", label="Parkes")
+    ax.axhline(w_final * 1e3, color="C0", ls=":", lw=1, label=f"{model} permanent")
+    ax.set_xlabel("time (ms)")
+    ax.set_ylabel("tip deflection W (mm)")
+
+
+def final_shape(ax, th, s, profile, model: str) -> None:
+    """Permanent centreline (s from the root) against Parkes' final profile, mm."""
+    ax.plot(s * 1e3, profile * 1e3, label=f"{model} permanent centreline")
+    ax.plot(s * 1e3, th.final_profile(np.clip(s, 0, th.L)) * 1e3, "k--", label="Parkes final profile")
+    ax.set_xlabel("distance from root (mm)")
+    ax.set_ylabel("deflection (mm)")
+
+
+def bending_moment(ax, th, t, s, M) -> None:
+    """M / M0 along the beam (s from the root) at six times t/T."""
+    T, L = th.response_time, th.L
+    for f in (0.02, 0.05, 0.1, 0.2, 0.4, 0.8):
+        k = int(np.argmin(np.abs(t - f * T)))
+        ax.plot((L - s) / L, M[k] / th.M0, label=f"t/T = {t[k] / T:.2f}")
+    ax.axhline(1, color="k", lw=0.8, ls="--")
+    ax.axhline(-1, color="k", lw=0.8, ls="--")
+    ax.set_xlabel("distance from tip / L")
+    ax.set_ylabel("M / M0")
+    ax.legend(fontsize=8)
+
+
+def energies(ax, th, series: dict, terms, scale: float = 1.0) -> None:
+    """Energy terms (series key, label) and the balance error over the input energy, against t/T;
+    ``scale`` turns the series into J (2D SPH: the width b, its energies being per metre depth)."""
+    t, T, E0 = series["time"], th.response_time, th.input_energy
+    for key, label in terms:
+        ax.plot(t / T, series[key] * scale / E0, label=label)
+    ax.plot(t / T, (series["total_energy"] - series["total_energy"][0]) * scale / E0, "k:", label="balance error")
+    ax.set_xlabel("t / T")
+    ax.set_ylabel("energy / input energy")
+    ax.legend(fontsize=8)
+
+
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
              beam: dict | None = None) -> list[str]:
     plt = _plt()
@@ -38,57 +99,36 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
 
     # Hinge travel xi/L against t/T.
     fig, ax = plt.subplots(figsize=(6, 4))
-    ts = np.linspace(0, th.hinge_arrival_time, 400)
-    ax.plot(ts / T, th.hinge_position(ts) / L, "k-", label="Parkes (rigid-plastic)")
-    ax.plot(a["hinge_time"] / T, a["hinge_xi"] / L, ".", ms=3, label="SPH: peak plastic strain rate")
+    hinge_travel(ax, th, a, "SPH")
     ax.plot(a["moment_time"] / T, a["moment_xi"] / L, "x", ms=3, alpha=0.5, label="SPH: |M| max, >= 0.9 M0")
     if beam is not None:
         ab = beam["analysis"]
         ax.plot(ab["hinge_time"] / T, ab["hinge_xi"] / L, "+", ms=4, color="C3", label="beam model: peak rate")
-    ax.axhline(1.0, color="0.6", lw=0.8)
-    ax.set_xlim(0, min(1.2, t[-1] / T))
-    ax.set_ylim(0, 1.05)
-    ax.set_xlabel("t / T")
-    ax.set_ylabel("hinge distance from tip  xi / L")
-    ax.legend(loc="lower right")
+    finish_hinge_travel(ax, t[-1], T)
     save(fig, "hinge_travel.png")
 
     # Tip deflection with theory.
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(t * 1e3, series["tip_deflection"] * 1e3, label="SPH")
-    ax.plot(t * 1e3, th.tip_deflection(t) * 1e3, "k--", label="Parkes")
-    ax.axhline(a["final_tip_deflection"] * 1e3, color="C0", ls=":", lw=1, label="SPH permanent")
+    tip_deflection(ax, th, t, series["tip_deflection"], a["final_tip_deflection"], "SPH")
     if beam is not None:
         sb = beam["series"]
         ax.plot(sb["time"] * 1e3, sb["tip_deflection"] * 1e3, color="C3", lw=1, label="beam model")
-    ax.set_xlabel("time (ms)")
-    ax.set_ylabel("tip deflection W (mm)")
     ax.legend()
     save(fig, "tip_deflection.png")
 
     # Final (permanent) centreline against the theoretical profile.
     fig, ax = plt.subplots(figsize=(6, 3.5))
     x = probes.sections.centres
-    ax.plot(x * 1e3, a["final_profile"] * 1e3, label="SPH permanent centreline")
-    ax.plot(x * 1e3, th.final_profile(np.clip(x, 0, L)) * 1e3, "k--", label="Parkes final profile")
+    final_shape(ax, th, x, a["final_profile"], "SPH")
     if beam is not None:
         ax.plot(beam["centres"] * 1e3, beam["analysis"]["final_profile"] * 1e3, color="C3", lw=1,
                 label="beam model permanent")
-    ax.set_xlabel("distance from root (mm)")
-    ax.set_ylabel("deflection (mm)")
     ax.legend()
     save(fig, "final_shape.png")
 
     # M / M0 along the beam at several times.
     fig, ax = plt.subplots(figsize=(6, 4))
-    for f in (0.02, 0.05, 0.1, 0.2, 0.4, 0.8):
-        k = int(np.argmin(np.abs(t - f * T)))
-        ax.plot((L - x) / L, series["bending_moment"][k] / M0, label=f"t/T = {t[k] / T:.2f}")
-    ax.axhline(1, color="k", lw=0.8, ls="--")
-    ax.axhline(-1, color="k", lw=0.8, ls="--")
-    ax.set_xlabel("distance from tip / L")
-    ax.set_ylabel("M / M0")
-    ax.legend(fontsize=8)
+    bending_moment(ax, th, t, x, series["bending_moment"])
     save(fig, "bending_moment.png")
 
     # Shear strain: along the length (mid-thickness) at several times; across the thickness at the end.
@@ -111,17 +151,10 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
 
     # Energy partition.
     fig, ax = plt.subplots(figsize=(6, 4))
-    b, E0 = p["b"], th.input_energy
-    for key, label in (("kinetic_energy", "kinetic"), ("elastic_energy", "elastic"),
-                       ("plastic_work", "plastic work"), ("viscous_heat", "artificial viscosity heat"),
-                       ("contact_energy", "contact"), ("artificial_stress_work", "artificial stress work"),
-                       ("hourglass_work", "hourglass work")):
-        ax.plot(t / T, series[key] * b / E0, label=label)
-    err = (series["total_energy"] - series["total_energy"][0]) * b / E0
-    ax.plot(t / T, err, "k:", label="balance error")
-    ax.set_xlabel("t / T")
-    ax.set_ylabel("energy / input energy")
-    ax.legend(fontsize=8)
+    energies(ax, th, series, (("kinetic_energy", "kinetic"), ("elastic_energy", "elastic"),
+                              ("plastic_work", "plastic work"), ("viscous_heat", "artificial viscosity heat"),
+                              ("contact_energy", "contact"), ("artificial_stress_work", "artificial stress work"),
+                              ("hourglass_work", "hourglass work")), scale=p["b"])
     save(fig, "energies.png")
 
     # Equivalent plastic strain on the deformed beam.
