@@ -1,4 +1,5 @@
 #include "sphimpact/beam/FibreBeam.h"
+#include "sphimpact/materials/ParameterChecks.h"
 
 #include <algorithm>
 
@@ -6,10 +7,7 @@ namespace sphimpact {
 
 void BeamParameters::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
-  auto pos = [&](double v, const char* name, const char* unit) {
-    if (!(v > 0.0) || !std::isfinite(v))
-      bad(std::string(name) + " must be a finite value > 0 " + unit + ", got " + std::to_string(v));
-  };
+  const auto pos = require_positive;
   pos(length, "length", "m");
   pos(width, "width", "m");
   pos(depth, "depth", "m");
@@ -20,11 +18,9 @@ void BeamParameters::validate() const {
   pos(rotary_inertia_factor, "rotary_inertia_factor", "(dimensionless)");
   if (elements < 1) bad("elements must be an integer >= 1, got " + std::to_string(elements));
   if (fibres < 2) bad("fibres must be an integer >= 2, got " + std::to_string(fibres));
-  if (!(tip_mass >= 0.0) || !std::isfinite(tip_mass))
-    bad("tip_mass must be a finite value >= 0 kg, got " + std::to_string(tip_mass));
+  require_nonnegative(tip_mass, "tip_mass", "kg");
   if (!(safety > 0.0 && safety <= 1.0)) bad("safety must lie in (0, 1], got " + std::to_string(safety));
-  if (!(damping >= 0.0) || !std::isfinite(damping))
-    bad("damping must be a finite value >= 0 1/s, got " + std::to_string(damping));
+  require_nonnegative(damping, "damping", "1/s");
   strength.validate();
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "sphimpact/materials/EquationOfState.h"
+#include "sphimpact/materials/ParameterChecks.h"
 #include "sphimpact/materials/Strength.h"
 
 namespace sphimpact {
@@ -35,10 +36,8 @@ struct MaterialParameters {
 
   void validate() const {
     auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
-    if (!(density > 0.0) || !std::isfinite(density))
-      bad("density must be a finite value > 0 kg/m^3, got " + std::to_string(density));
-    if (!(youngs_modulus > 0.0) || !std::isfinite(youngs_modulus))
-      bad("youngs_modulus must be a finite value > 0 Pa, got " + std::to_string(youngs_modulus));
+    require_positive(density, "density", "kg/m^3");
+    require_positive(youngs_modulus, "youngs_modulus", "Pa");
     if (!(poisson_ratio > -1.0 && poisson_ratio < 0.5))
       bad("poisson_ratio must lie in (-1, 0.5), got " + std::to_string(poisson_ratio));
     if (eos == EosKind::MieGruneisen && !(mg_sound_speed >= 0.0 && std::isfinite(mg_slope) &&

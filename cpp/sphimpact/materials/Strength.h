@@ -19,6 +19,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "sphimpact/materials/ParameterChecks.h"
+
 namespace sphimpact {
 
 enum class StrengthKind { Elastic, J2, JohnsonCook };
@@ -42,14 +44,8 @@ struct StrengthParameters {
 
   void validate() const {
     auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
-    auto pos = [&](double v, const char* name, const char* unit) {
-      if (!(v > 0.0) || !std::isfinite(v))
-        bad(std::string(name) + " must be a finite value > 0 " + unit + ", got " + std::to_string(v));
-    };
-    auto nonneg = [&](double v, const char* name, const char* unit) {
-      if (!(v >= 0.0) || !std::isfinite(v))
-        bad(std::string(name) + " must be a finite value >= 0 " + unit + ", got " + std::to_string(v));
-    };
+    const auto pos = require_positive;
+    const auto nonneg = require_nonnegative;
     if (kind == StrengthKind::Elastic) return;
     pos(yield_stress, "yield_stress", "Pa");
     if (kind == StrengthKind::J2) {
