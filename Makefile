@@ -8,7 +8,7 @@ STAMP := .make
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SYS_PKGS := g++ libeigen3-dev libgtest-dev
 CORE_SRC := $(shell find cpp -name '*.h' -o -name '*.cpp') CMakeLists.txt pyproject.toml
-CPP_TEST_SRC := $(wildcard tests/cpp/*.cpp)
+CPP_TEST_SRC := $(wildcard tests/cpp/*.cpp tests/cpp/*.h)
 BUILD_TOOLS := scikit-build-core pybind11 cmake ninja
 
 .PHONY: demo test test-cpp test-python validate bench clean install

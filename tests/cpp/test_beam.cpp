@@ -6,15 +6,13 @@
 
 #include "sphimpact/beam/FibreBeam.h"
 
+#include "StrengthFixtures.h"
+
 using namespace sphimpact;
+using sphimpact::test::j2;
 
 namespace {
 
-StrengthParameters j2(double y, double H = 0.0) {
-  StrengthParameters s;
-  s.kind = StrengthKind::J2; s.yield_stress = y; s.hardening_modulus = H;
-  return s;
-}
 
 // Aluminium cantilever of the parkes case: L 0.1 m, b = H = 0.01 m.
 BeamParameters aluminium(int elements, int fibres) {

@@ -5,14 +5,12 @@
 
 #include "sphimpact/materials/MaterialUpdate.h"
 
+#include "StrengthFixtures.h"
+
 using namespace sphimpact;
+using sphimpact::test::j2;
 
 namespace {
-StrengthParameters j2(double y, double H = 0.0) {
-  StrengthParameters s;
-  s.kind = StrengthKind::J2; s.yield_stress = y; s.hardening_modulus = H;
-  return s;
-}
 Eigen::Matrix3d random_deviator(std::mt19937& rng, double scale) {
   std::normal_distribution<double> nd(0.0, scale);
   Eigen::Matrix3d S;
