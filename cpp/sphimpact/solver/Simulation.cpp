@@ -106,14 +106,14 @@ template <int Dim>
 void Simulation<Dim>::rebuild_neighbours() {
   PhaseTimer timer(times_.neighbour_search);
   const double radius = support_radius();
-  // Updated-Lagrangian: re-sort as the particles move. Total-Lagrangian: the reference list holds
-  // indices for the whole run, so the storage order was fixed once in tl_setup.
-  if (!total_lagrangian()) reorder_particles();
-  // The total-Lagrangian sums run over the reference list: the current-configuration SPH list is
-  // not needed there (only the contact list below is).
-  if (!total_lagrangian())
+  // Updated-Lagrangian: re-sort as the particles move, then build the SPH list. Total-Lagrangian:
+  // the reference list holds indices for the whole run (the order was fixed once, in refresh()
+  // before tl_setup), and its sums need no current-configuration list: only the contact list below.
+  if (!total_lagrangian()) {
+    reorder_particles();
     build_neighbour_list<Dim>(p_.position.data(), p_.n, radius * (1.0 + opt_.skin_factor),
                               p_.body.data(), GroupMode::Same, list_);
+  }
   // Contact candidates: other bodies within r_c plus the same skin (rebuilt on the same trigger).
   if (bodies_.size() > 1)
     build_neighbour_list<Dim>(p_.position.data(), p_.n, contact_law().distance + opt_.skin_factor * radius,
@@ -397,13 +397,15 @@ void Simulation<Dim>::evaluate(double dt) {
   // Prescribed particles: power fed in by whatever keeps their velocity, -F.v (trapezoidal).
   const std::size_t N = p_.n;
   double power_new = 0.0, power_old = 0.0;
-  for (std::size_t i = 0; i < N && has_prescribed_; ++i) {
-    if (p_.kind[i] != static_cast<int>(ParticleKind::PrescribedVelocity)) continue;
-    double pw = 0.0;
-    for (int a = 0; a < Dim; ++a) pw -= p_.force[a * N + i] * p_.velocity[a * N + i];
-    power_old += prescribed_power_[i];
-    power_new += pw;
-    prescribed_power_[i] = pw;
+  if (has_prescribed_) {  // a serial scan of every particle: skipped when there are none
+    for (std::size_t i = 0; i < N; ++i) {
+      if (p_.kind[i] != static_cast<int>(ParticleKind::PrescribedVelocity)) continue;
+      double pw = 0.0;
+      for (int a = 0; a < Dim; ++a) pw -= p_.force[a * N + i] * p_.velocity[a * N + i];
+      power_old += prescribed_power_[i];
+      power_new += pw;
+      prescribed_power_[i] = pw;
+    }
   }
   external_work_ += 0.5 * dt * (power_old + power_new);
   // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
