@@ -5,7 +5,10 @@ steps per second, simulated time per wall second, peak memory per particle and t
 spent in neighbour search on 1 and 2 threads, the median of several timed repetitions after a warm-up
 (the first steps build lists and reference data and are not timed). Each round times the thread
 counts back to back, and the two-thread speed-up is the median of the per-round ratios: on a shared
-machine a noisy spell then hits both sides of a ratio alike.
+machine a noisy spell then hits both sides of a ratio alike. The machine's own ceiling for that
+speed-up (parallel_ceiling.cpp: a compute-bound loop with equal, independent work per thread, built
+with the system's g++) is timed the same way in every round, just before the workload, so each
+two-thread figure can be read against what the machine gave at that moment.
 
 Side by side with PySPH (Debian package python3-pysph; the script installs nothing and skips this
 part with a message when it is absent): PySPH's own oscillating plate is timed from its "Run took"
@@ -33,7 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PYSPH_PYTHON = "/usr/bin/python3"
 PYSPH_MODULE = "pysph.examples.solid_mech.oscillating_plate"
 # Work per timed repetition, in particle-steps: ~1-3 s on one core.
-WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "parkes": 4e6,
+WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "plate-100": 6e6, "parkes": 4e6,
         "block-3d": 1.5e6, "pysph-plate-ul": 3e6, "pysph-plate-tl": 6e6}
 
 
@@ -66,10 +69,12 @@ def peak_memory() -> int:
     return 1024 * hwm if hwm is not None else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-def worker(name: str, thread_counts: list[int], reps: int, steps: int | None) -> list[dict]:
+def worker(name: str, thread_counts: list[int], reps: int, steps: int | None, ceiling: str | None = None) -> list[dict]:
     """Runs in its own process: build, warm up, then `reps` rounds, each timing one stretch of steps
     on every thread count in turn (interleaved, so that a noisy spell of the machine hits all thread
-    counts alike and the speed-up is taken pair by pair); one result per thread count."""
+    counts alike and the speed-up is taken pair by pair); one result per thread count. With
+    `ceiling` (the built parallel_ceiling program), each round also times the machine's own
+    ceiling for the two-thread speed-up just before the workload."""
     sys.path.insert(0, HERE)
     import sphimpact as si
     from workloads import WORKLOADS
@@ -84,7 +89,10 @@ def worker(name: str, thread_counts: list[int], reps: int, steps: int | None) ->
     sim_rates = {th: [] for th in thread_counts}
     nshare = {th: [] for th in thread_counts}
     shares = {}
+    ceiling_ratios = []
     for _ in range(reps):
+        if ceiling:
+            ceiling_ratios.append(ceiling_speedups(ceiling, rounds=1)[0])
         for th in thread_counts:
             si.set_num_threads(th)
             sim.reset_timings()
@@ -109,20 +117,54 @@ def worker(name: str, thread_counts: list[int], reps: int, steps: int | None) ->
             "phase_shares": shares[th],
         }
         if th != thread_counts[0]:
-            r["speedup_over_first_thread_count"] = statistics.median(
-                [b / a for a, b in zip(rates[thread_counts[0]], rates[th])])
+            ratios = [b / a for a, b in zip(rates[thread_counts[0]], rates[th])]
+            r["speedup_over_first_thread_count"] = statistics.median(ratios)
+            r["speedup_all"] = ratios
+            # The best round of each thread count: the least disturbed by the machine (a delay on
+            # either core stalls both threads at every barrier, so noise hits 2 threads harder).
+            r["speedup_best_rounds"] = max(rates[th]) / max(rates[thread_counts[0]])
+            if ceiling_ratios and th == 2:
+                r["machine_ceiling_speedup"] = statistics.median(ceiling_ratios)
+                r["machine_ceiling_speedup_all"] = ceiling_ratios
+                r["speedup_over_machine_ceiling"] = statistics.median([a / c for a, c in zip(ratios, ceiling_ratios)])
         out.append(r)
     return out
 
 
-def run_worker(name: str, thread_counts: list[int], reps: int, steps: int | None = None) -> list[dict]:
+def run_worker(name: str, thread_counts: list[int], reps: int, steps: int | None = None,
+               ceiling: str | None = None) -> list[dict]:
     env = dict(os.environ, OMP_NUM_THREADS=str(max(thread_counts)), OPENBLAS_NUM_THREADS="1")
     cmd = [sys.executable, os.path.abspath(__file__), "--worker", name,
-           "--threads", ",".join(map(str, thread_counts)), "--reps", str(reps)] + (["--steps", str(steps)] if steps else [])
+           "--threads", ",".join(map(str, thread_counts)), "--reps", str(reps)] + (["--steps", str(steps)] if steps else []) \
+        + (["--ceiling", ceiling] if ceiling else [])
     out = subprocess.run(cmd, env=env, capture_output=True, text=True)
     if out.returncode != 0:
         raise RuntimeError(f"benchmark {name} failed:\n{out.stderr.strip()}")
     return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+# ------------------------------------------------------------------------- machine's ceiling
+CEILING_SOURCE = os.path.join(HERE, "parallel_ceiling.cpp")
+
+
+def build_ceiling(out_dir: str) -> tuple[str | None, str | None]:
+    """Compile parallel_ceiling.cpp with the system's C++ compiler; (program, None) or (None, why not)."""
+    exe = os.path.join(out_dir, "parallel_ceiling")
+    cxx = os.environ.get("CXX", "g++")
+    try:
+        out = subprocess.run([cxx, "-O2", "-fopenmp", CEILING_SOURCE, "-o", exe], capture_output=True, text=True)
+    except OSError as e:
+        return None, f"no C++ compiler ({cxx}: {e.strerror})"
+    if out.returncode != 0:
+        return None, f"{cxx} failed: {out.stderr.strip().splitlines()[-1] if out.stderr.strip() else out.returncode}"
+    return exe, None
+
+
+def ceiling_speedups(exe: str, rounds: int) -> list[float]:
+    """The two-thread speed-up of the compute-bound loop, one per round (1 and 2 threads back to back)."""
+    out = subprocess.run([exe, str(rounds)], capture_output=True, text=True, check=True)
+    sec = json.loads(out.stdout)["seconds"]
+    return [a / b for a, b in zip(sec["1"], sec["2"])]
 
 
 # ------------------------------------------------------------------------------------- PySPH
@@ -247,10 +289,13 @@ def main(argv=None) -> int:
     ap.add_argument("--no-pysph", action="store_true", help="skip the side-by-side run of PySPH")
     ap.add_argument("--no-period", action="store_true", help="skip our period on PySPH's particles")
     ap.add_argument("--worker")
+    ap.add_argument("--ceiling", help=argparse.SUPPRESS)  # worker: the built parallel_ceiling program
+    ap.add_argument("--no-ceiling", action="store_true", help="skip the machine's two-thread ceiling")
     ap.add_argument("--steps", type=int, help="steps per timed repetition (default: ~%g particle-steps)" % 6e6)
     args = ap.parse_args(argv)
     if args.worker:
-        print(json.dumps(worker(args.worker, [int(t) for t in args.threads.split(",")], args.reps, args.steps)))
+        print(json.dumps(worker(args.worker, [int(t) for t in args.threads.split(",")], args.reps, args.steps,
+                                args.ceiling)))
         return 0
     sys.path.insert(0, HERE)
     names = [w for w in args.workloads.split(",") if w]
@@ -259,9 +304,20 @@ def main(argv=None) -> int:
         print(f"bench: unknown workload(s) {', '.join(unknown)} (known: {', '.join(WORK)})", file=sys.stderr)
         return 2
     thread_counts = [int(t) for t in args.threads.split(",")]
+    with tempfile.TemporaryDirectory() as tmp:
+        return run_all(args, names, thread_counts, tmp)
+
+
+def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
+    """Every workload, the PySPH comparison and the report; tmp holds the built ceiling program."""
+    ceiling, ceiling_skipped = None, None
+    if not args.no_ceiling and 2 in thread_counts and thread_counts[0] == 1:
+        ceiling, ceiling_skipped = build_ceiling(tmp)
+        if ceiling_skipped:
+            print(f"bench: machine ceiling skipped: {ceiling_skipped}")
     results = []
     for name in names:
-        for r in run_worker(name, thread_counts, args.reps, args.steps):
+        for r in run_worker(name, thread_counts, args.reps, args.steps, ceiling):
             results.append(r)
             print(f"  {name:<16} {r['threads']} thread(s): {r['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s",
                   flush=True)
@@ -296,7 +352,9 @@ def main(argv=None) -> int:
     period = None
     if not args.no_period:
         period = period_on_pysph_case()
+    ceiling_by_workload = {r["workload"]: r["machine_ceiling_speedup"] for r in results if "machine_ceiling_speedup" in r}
     report = {"machine": machine(), "date": time.strftime("%Y-%m-%d %H:%M:%S"), "results": results,
+              "machine_ceiling_two_thread_speedup": ceiling_by_workload, "machine_ceiling_skipped": ceiling_skipped,
               "pysph": pysph, "pysph_skipped": skipped, "ratios": ratios, "two_thread_speedup": scaling,
               "plate_cost_per_particle_step_max_over_min": cost_spread, "period_on_pysph_particles": period,
               "units": {"particle_steps_per_s": "1/s", "simulated_s_per_wall_s": "s/s",
@@ -307,8 +365,11 @@ def main(argv=None) -> int:
         json.dump(report, f, indent=1)
     print(table(results, pysph, ratios))
     print("two-thread speed-up: " + ", ".join(f"{k} {v:.2f}x" for k, v in scaling.items()))
+    if ceiling_by_workload:
+        print("machine's ceiling in the same rounds (compute-bound loop): "
+              + ", ".join(f"{k} {v:.2f}x" for k, v in ceiling_by_workload.items()))
     if cost_spread:
-        print(f"plate cost per particle-step, max/min over H/dx = 10..80: {cost_spread:.2f}")
+        print(f"plate cost per particle-step, max/min over {', '.join(r['workload'] for r in plates)}: {cost_spread:.2f}")
     if period:
         print(f"our period on PySPH's particles (TL defaults): {period['period_ratio']:.3f} x theory for H, "
               f"{period['period_ratio_particle_thickness']:.3f} x theory for the particles' H + dx")

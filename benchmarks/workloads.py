@@ -2,7 +2,7 @@
 
 Each returns (sim, note). Set-ups reuse the package's own cases where one exists, so a benchmark
 measures exactly what a user runs:
-- plate-N: the oscillating-plate case (Gray, Monaghan & Swift 2001) at H/dx = N, its defaults
+- plate-N (N = 10, 20, 40, 80, 100: 1 040 to 100 400 particles): the oscillating-plate case (Gray, Monaghan & Swift 2001) at H/dx = N, its defaults
   (total-Lagrangian, hourglass 1, cubic spline, h = 1.3 dx, CFL 0.3);
 - parkes: the default Parkes cantilever (aluminium, H/dx = 10, plane stress, J2, lumped striker);
 - block-3d: a free 3D elastic steel block of 46^3 = 97 336 particles in a smooth velocity field;
@@ -105,6 +105,7 @@ WORKLOADS = {
     "plate-20": lambda: plate(20),
     "plate-40": lambda: plate(40),
     "plate-80": lambda: plate(80),
+    "plate-100": lambda: plate(100),
     "parkes": parkes,
     "block-3d": block_3d,
     "pysph-plate-ul": lambda: pysph_plate("ul"),

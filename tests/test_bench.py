@@ -24,6 +24,10 @@ def test_tiny_run_writes_every_figure(tmp_path, capsys):
         assert 0 < r["peak_memory_per_particle_B"] < 20_000
         assert r["simulated_s_per_wall_s"] > 0
     assert set(d["two_thread_speedup"]) == {"plate-10", "pysph-plate-tl"}
+    assert set(d["machine_ceiling_two_thread_speedup"]) == {"plate-10", "pysph-plate-tl"}
+    for r in d["results"]:
+        if r["threads"] == 2:
+            assert len(r["machine_ceiling_speedup_all"]) == 2 and r["speedup_best_rounds"] > 0
     assert d["machine"]["cpus"] >= 1
     assert "plate-10" in capsys.readouterr().out  # the table
 
@@ -42,3 +46,16 @@ def test_pysph_particles_are_pysph_s_count():
     from workloads import pysph_particles
     plate, wall = pysph_particles()
     assert (len(plate), len(wall)) == (1386, 207)  # what PySPH's example reports
+
+
+def test_machine_ceiling_is_measured_beside_the_two_thread_figures(tmp_path):
+    exe, why = bench.build_ceiling(str(tmp_path))
+    assert why is None, why
+    speedups = bench.ceiling_speedups(exe, rounds=2)
+    assert len(speedups) == 2 and all(0.5 < s < 4.0 for s in speedups)  # two cores: about 2, never 4
+
+
+def test_ceiling_without_a_compiler_is_a_message(tmp_path, monkeypatch):
+    monkeypatch.setenv("CXX", "/nonexistent/g++")
+    exe, why = bench.build_ceiling(str(tmp_path))
+    assert exe is None and "no C++ compiler" in why
