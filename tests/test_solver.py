@@ -64,6 +64,31 @@ def test_one_and_two_threads_bit_identical(rubber):
         assert np.array_equal(one[f], two[f]), f
 
 
+@pytest.mark.parametrize("n", [40, 100])
+def test_total_lagrangian_bit_identical_for_one_two_and_three_threads(n, rubber):
+    # n = 40: 1600 particles, the two-sweep force pass; n = 100: 10 000 particles, whose pair
+    # records (~88 000 pairs x 32 B) exceed the 2 MiB above which the force pass is blocked, with
+    # several blocks per thread range. With 3 threads a middle range both computes pairs for the
+    # next range and gathers pairs computed by the previous one.
+    def run(threads):
+        si.set_num_threads(threads)
+        sim = si.Simulation(dim=2, spacing=0.01, formulation="total", hourglass_alpha=1.0)
+        block(sim, rubber, n=n, jitter=0.1, seed=6)
+        sim.step(40)
+        state = {f: sim.get(f) for f in ("position", "velocity", "internal_energy", "viscous_heat")}
+        return state, sim.pair_count
+    try:
+        runs = [run(t) for t in (1, 2, 3)]
+    finally:
+        si.set_num_threads(2)
+    unique_pair_bytes = runs[0][1] // 2 * 4 * 8
+    assert (unique_pair_bytes > 2 << 20) == (n == 100)
+    for other, _ in runs[1:]:
+        for f in runs[0][0]:
+            assert np.array_equal(runs[0][0][f], other[f]), f
+    assert np.any(runs[0][0]["viscous_heat"] > 0)  # the viscosity (a pair term of the force pass) acted
+
+
 def test_get_is_a_copy_and_view_is_live_and_pins(rubber):
     sim = si.Simulation(dim=2, spacing=0.01)
     block(sim, rubber, n=6)

@@ -198,6 +198,8 @@ class Simulation {
   //   pair_ref_: grad_0 W (Dim), W_0 / |X_ij|^2 at kHg, f_ij at kF   (fixed for the run)
   //   pair_out_: force on the owner (Dim), hourglass coefficient at kHg, viscous heat at kF (per step)
   static constexpr int kPairRecord = Dim + 2, kHg = Dim, kF = Dim + 1;
+  // Above this size of pair_out_ the force pass is blocked for cache reuse (about a core's L2).
+  static constexpr std::size_t kPairCacheBytes = std::size_t{2} << 20;
   std::vector<double> pair_ref_, pair_out_, ref_volume_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
   double hg_work_ = 0.0;

@@ -27,6 +27,7 @@
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
 #include "sphimpact/solver/Simulation.h"
+#include "sphimpact/solver/ThreadRange.h"
 
 namespace sphimpact {
 using namespace detail;
@@ -166,27 +167,23 @@ template <int Dim>
 template <class K>
 void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   const std::size_t N = p_.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
   const double h = opt_.h();
   const double rs2 = std::pow(K::support() * h, 2);
   const double eta2 = opt_.av_eta * opt_.av_eta * h * h;
   const double alpha = opt_.av_alpha, beta = opt_.av_beta, hg = opt_.hourglass_alpha;
   PhaseTimer timer(times_.forces);
-  // One parallel region, two loops (the barrier between them is cheaper than a second fork/join).
-#pragma omp parallel
-  {
-  // 1. Each pair once, by its owner i < j: the force on i (j gets minus it), the hourglass part's
-  //    coefficient c (force c x_ij on i), and the viscous heating per unit of the other's mass.
-#pragma omp for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
+  // 1. Each pair once, by its owner i < j, for the owner's entries [q0, q1): the force on i (j gets
+  //    minus it), the hourglass part's coefficient c (force c x_ij on i) and the viscous heating
+  //    per unit of the other's mass, into the pair's pair_out_ record.
+  auto owner_pairs = [&](std::size_t i, std::size_t q0, std::size_t q1) {
+    if (q0 == q1) return;
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
     const Mat<Dim> PBi = load_mat<Dim>(tau_B_, N, i);
     const Mat<Dim> Fi = load_mat<Dim>(p_.deformation_gradient, N, i);
     const double V0i = ref_volume_[i], mi = p_.mass[i], rhoi = p_.density[i], ci = p_.sound_speed[i];
     const double hg_scale = 0.5 * hg * V0i * bodies_[p_.body[i]].material.youngs_modulus;
-    for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q) {
+    for (std::size_t q = q0; q < q1; ++q) {
       const std::size_t j = ref_list_.index[q];
       const std::size_t u = ref_entry_pair_[q];
       const double* rec = &pair_ref_[u * kPairRecord];
@@ -226,11 +223,9 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       out[kHg] = c_hg;
       out[kF] = heat;
     }
-  }
-  // 2. Every particle gathers its pairs in its own neighbour order.
-#pragma omp for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
+  };
+  // 2. Particle i gathers its pairs in its own neighbour order.
+  auto gather_pairs = [&](std::size_t i) {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
     Vec<Dim> F = Vec<Dim>::Zero(), Fh = Vec<Dim>::Zero();
     double visc = 0.0;
@@ -256,7 +251,41 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       p_.internal_energy[i] += dt * visc;
       p_.viscous_heat[i] += dt * visc;
     }
-  }
+  };
+  // While the per-pair records fit in a core's cache (small bodies), one sweep computes every pair
+  // and a second gathers them. Beyond that (at 1e5 particles the records are ~30 MB: written in
+  // one sweep and read back in the next, they went to memory and back) the pass is blocked so that
+  // a record is gathered while it is still in cache: each thread takes a contiguous range [a, b)
+  // and, block by block, computes the pairs its particles own and then gathers them. A gather
+  // needs every pair (j, i) with j < i: j in the same range was computed in j's block, which comes
+  // first; j in an earlier thread's range was computed up front, before the barrier, by that
+  // thread (the pairs a range owns whose other end lies beyond it). In both schemes each pair is
+  // computed by the same arithmetic whoever computes it, and each particle gathers in its fixed
+  // order: the results are bit-identical between them and for any number of threads.
+  constexpr std::size_t kBlock = 256;
+  const bool blocked = pair_out_.size() * sizeof(double) > kPairCacheBytes;
+#pragma omp parallel
+  {
+    const auto [a, b] = thread_range(N);
+    if (!blocked) {
+      for (std::size_t i = a; i < b; ++i) owner_pairs(i, ref_split_[i], ref_list_.offset[i + 1]);
+#pragma omp barrier
+      for (std::size_t i = a; i < b; ++i) gather_pairs(i);
+    } else {
+      // Owned entries are ascending in j: those with j >= b are a suffix of the owned part of a row.
+      auto range_end = [&, b = b](std::size_t i) {
+        std::size_t q = ref_list_.offset[i + 1];
+        while (q > ref_split_[i] && ref_list_.index[q - 1] >= b) --q;
+        return q;
+      };
+      for (std::size_t i = a; i < b; ++i) owner_pairs(i, range_end(i), ref_list_.offset[i + 1]);
+#pragma omp barrier
+      for (std::size_t k0 = a; k0 < b; k0 += kBlock) {
+        const std::size_t k1 = std::min(k0 + kBlock, b);
+        for (std::size_t i = k0; i < k1; ++i) owner_pairs(i, ref_split_[i], range_end(i));
+        for (std::size_t i = k0; i < k1; ++i) gather_pairs(i);
+      }
+    }
   }  // omp parallel
 }
 
