@@ -44,6 +44,36 @@ def test_set_up_carries_the_striker_momentum_and_clamps_a_support_depth():
     assert fixed[:, 0].max() < 0 and -fixed[:, 0].min() >= support
 
 
+def test_3d_set_up_carries_the_whole_striker_momentum():
+    p = resolved(dx=0.0025, dim=3)
+    sim, info = cantilever.build(p)
+    n_x = info["n_clamp"] + round(p["L"] / p["dx"])
+    assert sim.dim == 3 and sim.n_particles == n_x * round(p["H"] / p["dx"]) * round(p["b"] / p["dx"])
+    # 3D masses and momenta are the whole beam's: no division by b.
+    assert sim.get("added_mass").sum() == pytest.approx(p["G"], rel=1e-12)
+    assert sim.linear_momentum()[1] == pytest.approx(-p["G"] * p["V0"], rel=1e-12)
+    assert cantilever.plastic_moment(p) == pytest.approx(35e6 * 0.01 * 0.01 ** 2 / 4)  # free side faces
+    with pytest.raises(ParameterError, match="b: must be a whole number"):
+        resolved(dx=0.0025, dim=3, b=0.011)
+
+
+def test_3d_short_run_follows_theory_early_and_keeps_the_balance(tmp_path):
+    p = resolved(dim=3, dx=0.0025)
+    T = cantilever.parkes_theory(p).response_time
+    s = get_case("parkes").run({"dim": 3, "dx": 0.0025, "t_end": 0.25 * T, "frames": 2, "series": 100}, str(tmp_path))
+    from sphimpact import results
+    series = results.read_timeseries(tmp_path / "results.h5")
+    th = cantilever.parkes_theory(p)
+    t = series["time"]
+    k = np.argmin(np.abs(t - 0.2 * T))
+    assert series["tip_deflection"][k] == pytest.approx(float(th.tip_deflection(t[k])), rel=0.2)
+    # Section resultants of the 3D block (x-y projection, volumes per metre of b) in the M0 range.
+    assert 0.7 * th.M0 < np.abs(series["bending_moment"]).max() < 1.3 * th.M0
+    assert s["energy_error"] < 0.02 and 0.0 < s["plastic_work"] < s["input_energy"]
+    # Through-thickness profiles hold one value per row of the thickness (the mid-width plane).
+    assert series["shear_strain_midspan"].shape[1] == round(p["H"] / p["dx"])
+
+
 @pytest.mark.parametrize("key,value,needle", [
     ("tip_mass_length", "0.0013", "tip_mass_length"),
     ("striker", "block", "striker"),

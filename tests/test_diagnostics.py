@@ -178,6 +178,20 @@ def test_affine_map_is_recovered(name, support):
     np.testing.assert_allclose(F, np.broadcast_to(A, F.shape), rtol=0, atol=1e-9)
 
 
+def test_affine_map_is_recovered_in_3d():
+    X = lattice.box(0, 6 * DX, 0, 5 * DX, 0, 4 * DX, DX)
+    rng = np.random.default_rng(2)
+    X = X + 0.1 * DX * rng.uniform(-1, 1, X.shape)
+    A = np.array([[1.05, 0.1, -0.2], [0.0, 0.97, 0.15], [0.3, -0.05, 1.02]])
+    F = dg.deformation_gradient(X, X @ A.T + 0.01, np.full(len(X), DX ** 3), "cubic_spline", 1.3 * DX)
+    assert F.shape == (len(X), 3, 3)
+    np.testing.assert_allclose(F, np.broadcast_to(A, F.shape), rtol=0, atol=1e-9)  # corners included
+    shear = X + np.column_stack([0.01 * X[:, 1], np.zeros(len(X)), np.zeros(len(X))])
+    gamma = dg.engineering_shear_strain(dg.deformation_gradient(X, shear, np.full(len(X), DX ** 3),
+                                                                "cubic_spline", 1.3 * DX))
+    np.testing.assert_allclose(gamma, 0.01, rtol=1e-8)
+
+
 def test_rigid_rotation_has_no_strain():
     X, V0, h = block()
     R = rotation(1.1)

@@ -55,3 +55,17 @@ def test_higher_energy_ratio_moves_sph_towards_theory(tmp_path_factory):
     errors = [abs(s["final_tip_deflection_ratio"] - 1.0) for s in runs]
     assert runs[0]["energy_ratio"] < runs[1]["energy_ratio"] < runs[2]["energy_ratio"]
     assert errors[0] > errors[1] > errors[2]
+
+
+def test_3d_cantilever_against_parkes_and_the_plane_stress_model(tmp_path_factory):
+    # The beam as a 3D block (b = H, free side faces) at H/dx = 5, 1350 particles (~2.5 min on two
+    # cores): its permanent deflection against Parkes' theory (the issue's 20 %) and against the 2D
+    # plane-stress model at the same resolution, which it must reproduce when the section's stress
+    # state is the material's own answer rather than imposed.
+    s3 = parkes(tmp_path_factory, dim=3, dx=0.002)
+    s2 = parkes(tmp_path_factory, dx=0.002)
+    assert s3["n_particles"] == 5 * s2["n_particles"]
+    assert s3["energy_error"] < 0.02
+    assert s3["final_tip_deflection"] == pytest.approx(s3["final_tip_deflection_theory"], rel=0.2)
+    assert s3["final_tip_deflection"] == pytest.approx(s2["final_tip_deflection"], rel=0.05)
+    assert 0.5 * s3["input_energy"] < s3["plastic_work"] < s3["input_energy"]

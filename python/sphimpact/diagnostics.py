@@ -1,8 +1,10 @@
-"""Structural diagnostics of SPH particle data for 2D beams (pure numpy).
+"""Structural diagnostics of SPH particle data for beams (pure numpy).
 
 SI units throughout. 2D fields are per metre of depth: volumes are areas (m^2), stresses are Pa;
 section resultants are multiplied by the beam's out-of-plane width ``b`` (m) so they come out as
-forces (N) and moments (N m) on the whole beam.
+forces (N) and moments (N m) on the whole beam. A 3D beam bending in the x-y plane is handed to
+``BeamSections`` as its x-y projection with volumes divided by b (the area per metre of width),
+which gives the same sums; ``ReferenceGradient`` takes 2D and 3D particles.
 
 The beam axis is +x in the reference configuration and its thickness runs along y. Particles sit
 on a cell-centred lattice of spacing dx, so each lattice column (one reference x) is a cross-section.
@@ -148,17 +150,19 @@ class ReferenceGradient:
     Positions in m, ``reference_volume`` (n,) in m^2, ``h`` the smoothing length (m). The correction
     makes F exact for any affine motion wherever B0 exists; where the moment matrix is singular
     (det < 1e-6, e.g. a particle with collinear or no neighbours) the plain gradient is returned.
+    2D or 3D by the shape of ``reference_position`` (n, d); F is then (n, d, d) and volumes are
+    m^2 (2D) or m^3 (3D).
     """
 
     def __init__(self, reference_position, reference_volume, kernel_name: str, h: float):
         X = np.asarray(reference_position, dtype=float)
-        if X.ndim != 2 or X.shape[1] != 2:
-            raise ValueError(f"reference_position must have shape (n, 2), got {X.shape}")
-        n = X.shape[0]
+        if X.ndim != 2 or X.shape[1] not in (2, 3):
+            raise ValueError(f"reference_position must have shape (n, 2) or (n, 3), got {X.shape}")
+        n, self.dim = X.shape
         V0 = _field(reference_volume, n, "reference_volume")
         if not (np.isfinite(h) and h > 0):
             raise ValueError(f"h must be a finite value > 0 m, got {h!r}")
-        ker = kernel(kernel_name, 2)
+        ker = kernel(kernel_name, self.dim)
         pairs = neighbour_pairs(X, ker.support * h)
         self.n, self._i, self._j, self._V0 = n, pairs[:, 0], pairs[:, 1], V0
         D = X[self._j] - X[self._i]
@@ -167,39 +171,36 @@ class ReferenceGradient:
         # the pair adds the same tensor g to both ends, weighted by the other particle's volume.
         self._g = (-ker.dW(r, h) / r)[:, None] * D  # grad_i W_ij with the sign folded in, 1/m^3
         K = self._pair_sum(D)
-        # Explicit 2x2 inverse; identity where the correction is singular (plain gradient).
-        det = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
-        ok = det >= _DET_MIN
-        B = np.broadcast_to(np.eye(2), (n, 2, 2)).copy()
-        dk = det[ok]
-        B[ok] = np.stack([np.stack([K[ok, 1, 1], -K[ok, 0, 1]], -1),
-                          np.stack([-K[ok, 1, 0], K[ok, 0, 0]], -1)], -2) / dk[:, None, None]
+        # Identity where the correction is singular (plain gradient).
+        ok = np.linalg.det(K) >= _DET_MIN
+        B = np.broadcast_to(np.eye(self.dim), K.shape).copy()
+        B[ok] = np.linalg.inv(K[ok])
         self._B = B
 
     def _pair_sum(self, d) -> np.ndarray:
-        """sum_j V0_j d_ij (x) g_ij per particle, for pair differences d (pairs, 2)."""
+        """sum_j V0_j d_ij (x) g_ij per particle, for pair differences d (pairs, d)."""
         outer = d[:, :, None] * self._g[:, None, :]
-        out = np.zeros((self.n, 2, 2))
+        out = np.zeros((self.n, self.dim, self.dim))
         for a, b in ((self._i, self._j), (self._j, self._i)):  # two ends of each pair, not a loop over particles
             np.add.at(out, a, self._V0[b, None, None] * outer)
         return out
 
     def deformation_gradient(self, position) -> np.ndarray:
         x = _field(position, self.n, "position")
-        if x.shape != (self.n, 2):
-            raise ValueError(f"position must have shape {(self.n, 2)}, got {x.shape}")
+        if x.shape != (self.n, self.dim):
+            raise ValueError(f"position must have shape {(self.n, self.dim)}, got {x.shape}")
         return self._pair_sum(x[self._j] - x[self._i]) @ self._B
 
 
 def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,
                          h: float) -> np.ndarray:
-    """Deformation gradient F (n,2,2) of one state; see ``ReferenceGradient`` (which to prefer
+    """Deformation gradient F (n,d,d) of one state; see ``ReferenceGradient`` (which to prefer
     when F is wanted at many states of the same body)."""
     return ReferenceGradient(reference_position, reference_volume, kernel_name, h).deformation_gradient(position)
 
 
 def green_lagrange_strain(F) -> np.ndarray:
-    """Green-Lagrange strain E = (F^T F - I)/2, dimensionless, on reference axes; F is (n,2,2)."""
+    """Green-Lagrange strain E = (F^T F - I)/2, dimensionless, on reference axes; F is (n,d,d)."""
     F = np.asarray(F, dtype=float)
     return 0.5 * (np.swapaxes(F, -1, -2) @ F - np.eye(F.shape[-1]))
 

@@ -16,6 +16,11 @@ Set-up (SI units; 2D, the out-of-plane width b multiplies every per-metre quanti
   stays on the beam while the beam decelerates it, and may separate in the elastic rebound.
 - 2D plane stress by default (the stress state of beam theory, M0 = sigma0 b H^2 / 4); plane strain
   as an option, with its von Mises M0 = (2 / sqrt 3) sigma0 b H^2 / 4 used for the theory.
+  ``dim=3``: the beam as a 3D block, z in [-b/2, b/2] (b a whole number of dx), free faces at
+  +-b/2, so the section's stress state is the material's own answer (uniaxial fibres away from the
+  clamp and the striker: M0 = sigma0 b H^2 / 4). Costly: (b/dx) times the particles of 2D and a
+  3D pair count; the diagnostics take the x-y projection (sections still the lattice columns), the
+  through-thickness profiles the lattice plane nearest mid-width z = 0.
 
 Diagnostics recorded as time series (see ``CantileverProbes``): tip deflection, root rotation (the
 slope of the centroid line 2H from the root, where the root hinge has not bent it),
@@ -76,6 +81,8 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
         Parameter("striker_height", 0.0, "m", "height of the striker body (0: H/2)", low=0.0),
         Parameter("striker_E", 210e9, "Pa", "Young's modulus of the striker body", low=0.0, low_open=True),
         Parameter("plane", "stress", "", "2D idealisation", choices=("stress", "strain")),
+        Parameter("dim", 2, "", "spatial dimension: 2 (plane, see plane) or 3 (the beam as a block)",
+                  low=2, high=3),
         Parameter("elastic", False, "", "switch yield off (elastic reference runs)"),
         Parameter("dx", dx, "m", "particle spacing", **pos),
         Parameter("t_end", 0.0, "s", f"end time (0: {REST_FACTOR:g} T + {ELASTIC_PERIODS:g} elastic periods, "
@@ -87,15 +94,21 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
 
 
 def plastic_moment(p: dict) -> float:
-    """M0 of the model's stress state: sigma0 b H^2 / 4 in plane stress; a von Mises plane-strain
-    section yields at 2/sqrt(3) sigma0."""
-    factor = 1.0 if p["plane"] == "stress" else 2.0 / math.sqrt(3.0)
+    """M0 of the model's stress state: sigma0 b H^2 / 4 in plane stress and in 3D (free side faces:
+    uniaxial fibres); a von Mises plane-strain section yields at 2/sqrt(3) sigma0."""
+    factor = 1.0 if (p["plane"] == "stress" or p.get("dim", 2) == 3) else 2.0 / math.sqrt(3.0)
     return factor * p["sigma0"] * p["b"] * p["H"] ** 2 / 4.0
 
 
 def effective_modulus(p: dict) -> float:
-    """Bending modulus of the model: E in plane stress, E / (1 - nu^2) in plane strain."""
-    return p["E"] if p["plane"] == "stress" else p["E"] / (1.0 - p["nu"] ** 2)
+    """Bending modulus of the model: E in plane stress and 3D, E / (1 - nu^2) in plane strain."""
+    return p["E"] if (p["plane"] == "stress" or p.get("dim", 2) == 3) else p["E"] / (1.0 - p["nu"] ** 2)
+
+
+def depth_scale(p: dict) -> float:
+    """Factor from the simulation's extensive quantities (energies, masses) to the whole beam's:
+    b in 2D (they are per metre of depth), 1 in 3D."""
+    return p["b"] if p.get("dim", 2) == 2 else 1.0
 
 
 def parkes_theory(p: dict) -> theory.ParkesCantilever:
@@ -118,7 +131,7 @@ def resolve_defaults(p: dict) -> dict:
     """Fill the parameters whose 0 means 'derived' and check the geometry."""
     p = dict(p)
     dx = p["dx"]
-    require_whole_multiples(p, ("L", "H"), dx)
+    require_whole_multiples(p, ("L", "H", "b") if p.get("dim", 2) == 3 else ("L", "H"), dx)
     if p["striker_length"] == 0.0:
         p["striker_length"] = max(dx, round((0.2 if p["striker"] == "lumped" else 1.0) * p["H"] / dx) * dx)
     if p["striker_height"] == 0.0:
@@ -142,10 +155,16 @@ def resolve_defaults(p: dict) -> dict:
 def build(p: dict):
     """The simulation and the index arrays of the particles that matter (tip, clamp, free)."""
     dx, L, H, b = p["dx"], p["L"], p["H"], p["b"]
-    sim = make_simulation(p, dim=2, spacing=dx, plane=p["plane"])
-    support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
+    dim = p.get("dim", 2)
+    sim = make_simulation(p, dim=dim, spacing=dx, plane=p["plane"])
+    support = _kernel(p["kernel"], dim).support * p["h_factor"] * dx
     n_clamp = int(math.ceil(support / dx)) + 1
-    pos = lattice.rectangle(-n_clamp * dx, L, -H / 2, H / 2, dx)
+    if dim == 2:
+        pos = lattice.rectangle(-n_clamp * dx, L, -H / 2, H / 2, dx)
+    else:
+        pos = lattice.box(-n_clamp * dx, L, -H / 2, H / 2, -b / 2, b / 2, dx)
+    cell = dx ** dim                               # particle volume (2D: area per metre depth)
+    scale = depth_scale(p)
     if p["elastic"]:
         mat = ElasticMaterial(p["rho"], p["E"], p["nu"])
     else:
@@ -154,10 +173,10 @@ def build(p: dict):
                          cowper_symonds_q=p["cowper_symonds_q"])
     kinds = np.where(pos[:, 0] > 0, 0, 1)
     tip = np.nonzero(pos[:, 0] > L - p["striker_length"])[0]
-    G2d = p["G"] / b                               # striker mass per metre of depth
+    G2d = p["G"] / scale                           # striker mass (2D: per metre of depth)
     vel = np.zeros_like(pos)
     if p["striker"] == "lumped":
-        own = p["rho"] * dx * dx * tip.size        # the tip particles' own mass, kg per metre depth
+        own = p["rho"] * cell * tip.size           # the tip particles' own mass (2D: per metre depth)
         vel[tip, 1] = -p["V0"] * G2d / (G2d + own)  # perfectly plastic impact: momentum G V0 kept
     sim.add_body("beam", pos, mat, velocities=vel, kinds=kinds)
     n_beam = len(pos)
@@ -168,7 +187,8 @@ def build(p: dict):
     else:
         # Facing rows one contact distance (dx) apart: touching, with no force yet, at t = 0.
         ls, hs = p["striker_length"], p["striker_height"]
-        block = lattice.rectangle(L - ls, L, H / 2, H / 2 + hs, dx)
+        block = (lattice.rectangle(L - ls, L, H / 2, H / 2 + hs, dx) if dim == 2
+                 else lattice.box(L - ls, L, H / 2, H / 2 + hs, -b / 2, b / 2, dx))
         rho_s = p["G"] / (b * ls * hs)
         striker = ElasticMaterial(rho_s, p["striker_E"], 0.3)
         v_s = np.zeros_like(block)
@@ -191,13 +211,25 @@ class CantileverProbes:
     def __init__(self, sim, p: dict, tip: np.ndarray, beam: slice):
         self.sim, self.p, self.tip, self.beam = sim, p, tip, beam
         X = sim.get("reference_position")[beam]
-        self.V0 = p["dx"] ** 2 * np.ones(len(X))  # reference volumes (lattice), m^2
-        self.sections = diagnostics.BeamSections(X, p["dx"], 0.0, p["L"])
+        self.dim = X.shape[1]
+        self.V0 = p["dx"] ** self.dim * np.ones(len(X))  # reference volumes (lattice), m^2 (2D) or m^3
+        # Bending in the x-y plane: sections of the x-y projection (3D: with volumes per metre of b).
+        self.sections = diagnostics.BeamSections(X[:, :2], p["dx"], 0.0, p["L"])
         self.gradient = diagnostics.ReferenceGradient(X, self.V0, p["kernel"], p["h_factor"] * p["dx"])
         self.y_tip0 = X[tip, 1].mean()
         # Mid-thickness particles of each section: the row(s) closest to y = 0.
         ymin = np.abs(X[:, 1]).min()
         self.mid = np.abs(np.abs(X[:, 1]) - ymin) < 1e-6 * p["dx"]
+        # Through-thickness profiles: the whole section in 2D, in 3D the one lattice plane nearest
+        # z = 0 (mid-width; for an even number of planes one of the two at +-dx/2, alike by
+        # symmetry), so a profile has one value per row of the thickness.
+        if self.dim == 2:
+            self.plane = np.ones(len(X), dtype=bool)
+            self.plane_sections = self.sections
+        else:
+            z_mid = X[np.argmin(np.abs(X[:, 2])), 2]
+            self.plane = np.abs(X[:, 2] - z_mid) < 1e-6 * p["dx"]
+            self.plane_sections = diagnostics.BeamSections(X[self.plane, :2], p["dx"], 0.0, p["L"])
         xi = p["L"] - self.sections.centres
         self.station_index = {name: int(np.argmin(np.abs(xi - d))) for name, d in stations(p).items()}
         self.root_section = int(np.argmin(np.abs(self.sections.centres - 2 * p["H"])))
@@ -224,10 +256,13 @@ class CantileverProbes:
         g = lambda name: sim.get(name)[self.beam]  # noqa: E731 - the beam's particles only
         x = g("position")
         vol = g("mass") / g("density")
-        lz = g("thickness_ratio")
+        if self.dim == 3:
+            vol = vol / p["b"]  # area per metre of width: the x-y projection's sums times b
+        lz = g("thickness_ratio")  # 1 except in plane stress
         sig = sim.stress()[self.beam]
         # Plane stress: the section's out-of-plane width follows the thickness ratio.
-        r = self.sections.resultants(x, vol, sig[:, 0, 0] * lz, sig[:, 1, 1] * lz, sig[:, 0, 1] * lz, p["b"])
+        r = self.sections.resultants(x[:, :2], vol, sig[:, 0, 0] * lz, sig[:, 1, 1] * lz, sig[:, 0, 1] * lz,
+                                     p["b"])
         F = self.gradient.deformation_gradient(x)
         gamma = diagnostics.engineering_shear_strain(F)
         v = {
@@ -241,7 +276,7 @@ class CantileverProbes:
             "shear_strain_mid": self.sections.average(gamma, self.mid * self.V0),
         }
         for name, k in self.station_index.items():
-            v[f"shear_strain_{name}"] = self.sections.profile(k, x, gamma)[1]
+            v[f"shear_strain_{name}"] = self.plane_sections.profile(k, x[self.plane, :2], gamma[self.plane])[1]
         self._key, self._values = key, v
         return v
 
@@ -323,7 +358,7 @@ def run(p: dict, out_dir: str, quiet: bool, case_name: str) -> dict:
         "max_hinge_travel": a["max_hinge_travel"],
         "rest_time": a["rest_time"], "rest_span": a["rest_span"],
         "plastic_shear_zone_length": plastic_shear_zone(series["shear_strain_mid"][-1], p, probes.sections.centres),
-        "plastic_work": float(series["plastic_work"][-1]) * p["b"],
+        "plastic_work": float(series["plastic_work"][-1]) * depth_scale(p),
         "input_energy": th.input_energy,
         "energy_error": energy_error(series),
         **{k: v for k, v in stats.items() if k != "results"},

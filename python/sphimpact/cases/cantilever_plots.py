@@ -91,6 +91,7 @@ def energies(ax, th, series: dict, terms, scale: float = 1.0) -> None:
 
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
              beam: dict | None = None) -> list[str]:
+    from .cantilever import depth_scale  # the case module imports this one
     plt = _plt()
     T, L, M0 = th.response_time, p["L"], th.M0
     t = series["time"]
@@ -154,7 +155,7 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
     energies(ax, th, series, (("kinetic_energy", "kinetic"), ("elastic_energy", "elastic"),
                               ("plastic_work", "plastic work"), ("viscous_heat", "artificial viscosity heat"),
                               ("contact_energy", "contact"), ("artificial_stress_work", "artificial stress work"),
-                              ("hourglass_work", "hourglass work")), scale=p["b"])
+                              ("hourglass_work", "hourglass work")), scale=depth_scale(p))
     save(fig, "energies.png")
 
     # Equivalent plastic strain on the deformed beam.
