@@ -33,7 +33,7 @@ validate: $(STAMP)/install
 # The benchmark suite (benchmarks/bench.py): writes benchmarks/bench.json and prints a table. Run it
 # alone on the machine. The PySPH comparison uses the system's python3-pysph if present (not installed here).
 bench: $(STAMP)/install
-	OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/bench.py --out benchmarks/bench.json
+	OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/bench.py --reps 5 --out benchmarks/bench.json
 
 install: $(STAMP)/install
 
