@@ -29,6 +29,62 @@ def test_corrected_gradient_reproduces_a_linear_field(dim, rubber):
 
 
 @pytest.mark.parametrize("dim", [2, 3])
+def test_quadratic_gradient_reproduces_a_quadratic_field_to_the_surface(dim, rubber):
+    # gradient_order 2 (total-Lagrangian): exact for quadratic fields at every particle, surfaces
+    # and corners included; the linearly corrected gradient is not (first order at the surfaces).
+    def L_error(order):
+        sim = si.Simulation(dim=dim, spacing=0.01, formulation="total", gradient_order=order)
+        def v(x):
+            q = x / 0.1
+            out = np.zeros_like(x)
+            out[:, 0] = 0.3 * q[:, 0] * q[:, 1] - 0.2 * q[:, 1] ** 2
+            out[:, 1] = 0.5 * q[:, 0] ** 2 + 0.1 * q[:, 0]
+            if dim == 3:
+                out[:, 2] = 0.4 * q[:, 1] * q[:, 2] - 0.25 * q[:, 0] ** 2
+            return out
+        x = block(sim, rubber, n=10 if dim == 2 else 6, jitter=0.1, seed=7, velocity=v, dim=dim)
+        sim._core.refresh()
+        X = sim.get("reference_position")
+        q = X / 0.1
+        G = np.zeros((len(X), dim, dim))  # exact dv_a / dx_b
+        G[:, 0, 0], G[:, 0, 1] = 0.3 * q[:, 1] / 0.1, (0.3 * q[:, 0] - 0.4 * q[:, 1]) / 0.1
+        G[:, 1, 0] = (1.0 * q[:, 0] + 0.1) / 0.1
+        if dim == 3:
+            G[:, 2, 0], G[:, 2, 1], G[:, 2, 2] = -0.5 * q[:, 0] / 0.1, 0.4 * q[:, 2] / 0.1, 0.4 * q[:, 1] / 0.1
+        L = sim.get("velocity_gradient").reshape(-1, dim, dim)
+        return np.abs(L - G).max() / np.abs(G).max(), sim._core.correction_fallbacks
+    err2, fallbacks2 = L_error(2)
+    err1, _ = L_error(1)
+    assert fallbacks2 == 0
+    assert err2 < 1e-10
+    assert err1 > 1e-3  # what the quadratic weights remove
+
+
+def test_quadratic_gradient_needs_the_total_lagrangian_formulation():
+    with pytest.raises(ValueError, match="gradient_order 2 needs the total-Lagrangian"):
+        si.Simulation(dim=2, spacing=0.01, gradient_order=2)
+    with pytest.raises(ValueError, match="gradient_order must be 1 or 2"):
+        si.Simulation(dim=2, spacing=0.01, formulation="total", gradient_order=3)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_total_lagrangian_free_body_conserves_momentum_and_energy(order, rubber):
+    # A smooth shearing field (a random one is mostly viscous heat within a few steps).
+    sim = si.Simulation(dim=2, spacing=0.01, formulation="total", gradient_order=order)
+    block(sim, rubber, n=12, jitter=0.1, seed=3, velocity=lambda x: np.column_stack(
+        [0.5 * np.sin(np.pi * x[:, 1] / 0.12), 0.3 * np.sin(np.pi * x[:, 0] / 0.12)]))
+    P0, L0 = sim.linear_momentum(), sim.angular_momentum()
+    e0 = sim.energies()
+    sim.step(200)
+    scale = sim.get("mass").sum() * 0.5
+    np.testing.assert_allclose(sim.linear_momentum(), P0, atol=1e-13 * scale)
+    np.testing.assert_allclose(sim.angular_momentum(), L0, atol=1e-12 * scale * 0.12)
+    e = sim.energies()
+    assert e["viscous_heat"] > 0.05 * e0["total"]  # the pair terms worked
+    assert abs(e["total"] - e0["total"]) < 1e-3 * e0["total"]
+
+
+@pytest.mark.parametrize("dim", [2, 3])
 def test_free_body_conserves_linear_and_angular_momentum(dim, rubber):
     sim = si.Simulation(dim=dim, spacing=0.01, as_epsilon=0.0)
     block(sim, rubber, n=12 if dim == 2 else 6, jitter=0.1, seed=3, dim=dim)
@@ -64,15 +120,15 @@ def test_one_and_two_threads_bit_identical(rubber):
         assert np.array_equal(one[f], two[f]), f
 
 
-@pytest.mark.parametrize("n", [40, 100])
-def test_total_lagrangian_bit_identical_for_one_two_and_three_threads(n, rubber):
+@pytest.mark.parametrize("n,order", [(40, 1), (100, 1), (40, 2)])
+def test_total_lagrangian_bit_identical_for_one_two_and_three_threads(n, order, rubber):
     # n = 40: 1600 particles, the two-sweep force pass; n = 100: 10 000 particles, whose pair
     # records (~88 000 pairs x 32 B) exceed the 2 MiB above which the force pass is blocked, with
     # several blocks per thread range. With 3 threads a middle range both computes pairs for the
     # next range and gathers pairs computed by the previous one.
     def run(threads):
         si.set_num_threads(threads)
-        sim = si.Simulation(dim=2, spacing=0.01, formulation="total", hourglass_alpha=1.0)
+        sim = si.Simulation(dim=2, spacing=0.01, formulation="total", hourglass_alpha=1.0, gradient_order=order)
         block(sim, rubber, n=n, jitter=0.1, seed=6)
         sim.step(40)
         state = {f: sim.get(f) for f in ("position", "velocity", "internal_energy", "viscous_heat")}

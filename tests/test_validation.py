@@ -1,5 +1,5 @@
 """Slow physical validation (``make validate``): the oscillating plate's period against thin-plate
-theory at H/dx = 5, 10, 20 (the case's default, total-Lagrangian, formulation)."""
+theory at H/dx = 5, 10, 20 (the case's defaults: total-Lagrangian, quadratic-consistent gradient)."""
 import pytest
 
 from sphimpact import theory
@@ -23,9 +23,9 @@ def plate_ratio(h_over_dx, tmp_path_factory):
     return _results[h_over_dx]["period_ratio"]
 
 
-@pytest.mark.xfail(strict=True, reason="measured period ratio 1.060 at H/dx = 10 (total-Lagrangian; 1.103 "
-                                        "updated-Lagrangian); the 5 % target is not yet met")
 def test_plate_period_within_5_percent_at_h_over_dx_10(tmp_path_factory):
+    # The case's defaults: total-Lagrangian with the quadratic-consistent gradient (measured 1.030;
+    # 1.060 with the linearly corrected gradient, 1.103 updated-Lagrangian).
     assert abs(plate_ratio(10, tmp_path_factory) - 1.0) < 0.05
 
 

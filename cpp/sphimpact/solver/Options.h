@@ -29,6 +29,10 @@ struct SolverOptions {
   bool xsph = false;             // XSPH position smoothing
   double xsph_epsilon = 0.5;
   bool kernel_correction = true; // Randles-Libersky / Bonet-Lok gradient correction
+  // Total-Lagrangian reference gradient: 1 = the corrected kernel gradient above (exact for linear
+  // fields); 2 = quadratic moving-least-squares weights (exact for quadratic fields, so for the
+  // bending field at a free surface, where the linear correction is first order; TotalLagrangian.cpp).
+  int gradient_order = 1;
   // Guard of the correction: where det(K)^(1/Dim) of the moment matrix K (1 in the bulk, ~0.5 at a
   // corner) falls below this, the particle keeps the uncorrected gradient (isolated particles, lines).
   double correction_threshold = 0.2;
@@ -72,6 +76,9 @@ struct SolverOptions {
          "hourglass_alpha must lie in [0, 100], got " + std::to_string(hourglass_alpha));
     need(!(formulation == Formulation::TotalLagrangian && xsph),
          "xsph must be off with the total-Lagrangian formulation (positions follow the velocity)");
+    need(gradient_order == 1 || gradient_order == 2, "gradient_order must be 1 or 2, got " + std::to_string(gradient_order));
+    need(gradient_order == 1 || (formulation == Formulation::TotalLagrangian && kernel_correction),
+         "gradient_order 2 needs the total-Lagrangian formulation with kernel_correction on");
     need(skin_factor >= 0.0 && skin_factor <= 1.0, "skin_factor must lie in [0, 1], got " + std::to_string(skin_factor));
   }
 };

@@ -125,6 +125,7 @@ class Simulation {
   void tl_evaluate(double dt);
   void tl_rates(double dt);
   void tl_pair_factors();  // f_ij of every reference pair from factors_
+  std::size_t tl_quadratic_weights();  // gradient_order 2: pair_omega_; returns the linear fallbacks
   /// grad_0 W of the reference pair (i, j) as seen from i (the owner, lower index, stores +g).
   Eigen::Matrix<double, Dim, 1> ref_gradient(std::size_t i, std::size_t j, std::size_t u) const {
     Eigen::Matrix<double, Dim, 1> g;
@@ -201,6 +202,9 @@ class Simulation {
   // Above this size of pair_out_ the force pass is blocked for cache reuse (about a core's L2).
   static constexpr std::size_t kPairCacheBytes = std::size_t{2} << 20;
   std::vector<double> pair_ref_, pair_out_, ref_volume_;
+  // gradient_order 2: per pair 2 Dim doubles, the reference gradient weights omega of both ends
+  // (owner side first; V_0 of the other particle included, f_ij not), F_i = sum_j f (x_j - x_i) (x) omega_ij.
+  std::vector<double> pair_omega_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
   double hg_work_ = 0.0;
   PhaseTimes times_;

@@ -20,6 +20,17 @@
 // in its fixed neighbour order: half the pair arithmetic, and still bit-identical for any number of
 // threads (no particle is written by two threads, no sum depends on the schedule).
 // There is no tensile instability in this frame, so the artificial stress is not applied.
+//
+// gradient_order 2 replaces B0_i grad_0 W_ij by quadratic moving-least-squares weights omega_ij
+// (tl_quadratic_weights): with the basis p(d) = [1, d, d (x) d (upper triangle)] of d = (X_j - X_i)/h
+// and A_i = V0_i W(0) e0 e0^T + sum_j f_ij V0_j W_ij p p^T, omega_ij = V0_j W_ij [A_i^-1 p(d_ij)]_grad / h,
+// so F_i = sum_j f_ij (x_j - x_i) (x) omega_ij is exact for any quadratic motion. The linear
+// correction is exact only for linear ones: in bending, the bilinear term x y of the displacement
+// leaves it a first-order error at a free surface (the outer row's bending strain 7 % low at 10
+// particles through the thickness). omega_ij is not antisymmetric, so the pair force is the
+// transpose of that F in full, f_i = sum_j f_ij (V0_i P_i omega_ij - V0_j P_j omega_ji) (still equal
+// and opposite, still exact in energy; angular momentum as before, since P F^T = J sigma is
+// symmetric). Where A_i is singular (too few neighbours) the particle keeps V0_j B0_i^T grad_0 W_ij.
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -113,7 +124,93 @@ void Simulation<Dim>::tl_setup() {
     }
     store_mat<Dim>(p_.correction, N, i, B);
   }
+  if (opt_.gradient_order == 2) n_fallbacks_ += tl_quadratic_weights();
   tl_ready_ = true;
+}
+
+template <int Dim>
+std::size_t Simulation<Dim>::tl_quadratic_weights() {
+  constexpr int M = 1 + Dim + Dim * (Dim + 1) / 2;  // 6 in 2D, 10 in 3D
+  using VecM = Eigen::Matrix<double, M, 1>;
+  using MatM = Eigen::Matrix<double, M, M>;
+  const std::size_t N = p_.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+  const std::size_t U = pair_ref_.size() / kPairRecord;
+  const double h = opt_.h();
+  pair_omega_.assign(static_cast<std::size_t>(2 * Dim) * U, 0.0);
+  auto basis = [](const Vec<Dim>& d) {
+    VecM p;
+    p(0) = 1.0;
+    int k = 1;
+    for (int a = 0; a < Dim; ++a) p(k++) = d(a);
+    for (int a = 0; a < Dim; ++a)
+      for (int b = a; b < Dim; ++b) p(k++) = d(a) * d(b);
+    return p;
+  };
+  std::size_t fallbacks = 0;
+  with_kernel<Dim>(opt_.kernel, [&](auto kernel) {
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
+      MatM A = MatM::Zero();
+      A(0, 0) = ref_volume_[i] * kernel.W(0.0, h);  // the particle itself: the fit's constant
+      for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+        const std::size_t j = ref_list_.index[q];
+        const std::size_t u = ref_entry_pair_[q];
+        const Vec<Dim> d = load_vec<Dim>(p_.reference_position, N, j) - Xi;
+        const VecM pb = basis(d / h);
+        A.noalias() += (pair_ref_[u * kPairRecord + kF] * ref_volume_[j] * kernel.W(d.norm(), h)) * pb * pb.transpose();
+      }
+      // Scaled by h the basis is O(1): a Cholesky pivot below 1e-10 of the largest diagonal entry
+      // means too few neighbours to fit a quadratic (a corner, a line of particles). A plain
+      // Cholesky of our own: Eigen's LDLT of a fixed 10x10 trips a false -Wmaybe-uninitialized in
+      // g++ 12's AVX-512 intrinsics.
+      MatM Lc = MatM::Zero();
+      bool ok = true;
+      const double pivot_min = 1e-10 * A.diagonal().maxCoeff();
+      for (int c = 0; c < M && ok; ++c) {
+        double dcc = A(c, c);
+        for (int k = 0; k < c; ++k) dcc -= Lc(c, k) * Lc(c, k);
+        if (!(dcc > pivot_min)) { ok = false; break; }
+        Lc(c, c) = std::sqrt(dcc);
+        for (int r = c + 1; r < M; ++r) {
+          double v = A(r, c);
+          for (int k = 0; k < c; ++k) v -= Lc(r, k) * Lc(c, k);
+          Lc(r, c) = v / Lc(c, c);
+        }
+      }
+      auto solve = [&](VecM b) {  // A x = b by forward and back substitution with Lc
+        for (int r = 0; r < M; ++r) {
+          for (int k = 0; k < r; ++k) b(r) -= Lc(r, k) * b(k);
+          b(r) /= Lc(r, r);
+        }
+        for (int r = M - 1; r >= 0; --r) {
+          for (int k = r + 1; k < M; ++k) b(r) -= Lc(k, r) * b(k);
+          b(r) /= Lc(r, r);
+        }
+        return b;
+      };
+      const Mat<Dim> B = load_mat<Dim>(p_.correction, N, i);
+      for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+        const std::size_t j = ref_list_.index[q];
+        const std::size_t u = ref_entry_pair_[q];
+        const Vec<Dim> d = load_vec<Dim>(p_.reference_position, N, j) - Xi;
+        Vec<Dim> w;
+        if (ok) {
+          const VecM c = solve(basis(d / h));
+          w = (ref_volume_[j] * kernel.W(d.norm(), h) / h) * c.template segment<Dim>(1);
+        } else {
+          w = ref_volume_[j] * (B.transpose() * ref_gradient(i, j, u));  // the linear correction
+        }
+        double* om = &pair_omega_[u * 2 * Dim + (j > i ? 0 : Dim)];  // owner side first
+        for (int a = 0; a < Dim; ++a) om[a] = w(a);
+      }
+      fallbacks += ok ? 0 : 1;
+      store_mat<Dim>(p_.correction, N, i, Mat<Dim>::Identity());  // folded into omega
+    }
+  });
+  return fallbacks;
 }
 
 template <int Dim>
@@ -131,27 +228,46 @@ template <int Dim>
 void Simulation<Dim>::tl_rates(double dt) {
   const std::size_t N = p_.n;
   PhaseTimer timer(times_.rates);
+  const bool quadratic = opt_.gradient_order == 2;
   auto gradient = [&](std::size_t i) -> std::size_t {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     Mat<Dim> F = Mat<Dim>::Zero(), Fd = Mat<Dim>::Zero();
-    // Lower neighbours see the owner's gradient negated: fold the sign into the volume.
-    auto gather = [&](std::size_t q0, std::size_t q1, double sign) {
-      for (std::size_t q = q0; q < q1; ++q) {
-        const std::size_t j = ref_list_.index[q];
-        const std::size_t u = ref_entry_pair_[q];
-        const double* rec = &pair_ref_[u * kPairRecord];
-        Vec<Dim> g;
-        for (int a = 0; a < Dim; ++a) g(a) = rec[a];
-        const double Vj = sign * rec[kF] * ref_volume_[j];
-        F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
-        Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
-      }
-    };
-    gather(ref_list_.offset[i], ref_split_[i], -1.0);
-    gather(ref_split_[i], ref_list_.offset[i + 1], 1.0);
-    const Mat<Dim> B = load_mat<Dim>(p_.correction, N, i);
-    F = F * B;
-    Fd = Fd * B;
+    if (quadratic) {
+      // omega of this end of each pair: the owner's slot for owned entries, the other for lower ones.
+      auto gather = [&](std::size_t q0, std::size_t q1, int slot) {
+        for (std::size_t q = q0; q < q1; ++q) {
+          const std::size_t j = ref_list_.index[q];
+          const std::size_t u = ref_entry_pair_[q];
+          const double f = pair_ref_[u * kPairRecord + kF];
+          const double* om = &pair_omega_[u * 2 * Dim + slot];
+          Vec<Dim> w;
+          for (int a = 0; a < Dim; ++a) w(a) = f * om[a];
+          F.noalias() += (load_vec<Dim>(p_.position, N, j) - xi) * w.transpose();
+          Fd.noalias() += (load_vec<Dim>(p_.velocity, N, j) - vi) * w.transpose();
+        }
+      };
+      gather(ref_list_.offset[i], ref_split_[i], Dim);
+      gather(ref_split_[i], ref_list_.offset[i + 1], 0);
+    } else {
+      // Lower neighbours see the owner's gradient negated: fold the sign into the volume.
+      auto gather = [&](std::size_t q0, std::size_t q1, double sign) {
+        for (std::size_t q = q0; q < q1; ++q) {
+          const std::size_t j = ref_list_.index[q];
+          const std::size_t u = ref_entry_pair_[q];
+          const double* rec = &pair_ref_[u * kPairRecord];
+          Vec<Dim> g;
+          for (int a = 0; a < Dim; ++a) g(a) = rec[a];
+          const double Vj = sign * rec[kF] * ref_volume_[j];
+          F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
+          Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
+        }
+      };
+      gather(ref_list_.offset[i], ref_split_[i], -1.0);
+      gather(ref_split_[i], ref_list_.offset[i + 1], 1.0);
+      const Mat<Dim> B = load_mat<Dim>(p_.correction, N, i);
+      F = F * B;
+      Fd = Fd * B;
+    }
     store_mat<Dim>(p_.deformation_gradient, N, i, F);
     const double J = F.determinant();
     // An inverted or collapsed neighbourhood has no velocity gradient: leave L = 0 there (the
@@ -171,6 +287,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   const double rs2 = std::pow(K::support() * h, 2);
   const double eta2 = opt_.av_eta * opt_.av_eta * h * h;
   const double alpha = opt_.av_alpha, beta = opt_.av_beta, hg = opt_.hourglass_alpha;
+  const bool quadratic = opt_.gradient_order == 2;
   PhaseTimer timer(times_.forces);
   // 1. Each pair once, by its owner i < j, for the owner's entries [q0, q1): the force on i (j gets
   //    minus it), the hourglass part's coefficient c (force c x_ij on i) and the viscous heating
@@ -193,10 +310,17 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       Vec<Dim> force = Vec<Dim>::Zero();
       double c_hg = 0.0, heat = 0.0;
       if (f != 0.0 && r2 != 0.0) {
-        Vec<Dim> g;
-        for (int a = 0; a < Dim; ++a) g(a) = f * rec[a];
         const double V0j = ref_volume_[j];
-        force.noalias() = (V0i * V0j) * ((PBi + load_mat<Dim>(tau_B_, N, j)) * g);
+        if (quadratic) {  // f (V0_i P_i omega_ij - V0_j P_j omega_ji); tau_B_ holds P (B = I)
+          const double* om = &pair_omega_[u * 2 * Dim];
+          Vec<Dim> wi, wj;
+          for (int a = 0; a < Dim; ++a) { wi(a) = f * om[a]; wj(a) = f * om[Dim + a]; }
+          force.noalias() = V0i * (PBi * wi) - V0j * (load_mat<Dim>(tau_B_, N, j) * wj);
+        } else {
+          Vec<Dim> g;
+          for (int a = 0; a < Dim; ++a) g(a) = f * rec[a];
+          force.noalias() = (V0i * V0j) * ((PBi + load_mat<Dim>(tau_B_, N, j)) * g);
+        }
         const double r = std::sqrt(r2), inv_r = 1.0 / r;  // the pair's one division for r
         // Hourglass: deviation of the pair from the mean affine map of its two ends,
         // delta / r = eps . x_ij / r^2.

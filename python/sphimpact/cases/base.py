@@ -110,6 +110,8 @@ NUMERICAL_PARAMETERS = (
     Parameter("kernel_correction", True, doc="corrected kernel gradients (Bonet-Lok)"),
     Parameter("formulation", "updated", doc="updated- or total-Lagrangian SPH", choices=("updated", "total")),
     Parameter("hourglass_alpha", 1.0, doc="total-Lagrangian hourglass penalty (0 = off)", low=0.0, high=100.0),
+    Parameter("gradient_order", 1, doc="total-Lagrangian reference gradient: 1 corrected kernel gradient, "
+              "2 quadratic-consistent (MLS) weights", low=1, high=2),
     Parameter("threads", 0, doc="OpenMP threads (0 = all available)", low=0),
     Parameter("frames", 40, doc="particle-field frames written to results.h5", low=1),
 )
@@ -125,7 +127,7 @@ def numerical_parameters(**defaults) -> tuple:
 
 
 SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "xsph",
-                      "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha")
+                      "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha", "gradient_order")
 
 
 @dataclass

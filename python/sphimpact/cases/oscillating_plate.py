@@ -29,11 +29,15 @@ PARAMETERS = (
     Parameter("dx", 0.002, "m", "particle spacing", low=0.0, low_open=True),
     Parameter("Vf", 0.01, "", "tip velocity factor (tip speed / c)", low=0.0, low_open=True, high=0.2),
     Parameter("t_end", 0.6, "s", "end time", low=0.0, low_open=True),
-) + numerical_parameters(formulation="total")
+) + numerical_parameters(formulation="total", gradient_order=2)
 # Total-Lagrangian by default: the plate's strains are small, and the reference-configuration
 # scheme has no tensile instability, so no artificial stress is needed. Measured at H/dx = 10 (t_end
 # 0.6 s): period / theory 1.060 total-Lagrangian (hourglass_alpha 1) against 1.103 updated-Lagrangian
 # (artificial stress 0.3), energy error 3.0e-5 against 1.0e-4, and 1.3x the speed on one thread.
+# Quadratic-consistent reference gradient (gradient_order 2) by default: the linearly corrected one
+# has a first-order error in the bending strain at the free surfaces (the outer row 7 % low at
+# H/dx = 10, h = 1.3 dx), which made the plate soft; with order 2 the period ratio at H/dx = 5, 10,
+# 20 is 1.066, 1.030, 1.016 (order 1: 1.189, 1.060, 1.023) at the same cost per step.
 
 
 def mode_velocity(x: np.ndarray, L: float, Vf: float, c: float) -> np.ndarray:
