@@ -65,12 +65,14 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
   }
   bodies_.push_back(Body{name, old, N, material});
   tau_B_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
-  art_stress_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
   tau_old_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
   prescribed_power_.assign(N, 0.0);
-  volume_.assign(N, 0.0);
-  art_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
-  art_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+  if (!total_lagrangian()) {  // updated-Lagrangian state only: no memory for it in a TL run
+    art_stress_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
+    volume_.assign(N, 0.0);
+    art_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+    art_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+  }
   initialised_ = false;
   list_valid_ = false;
   tl_ready_ = false;
@@ -96,7 +98,7 @@ void Simulation<Dim>::reorder_particles() {
   // recomputed before it is read.
   std::vector<double> tmp;
   p_.permute_field(tau_old_, Dim * Dim, order, tmp);
-  p_.permute_field(art_force_old_, Dim, order, tmp);
+  if (!art_force_old_.empty()) p_.permute_field(art_force_old_, Dim, order, tmp);
   p_.permute_field(prescribed_power_, 1, order, tmp);
   list_valid_ = false;  // the lists hold indices
   ++n_reorders_;
@@ -121,7 +123,9 @@ void Simulation<Dim>::rebuild_neighbours() {
   else
     contact_list_ = NeighbourList{std::vector<std::size_t>(p_.n + 1, 0), {}};
   factors_.expand(list_, p_.id.data(), pair_f_);
-  x_at_build_ = p_.position;
+  // The displacement check of maybe_rebuild() needs the positions at the build; a single TL body
+  // has no list to keep, so no copy.
+  if (!(total_lagrangian() && bodies_.size() == 1)) x_at_build_ = p_.position;
   list_valid_ = true;
   ++n_rebuilds_;
 }

@@ -125,7 +125,7 @@ class Simulation {
   void tl_evaluate(double dt);
   void tl_rates(double dt);
   void tl_pair_factors();  // f_ij of every reference pair from factors_
-  std::size_t tl_quadratic_weights();  // gradient_order 2: pair_omega_; returns the linear fallbacks
+  std::size_t tl_quadratic_weights();  // gradient_order 2: omega; returns the linear fallbacks
   /// grad_0 W of the reference pair (i, j) as seen from i (the owner, lower index, stores +g).
   Eigen::Matrix<double, Dim, 1> ref_gradient(std::size_t i, std::size_t j, std::size_t u) const {
     Eigen::Matrix<double, Dim, 1> g;
@@ -196,15 +196,17 @@ class Simulation {
   std::vector<std::uint32_t> ref_entry_pair_;
   // Per pair, one record of kPairRecord doubles (one read brings all of a pair's data; on a
   // 64 000-particle plate the separate arrays made the step memory-bound):
-  //   pair_ref_: grad_0 W (Dim), W_0 / |X_ij|^2 at kHg, f_ij at kF   (fixed for the run)
+  //   pair_ref_: grad_0 W (Dim; gradient_order 2: omega of the owner's end), W_0 / |X_ij|^2 at
+  //              kHg, f_ij at kF   (fixed for the run)
   //   pair_out_: force on the owner (Dim), hourglass coefficient at kHg, viscous heat at kF (per step)
   static constexpr int kPairRecord = Dim + 2, kHg = Dim, kF = Dim + 1;
   // Above this size of pair_out_ the force pass is blocked for cache reuse (about a core's L2).
   static constexpr std::size_t kPairCacheBytes = std::size_t{2} << 20;
   std::vector<double> pair_ref_, pair_out_, ref_volume_;
-  // gradient_order 2: per pair 2 Dim doubles, the reference gradient weights omega of both ends
-  // (owner side first; V_0 of the other particle included, f_ij not), F_i = sum_j f (x_j - x_i) (x) omega_ij.
-  std::vector<double> pair_omega_;
+  // gradient_order 2: the reference gradient weights omega (V_0 of the other particle included,
+  // f_ij not; F_i = sum_j f (x_j - x_i) (x) omega_ij) replace grad_0 W in pair_ref_'s first Dim
+  // slots for the owner's end; the other end's omega_ji is here, Dim doubles per pair.
+  std::vector<double> pair_omega_back_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
   double hg_work_ = 0.0;
   PhaseTimes times_;

@@ -137,7 +137,7 @@ std::size_t Simulation<Dim>::tl_quadratic_weights() {
   const std::int64_t NN = static_cast<std::int64_t>(N);
   const std::size_t U = pair_ref_.size() / kPairRecord;
   const double h = opt_.h();
-  pair_omega_.assign(static_cast<std::size_t>(2 * Dim) * U, 0.0);
+  pair_omega_back_.assign(static_cast<std::size_t>(Dim) * U, 0.0);
   auto basis = [](const Vec<Dim>& d) {
     VecM p;
     p(0) = 1.0;
@@ -149,9 +149,8 @@ std::size_t Simulation<Dim>::tl_quadratic_weights() {
   };
   std::size_t fallbacks = 0;
   with_kernel<Dim>(opt_.kernel, [&](auto kernel) {
-#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
-    for (std::int64_t ii = 0; ii < NN; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
+    // Particle i's weights for its entries [q0, q1); false if it keeps the linear correction.
+    auto weights = [&](std::size_t i, std::size_t q0, std::size_t q1) {
       const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
       MatM A = MatM::Zero();
       A(0, 0) = ref_volume_[i] * kernel.W(0.0, h);  // the particle itself: the fit's constant
@@ -192,7 +191,7 @@ std::size_t Simulation<Dim>::tl_quadratic_weights() {
         return b;
       };
       const Mat<Dim> B = load_mat<Dim>(p_.correction, N, i);
-      for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
+      for (std::size_t q = q0; q < q1; ++q) {
         const std::size_t j = ref_list_.index[q];
         const std::size_t u = ref_entry_pair_[q];
         const Vec<Dim> d = load_vec<Dim>(p_.reference_position, N, j) - Xi;
@@ -203,13 +202,29 @@ std::size_t Simulation<Dim>::tl_quadratic_weights() {
         } else {
           w = ref_volume_[j] * (B.transpose() * ref_gradient(i, j, u));  // the linear correction
         }
-        double* om = &pair_omega_[u * 2 * Dim + (j > i ? 0 : Dim)];  // owner side first
-        for (int a = 0; a < Dim; ++a) om[a] = w(a);
+        double* out = j > i ? &pair_ref_[u * kPairRecord] : &pair_omega_back_[u * Dim];
+        for (int a = 0; a < Dim; ++a) out[a] = w(a);
       }
-      fallbacks += ok ? 0 : 1;
-      store_mat<Dim>(p_.correction, N, i, Mat<Dim>::Identity());  // folded into omega
+      return ok;
+    };
+    // Two sweeps, because a fallback reads grad_0 W from the pair record that the owner's end
+    // overwrites with its omega: first every particle's lower entries (the other end of pairs
+    // owned below it; reads only), then every particle's own pairs (it reads and overwrites only
+    // its own records).
+#pragma omp parallel for schedule(static)
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      weights(i, ref_list_.offset[i], ref_split_[i]);
+    }
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      fallbacks += weights(i, ref_split_[i], ref_list_.offset[i + 1]) ? 0 : 1;
     }
   });
+  // B0 is folded into the weights (the fallbacks' included): the material pass's P B0 becomes P.
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) store_mat<Dim>(p_.correction, N, static_cast<std::size_t>(ii), Mat<Dim>::Identity());
   return fallbacks;
 }
 
@@ -234,20 +249,20 @@ void Simulation<Dim>::tl_rates(double dt) {
     Mat<Dim> F = Mat<Dim>::Zero(), Fd = Mat<Dim>::Zero();
     if (quadratic) {
       // omega of this end of each pair: the owner's slot for owned entries, the other for lower ones.
-      auto gather = [&](std::size_t q0, std::size_t q1, int slot) {
+      auto gather = [&](std::size_t q0, std::size_t q1, bool owned) {
         for (std::size_t q = q0; q < q1; ++q) {
           const std::size_t j = ref_list_.index[q];
           const std::size_t u = ref_entry_pair_[q];
           const double f = pair_ref_[u * kPairRecord + kF];
-          const double* om = &pair_omega_[u * 2 * Dim + slot];
+          const double* om = owned ? &pair_ref_[u * kPairRecord] : &pair_omega_back_[u * Dim];
           Vec<Dim> w;
           for (int a = 0; a < Dim; ++a) w(a) = f * om[a];
           F.noalias() += (load_vec<Dim>(p_.position, N, j) - xi) * w.transpose();
           Fd.noalias() += (load_vec<Dim>(p_.velocity, N, j) - vi) * w.transpose();
         }
       };
-      gather(ref_list_.offset[i], ref_split_[i], Dim);
-      gather(ref_split_[i], ref_list_.offset[i + 1], 0);
+      gather(ref_list_.offset[i], ref_split_[i], false);  // omega_ij of the other end of j's pair
+      gather(ref_split_[i], ref_list_.offset[i + 1], true);
     } else {
       // Lower neighbours see the owner's gradient negated: fold the sign into the volume.
       auto gather = [&](std::size_t q0, std::size_t q1, double sign) {
@@ -312,9 +327,9 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       if (f != 0.0 && r2 != 0.0) {
         const double V0j = ref_volume_[j];
         if (quadratic) {  // f (V0_i P_i omega_ij - V0_j P_j omega_ji); tau_B_ holds P (B = I)
-          const double* om = &pair_omega_[u * 2 * Dim];
+          const double* back = &pair_omega_back_[u * Dim];
           Vec<Dim> wi, wj;
-          for (int a = 0; a < Dim; ++a) { wi(a) = f * om[a]; wj(a) = f * om[Dim + a]; }
+          for (int a = 0; a < Dim; ++a) { wi(a) = f * rec[a]; wj(a) = f * back[a]; }
           force.noalias() = V0i * (PBi * wi) - V0j * (load_mat<Dim>(tau_B_, N, j) * wj);
         } else {
           Vec<Dim> g;
