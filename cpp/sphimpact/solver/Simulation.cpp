@@ -123,9 +123,8 @@ void Simulation<Dim>::rebuild_neighbours() {
   else
     contact_list_ = NeighbourList{std::vector<std::size_t>(p_.n + 1, 0), {}};
   factors_.expand(list_, p_.id.data(), pair_f_);
-  // The displacement check of maybe_rebuild() needs the positions at the build; a single TL body
-  // has no list to keep, so no copy.
-  if (!(total_lagrangian() && bodies_.size() == 1)) x_at_build_ = p_.position;
+  // The displacement check of maybe_rebuild() needs the positions at the build (if it runs at all).
+  if (keeps_current_list()) x_at_build_ = p_.position;
   list_valid_ = true;
   ++n_rebuilds_;
 }
@@ -133,7 +132,7 @@ void Simulation<Dim>::rebuild_neighbours() {
 template <int Dim>
 void Simulation<Dim>::maybe_rebuild() {
   if (!list_valid_) { rebuild_neighbours(); return; }
-  if (total_lagrangian() && bodies_.size() == 1) return;  // no current-configuration list to keep
+  if (!keeps_current_list()) return;
   bool rebuild = false;
   {
     PhaseTimer timer(times_.neighbour_search);  // the displacement check is part of the search's cost

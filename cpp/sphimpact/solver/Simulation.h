@@ -135,6 +135,9 @@ class Simulation {
   }
   template <class K> void tl_forces(const K& kernel, double dt);
   bool total_lagrangian() const { return opt_.formulation == Formulation::TotalLagrangian; }
+  // A current-configuration list to keep up to date as particles move: the SPH list (updated-
+  // Lagrangian) or the contact list (several bodies). A single total-Lagrangian body has neither.
+  bool keeps_current_list() const { return !(total_lagrangian() && bodies_.size() == 1); }
   void reorder_particles();  // re-sort storage along a space-filling curve (options: reorder)
   void contact_forces();    // adds the penalty contact between bodies to force and acceleration
   PenaltyContact contact_law() const;

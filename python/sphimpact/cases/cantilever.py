@@ -93,16 +93,22 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
     ) + numerical_parameters(**{"as_epsilon": 0.0, **numerics})
 
 
+def uniaxial_fibres(p: dict) -> bool:
+    """Whether the beam's fibres are free to contract sideways (plane stress, or 3D with free side
+    faces), so bend in uniaxial stress; False in plane strain."""
+    return p["plane"] == "stress" or p.get("dim", 2) == 3
+
+
 def plastic_moment(p: dict) -> float:
-    """M0 of the model's stress state: sigma0 b H^2 / 4 in plane stress and in 3D (free side faces:
-    uniaxial fibres); a von Mises plane-strain section yields at 2/sqrt(3) sigma0."""
-    factor = 1.0 if (p["plane"] == "stress" or p.get("dim", 2) == 3) else 2.0 / math.sqrt(3.0)
+    """M0 of the model's stress state: sigma0 b H^2 / 4 with uniaxial fibres (plane stress, 3D); a
+    von Mises plane-strain section yields at 2/sqrt(3) sigma0."""
+    factor = 1.0 if uniaxial_fibres(p) else 2.0 / math.sqrt(3.0)
     return factor * p["sigma0"] * p["b"] * p["H"] ** 2 / 4.0
 
 
 def effective_modulus(p: dict) -> float:
     """Bending modulus of the model: E in plane stress and 3D, E / (1 - nu^2) in plane strain."""
-    return p["E"] if (p["plane"] == "stress" or p.get("dim", 2) == 3) else p["E"] / (1.0 - p["nu"] ** 2)
+    return p["E"] if uniaxial_fibres(p) else p["E"] / (1.0 - p["nu"] ** 2)
 
 
 def depth_scale(p: dict) -> float:
