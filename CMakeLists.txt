@@ -29,6 +29,11 @@ add_library(sphimpact_core STATIC
 target_include_directories(sphimpact_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sphimpact_core PUBLIC Eigen3::Eigen)
 target_compile_options(sphimpact_core PUBLIC -Wall -Wextra)
+# Position-independent code with default visibility makes every function that is not inline,
+# template instances included, interposable: g++ then neither inlines it nor calls it directly, and
+# per-particle calls of the hot loops (the TL gradient, load_sym) went through the PLT. Nothing of
+# the core needs exporting: the module and the tests link it statically.
+set_target_properties(sphimpact_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(sphimpact_core PUBLIC OpenMP::OpenMP_CXX)
 endif()
