@@ -115,3 +115,64 @@ TEST(SpatialOrder, IsAPermutationKeepingGroupsContiguousAndNeighboursClose) {
   EXPECT_LT(mean_step([&](std::size_t k) { return order[k]; }),
             0.3 * mean_step([](std::size_t k) { return k; }));
 }
+
+// The sweep order of a long strip: lexicographic along its long axis, so every neighbour of a
+// particle lies within a couple of cross-sections in storage (the Morton order of the same strip
+// has wider seams), and the reach estimate bounds what the neighbour list finds.
+TEST(SweepOrder, LongStripHasShortReachAndTheEstimateBoundsIt) {
+  const std::size_t nx = 200, ny = 8, n = nx * ny;
+  const double dx = 0.01, support = 2.6 * dx;
+  std::vector<double> x(2 * n);
+  std::vector<std::size_t> shuffled(n);
+  for (std::size_t k = 0; k < n; ++k) shuffled[k] = k;
+  std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(3));
+  for (std::size_t k = 0; k < n; ++k) {  // the strip along y (so the long axis is not simply x)
+    const std::size_t p = shuffled[k];
+    x[k] = dx * static_cast<double>(p % ny);
+    x[n + k] = dx * static_cast<double>(p / ny);
+  }
+  const SweepOrder s = sweep_order<2>(x.data(), n, 0.5 * dx, support, nullptr);
+  std::vector<std::uint32_t> sorted(s.order);
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(sorted[k], k);
+  for (std::size_t k = 1; k < n; ++k) EXPECT_LE(x[n + s.order[k - 1]], x[n + s.order[k]]);  // along the long axis
+  // Estimate: n (support + cell) / (extent + cell) = 1600 * 0.031 / 1.995 = 24.9 -> 25.
+  EXPECT_EQ(s.reach, 25u);
+  auto reach_of = [&](const std::vector<std::uint32_t>& order) {
+    std::vector<double> y(2 * n);
+    for (std::size_t k = 0; k < n; ++k) { y[k] = x[order[k]]; y[n + k] = x[n + order[k]]; }
+    NeighbourList list;
+    build_neighbour_list<2>(y.data(), n, support, nullptr, GroupMode::Same, list);
+    std::size_t r = 0;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q)
+        r = std::max<std::size_t>(r, list.index[q] > i ? list.index[q] - i : i - list.index[q]);
+    return r;
+  };
+  const std::size_t sweep_reach = reach_of(s.order);
+  EXPECT_EQ(sweep_reach, 2 * ny + 1);  // two rows along, one across: (r, c) to (r + 2, c + 1)
+  EXPECT_LE(sweep_reach, s.reach);
+  // Morton order's seams: 39 here, on a strip only 8 wide (12 800 on the 101-wide plate).
+  EXPECT_GT(reach_of(spatial_order<2>(x.data(), n, 0.5 * dx, nullptr)), 2 * sweep_reach);
+}
+
+TEST(SweepOrder, KeepsGroupsContiguousEachAlongItsOwnLongAxis) {
+  const std::size_t n = 300;
+  std::vector<double> x(2 * n);
+  std::vector<std::int32_t> g(n);
+  for (std::size_t k = 0; k < n; ++k) {  // group 0: a strip along x; group 1: a strip along y
+    g[k] = k % 3 == 0 ? 1 : 0;
+    const double t = 0.01 * static_cast<double>(k), w = 0.001 * static_cast<double>(k % 5);
+    x[k] = g[k] == 0 ? t : 5.0 + w;
+    x[n + k] = g[k] == 0 ? w : t;
+  }
+  const SweepOrder s = sweep_order<2>(x.data(), n, 0.005, 0.02, g.data());
+  std::size_t k = 0;
+  for (; k < n && g[s.order[k]] == 0; ++k) if (k > 0) { EXPECT_LE(x[s.order[k - 1]], x[s.order[k]]); }
+  const std::size_t first1 = k;
+  EXPECT_EQ(first1, 200u);
+  for (; k < n; ++k) {
+    EXPECT_EQ(g[s.order[k]], 1);
+    if (k > first1) EXPECT_LE(x[n + s.order[k - 1]], x[n + s.order[k]]);
+  }
+}

@@ -182,14 +182,17 @@ TEST(TotalLagrangian, HourglassForceActsOnlyOnDeviationsFromTheAffineMap) {
     for (std::size_t i = 0; i < n; ++i) p.position[i] *= 1.001;  // uniform stretch along x
     p.position[n + k] += push;
     sim.state_modified();
-    sim.refresh();
-    return p.force;
+    sim.refresh();  // re-sorts the storage: find particle k by its id
+    std::size_t s = 0;
+    while (p.id[s] != static_cast<std::int64_t>(k)) ++s;
+    return std::make_pair(p.force, s);
   };
-  const auto affine = forces(0.0), pushed = forces(1e-5);
+  const auto [affine, s0] = forces(0.0);
+  const auto [pushed, s] = forces(1e-5);
   double worst = 0;
   for (double f : affine) worst = std::max(worst, std::abs(f));
-  EXPECT_LT(pushed[n + k], 0.0);  // pulled back down
-  EXPECT_LT(worst, 1e-6 * std::abs(pushed[n + k]));
+  EXPECT_LT(pushed[n + s], 0.0);  // pulled back down
+  EXPECT_LT(worst, 1e-6 * std::abs(pushed[n + s]));
 }
 
 namespace {

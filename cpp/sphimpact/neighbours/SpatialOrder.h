@@ -75,4 +75,71 @@ std::vector<std::uint32_t> spatial_order(const double* x, std::size_t n, double 
   return order;
 }
 
+/// A sweep order: each group sorted lexicographically by its cells of size `cell`, longest extent
+/// first (the next longest second, ...), then by input index. A sweep along a long body in this
+/// order meets every neighbour of a particle within a short distance in storage: about
+/// (support / cell + 1) cross-sections of cells, whatever the body's length (Morton order has
+/// seams where neighbours lie up to a quarter of the body apart). `reach` is that estimate for the
+/// support radius `support`: the largest over groups of n_g (support + cell) / (extent + cell).
+struct SweepOrder {
+  std::vector<std::uint32_t> order;
+  std::size_t reach = 0;
+};
+
+template <int Dim>
+SweepOrder sweep_order(const double* x, std::size_t n, double cell, double support, const std::int32_t* group) {
+  std::int32_t n_groups = 0;
+  for (std::size_t i = 0; i < n; ++i) n_groups = std::max(n_groups, (group ? group[i] : 0) + 1);
+  // Per group: the bounding box, its size, and the axes by decreasing extent.
+  std::vector<double> lo(static_cast<std::size_t>(n_groups) * Dim, 0.0), hi(lo);
+  std::vector<std::size_t> count(static_cast<std::size_t>(n_groups), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t g = static_cast<std::size_t>(group ? group[i] : 0);
+    for (int a = 0; a < Dim; ++a) {
+      const double v = x[a * n + i];
+      double& l = lo[g * Dim + a];
+      double& h = hi[g * Dim + a];
+      if (count[g] == 0 || v < l) l = v;
+      if (count[g] == 0 || v > h) h = v;
+    }
+    ++count[g];
+  }
+  SweepOrder result;
+  std::vector<int> axes(static_cast<std::size_t>(n_groups) * Dim);
+  for (std::size_t g = 0; g < count.size(); ++g) {
+    int* ax = &axes[g * Dim];
+    for (int a = 0; a < Dim; ++a) ax[a] = a;
+    std::stable_sort(ax, ax + Dim, [&](int a, int b) { return hi[g * Dim + a] - lo[g * Dim + a] > hi[g * Dim + b] - lo[g * Dim + b]; });
+    const double extent = hi[g * Dim + ax[0]] - lo[g * Dim + ax[0]];
+    const double cross = static_cast<double>(count[g]) * (support + cell) / (extent + cell);
+    result.reach = std::max(result.reach, static_cast<std::size_t>(std::ceil(cross)));
+  }
+  struct Key {
+    std::int32_t group;
+    std::uint32_t c[Dim];
+    std::uint32_t index;
+  };
+  std::vector<Key> keys(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t g = group ? group[i] : 0;
+    Key k;
+    k.group = g;
+    k.index = static_cast<std::uint32_t>(i);
+    for (int a = 0; a < Dim; ++a) {
+      const int ax = axes[static_cast<std::size_t>(g) * Dim + a];
+      k.c[a] = static_cast<std::uint32_t>(std::min(std::floor((x[ax * n + i] - lo[static_cast<std::size_t>(g) * Dim + ax]) / cell), 4294967295.0));
+    }
+    keys[i] = k;
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    if (a.group != b.group) return a.group < b.group;
+    for (int d = 0; d < Dim; ++d)
+      if (a.c[d] != b.c[d]) return a.c[d] < b.c[d];
+    return a.index < b.index;
+  });
+  result.order.resize(n);
+  for (std::size_t k = 0; k < n; ++k) result.order[k] = keys[k].index;
+  return result;
+}
+
 }  // namespace sphimpact

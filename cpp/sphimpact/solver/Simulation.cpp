@@ -89,7 +89,17 @@ void Simulation<Dim>::set_pair_factor(std::int64_t id_a, std::int64_t id_b, doub
 template <int Dim>
 void Simulation<Dim>::reorder_particles() {
   if (!opt_.reorder || p_.pins > 0 || p_.n < 2) return;
-  std::vector<std::uint32_t> order = spatial_order<Dim>(p_.position.data(), p_.n, 0.5 * opt_.spacing, p_.body.data());
+  // Total-Lagrangian: the order is fixed for the run. A long body gets the sweep order, in which
+  // every neighbour of a particle lies within `reach` places in storage, so a pass finds them all
+  // in cache; Morton order has seams where neighbours lie up to a quarter of the body apart (on the
+  // plate at H/dx = 100: reach 12 800 against 200). A compact body (a block in 3D: any order's
+  // reach grows like its cross-section) keeps the Morton order.
+  std::vector<std::uint32_t> order;
+  if (total_lagrangian()) {
+    SweepOrder sweep = sweep_order<Dim>(p_.position.data(), p_.n, 0.5 * opt_.spacing, support_radius(), p_.body.data());
+    if (sweep.reach <= kSweepReach) order = std::move(sweep.order);
+  }
+  if (order.empty()) order = spatial_order<Dim>(p_.position.data(), p_.n, 0.5 * opt_.spacing, p_.body.data());
   bool identity = true;
   for (std::size_t k = 0; k < order.size() && identity; ++k) identity = order[k] == k;
   if (identity) return;

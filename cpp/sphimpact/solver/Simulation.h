@@ -205,6 +205,9 @@ class Simulation {
   static constexpr int kPairRecord = Dim + 2, kHg = Dim, kF = Dim + 1;
   // Above this size of pair_out_ the force pass is blocked for cache reuse (about a core's L2).
   static constexpr std::size_t kPairCacheBytes = std::size_t{2} << 20;
+  // The sweep order (reorder_particles) is taken up to this reach: the data of that many particles,
+  // about 1 kB each in 2D (3 kB in 3D) with their pair records, stays well within a 2 MiB L2.
+  static constexpr std::size_t kSweepReach = Dim == 2 ? 1024 : 384;
   std::vector<double> pair_ref_, pair_out_, ref_volume_;
   // gradient_order 2: the reference gradient weights omega (V_0 of the other particle included,
   // f_ij not; F_i = sum_j f (x_j - x_i) (x) omega_ij) replace grad_0 W in pair_ref_'s first Dim
