@@ -281,3 +281,29 @@ def test_timings_account_for_the_steps(rubber):
     assert sum(t[k] for k in phases) <= t["total"]
     sim.reset_timings()
     assert all(v == 0.0 for v in sim.timings().values())
+
+
+def test_hourglass_yield_changes_plastic_bodies_only_and_keeps_the_energy_balance(rubber):
+    # Elastic body: the option changes nothing (same bits). Plastic body (yield strain 1e-3) in a
+    # smooth shearing motion that makes it flow: the pair springs slip, and what slipping
+    # dissipates is in the hourglass work, so the energy balance closes as well as without.
+    j2 = si.J2Material(density=1000.0, youngs_modulus=2e6, poisson_ratio=0.3975, yield_stress=2e3)
+
+    def shear(x):
+        return np.stack([0.5 * np.sin(np.pi * x[:, 1] / 0.16), 0.3 * np.sin(np.pi * x[:, 0] / 0.16)], axis=1)
+
+    def run(material, yield_on):
+        sim = si.Simulation(dim=2, spacing=0.01, formulation="total", hourglass_alpha=1.0, hourglass_yield=yield_on)
+        block(sim, material, n=16, jitter=0.1, seed=9, velocity=shear)
+        sim.step(1)
+        e0 = sim.energies()
+        sim.step(300)
+        e = sim.energies()
+        return sim.get("position"), e, abs(e["total"] - e0["total"]) / e0["kinetic"]
+
+    (x_on, e_on, _), (x_off, e_off, _) = run(rubber, True), run(rubber, False)
+    assert np.array_equal(x_on, x_off) and e_on["hourglass_work"] == e_off["hourglass_work"]
+    (x_on, e_on, drift_on), (x_off, e_off, drift_off) = run(j2, True), run(j2, False)
+    assert e_on["plastic_work"] > 0.1 * e_on["kinetic"]
+    assert not np.array_equal(x_on, x_off) and e_on["hourglass_work"] != e_off["hourglass_work"]
+    assert drift_on < 1e-3 and drift_off < 1e-3  # measured 3.8e-4 both

@@ -225,6 +225,7 @@ void bind_solver(py::module_& m) {
       .def_readwrite("contact_modulus", &SolverOptions::contact_modulus)
       .def_readwrite("hourglass_alpha", &SolverOptions::hourglass_alpha)
       .def_readwrite("gradient_order", &SolverOptions::gradient_order)
+      .def_readwrite("hourglass_yield", &SolverOptions::hourglass_yield)
       .def_property("formulation",
                     [](const SolverOptions& o) {
                       return o.formulation == Formulation::TotalLagrangian ? "total" : "updated";

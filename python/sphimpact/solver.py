@@ -29,7 +29,8 @@ KINDS = {"free": 0, "fixed": 1, "prescribed": 2}
 _OPTION_NAMES = ("plane", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "av_alpha", "av_beta",
                  "av_eta", "as_epsilon", "as_exponent", "xsph", "xsph_epsilon", "kernel_correction",
                  "correction_threshold", "skin_factor", "speed_limit", "contact_modulus",
-                 "contact_distance_factor", "formulation", "hourglass_alpha", "gradient_order", "reorder")
+                 "contact_distance_factor", "formulation", "hourglass_alpha", "hourglass_yield", "gradient_order",
+                 "reorder")
 
 
 def set_num_threads(n: int) -> None:
@@ -82,7 +83,9 @@ class Simulation:
     contact_distance_factor (contact distance / dx, 1), formulation (``"updated"``-Lagrangian,
     default, or ``"total"``-Lagrangian: neighbours and gradients fixed in the reference
     configuration, no tensile instability, artificial stress not applied) and hourglass_alpha
-    (total-Lagrangian hourglass penalty, Ganzenmueller 2015, 1; 0 = off), gradient_order
+    (total-Lagrangian hourglass penalty, Ganzenmueller 2015, 1; 0 = off), hourglass_yield (in
+    elastic-plastic bodies each pair's hourglass spring yields at the pair's flow stress, so the
+    penalty does not stiffen plastic flow in proportion to E / flow stress; on), gradient_order
     (total-Lagrangian reference gradient: 1, default, the corrected kernel gradient, exact for
     linear fields; 2, quadratic moving-least-squares weights, exact for quadratic fields, hence for
     bending at free surfaces; same cost per step, one more pair record), reorder (re-sort the

@@ -195,6 +195,41 @@ TEST(TotalLagrangian, HourglassForceActsOnlyOnDeviationsFromTheAffineMap) {
   EXPECT_LT(worst, 1e-6 * std::abs(pushed[n + s]));
 }
 
+TEST(TotalLagrangian, HourglassSpringOfAPlasticBodyYieldsAtTheFlowStress) {
+  // As above (stress zero: only the hourglass force acts), in a J2 body of yield strain 1e-3. A
+  // push of 2e-6 m (2e-4 of the spacing) stays elastic: the same bits with and without
+  // hourglass_yield. A push of 2e-4 m (2e-2, 20 yield strains) slips: the force it meets grows
+  // far less than the 100x of the elastic penalty.
+  MaterialParameters m = rubber();
+  m.strength.kind = StrengthKind::J2;
+  m.strength.yield_stress = 2e3;  // Pa: E = 2 MPa, yield strain 1e-3
+  auto X = block<2>(8, 0.01, 0.0, 1);
+  const std::size_t n = X.size() / 2, k = 3 * 8 + 4;
+  auto force_on_k = [&](double push, bool yield) {
+    SolverOptions o;
+    o.spacing = 0.01;
+    o.formulation = Formulation::TotalLagrangian;
+    o.hourglass_alpha = 1.0;
+    o.hourglass_yield = yield;
+    Simulation<2> sim(o);
+    sim.add_body("b", n, X.data(), nullptr, nullptr, nullptr, m);
+    auto& p = sim.particles();
+    p.position[n + k] += push;
+    sim.state_modified();
+    sim.refresh();
+    std::size_t s = 0;
+    while (p.id[s] != static_cast<std::int64_t>(k)) ++s;
+    return p.force[n + s];
+  };
+  const double small_on = force_on_k(2e-6, true), small_off = force_on_k(2e-6, false);
+  EXPECT_EQ(small_on, small_off);
+  EXPECT_LT(small_on, 0.0);  // pulled back
+  const double big_on = force_on_k(2e-4, true), big_off = force_on_k(2e-4, false);
+  EXPECT_NEAR(big_off / small_off, 100.0, 1.0);  // the elastic penalty: linear
+  EXPECT_LT(big_on, 0.0);
+  EXPECT_LT(big_on / small_on, 10.0);  // capped: the pairs' springs yield at 1e-3
+}
+
 namespace {
 // Relative drift of kinetic + internal energy (viscous heat included) of a free block started in a
 // smooth stretching-and-shearing motion, after 0.02 s (about ten wave transits).

@@ -43,6 +43,10 @@ struct SolverOptions {
   double contact_modulus = 0.0;
   // Total-Lagrangian hourglass control (Ganzenmueller 2015): penalty factor alpha (0 = off).
   double hourglass_alpha = 1.0;
+  // In elastic-plastic bodies each pair's hourglass spring yields: its strain stays within the
+  // pair's yield strain (flow stress / E), beyond which it slips (TotalLagrangian.cpp). Off: the
+  // elastic penalty throughout, stiffening plastic flow in proportion to E / flow stress.
+  bool hourglass_yield = true;
   double contact_distance_factor = 1.0;
   // Re-sort particles along a space-filling curve (SpatialOrder.h) for cache locality: updated-
   // Lagrangian at every neighbour-list rebuild, total-Lagrangian once before the reference list is

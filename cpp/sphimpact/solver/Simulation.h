@@ -214,6 +214,8 @@ class Simulation {
   // slots for the owner's end; the other end's omega_ji is here, Dim doubles per pair.
   std::vector<double> pair_omega_back_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
+  // hourglass_yield: per pair the slipped part of its hourglass strain (empty without plastic bodies)
+  std::vector<double> hg_slip_;
   double hg_work_ = 0.0;
   PhaseTimes times_;
   bool tl_ready_ = false;

@@ -10,7 +10,13 @@
 // Hourglass control (Ganzenmueller 2015): the pair's deviation from the affine map F,
 //   delta_ij = ((F_i + F_j) X_ij - 2 x_ij) . x_ij / |x_ij|,
 //   f_i += alpha/2 sum_j V0_i V0_j W0_ij / |X_ij|^2 E delta_ij x_ij / |x_ij|,
-// a central pair force (momentum exact) whose work is tracked as numerical work.
+// a central pair force (momentum exact) whose work is tracked as numerical work. A spring of
+// stiffness E resists a plastic hinge's real non-affine deformation too, which the flow stress
+// does not scale: on the struck cantilever with sigma0 / E 4x smaller (energy ratio 165) it took
+// 5 % of the impact energy and cut the final deflection from 1.03 (alpha = 0) to 0.92 of theory.
+// So in elastic-plastic bodies (hourglass_yield) each pair's spring yields: with the pair strain
+// e = delta / |x_ij| (x 2) its elastic part e - s stays within 2 (flow stress) / E and the excess
+// slips into s, kept per pair. Elastic bodies, and pairs that never slipped, are unchanged.
 //
 // Pairs. The reference list is fixed, so each unordered pair {i, j} is numbered once (u, owned by
 // its lower index) and its reference data kept once: grad_0 W_ij (antisymmetric, the entry of the
@@ -85,6 +91,9 @@ void Simulation<Dim>::tl_setup() {
   pair_ref_.assign(static_cast<std::size_t>(kPairRecord) * U, 0.0);
   tl_pair_factors();
   pair_out_.assign(static_cast<std::size_t>(kPairRecord) * U, 0.0);
+  bool plastic = false;
+  for (const Body& b : bodies_) plastic = plastic || b.material.strength.plastic();
+  hg_slip_.assign(opt_.hourglass_yield && opt_.hourglass_alpha > 0.0 && plastic ? U : 0, 0.0);
   hg_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   hg_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   const double h = opt_.h();
@@ -303,6 +312,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   const double eta2 = opt_.av_eta * opt_.av_eta * h * h;
   const double alpha = opt_.av_alpha, beta = opt_.av_beta, hg = opt_.hourglass_alpha;
   const bool quadratic = opt_.gradient_order == 2;
+  double* const slip = hg_slip_.empty() ? nullptr : hg_slip_.data();  // hourglass_yield, plastic bodies
   PhaseTimer timer(times_.forces);
   // 1. Each pair once, by its owner i < j, for the owner's entries [q0, q1): the force on i (j gets
   //    minus it), the hourglass part's coefficient c (force c x_ij on i) and the viscous heating
@@ -314,7 +324,9 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     const Mat<Dim> PBi = load_mat<Dim>(tau_B_, N, i);
     const Mat<Dim> Fi = load_mat<Dim>(p_.deformation_gradient, N, i);
     const double V0i = ref_volume_[i], mi = p_.mass[i], rhoi = p_.density[i], ci = p_.sound_speed[i];
-    const double hg_scale = 0.5 * hg * V0i * bodies_[p_.body[i]].material.youngs_modulus;
+    const double Ei = bodies_[p_.body[i]].material.youngs_modulus;
+    const double hg_scale = 0.5 * hg * V0i * Ei;
+    const double flow_i = p_.flow_stress[i], inv_E = 1.0 / Ei;
     for (std::size_t q = q0; q < q1; ++q) {
       const std::size_t j = ref_list_.index[q];
       const std::size_t u = ref_entry_pair_[q];
@@ -342,7 +354,20 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
         if (hg > 0.0) {
           const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
           const Vec<Dim> eps = (Fi + load_mat<Dim>(p_.deformation_gradient, N, j)) * Xij - 2.0 * xij;
-          c_hg = hg_scale * f * V0j * rec[kHg] * eps.dot(xij) * (inv_r * inv_r);
+          double d = eps.dot(xij);  // d / r^2 = the pair's hourglass strain e, about 2 delta / r
+          if (slip) {
+            // Elastic-plastic pair spring: |e - s| stays within twice the yield strain of the mean
+            // flow stress (0 in elastic bodies: no cap); the excess slips into s, the pair's state.
+            const double e_y = (flow_i + p_.flow_stress[j]) * inv_E;
+            if (e_y > 0.0) {
+              const double e = d * (inv_r * inv_r);
+              double& s = slip[u];
+              if (e - s > e_y) s = e - e_y;
+              else if (e - s < -e_y) s = e + e_y;
+              if (s != 0.0) d = (e - s) * r2;
+            }
+          }
+          c_hg = hg_scale * f * V0j * rec[kHg] * d * (inv_r * inv_r);
         }
         // Monaghan viscosity on the current geometry, between approaching particles in the support
         // (evaluated for every pair: Pi = 0 for receding ones, cheaper than a branch on it).

@@ -110,6 +110,7 @@ NUMERICAL_PARAMETERS = (
     Parameter("kernel_correction", True, doc="corrected kernel gradients (Bonet-Lok)"),
     Parameter("formulation", "updated", doc="updated- or total-Lagrangian SPH", choices=("updated", "total")),
     Parameter("hourglass_alpha", 1.0, doc="total-Lagrangian hourglass penalty (0 = off)", low=0.0, high=100.0),
+    Parameter("hourglass_yield", True, doc="hourglass spring of plastic pairs yields at their flow stress"),
     Parameter("gradient_order", 1, doc="total-Lagrangian reference gradient: 1 corrected kernel gradient, "
               "2 quadratic-consistent (MLS) weights", low=1, high=2),
     Parameter("threads", 0, doc="OpenMP threads (0 = all available)", low=0),
@@ -127,7 +128,8 @@ def numerical_parameters(**defaults) -> tuple:
 
 
 SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "xsph",
-                      "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha", "gradient_order")
+                      "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha", "hourglass_yield",
+                      "gradient_order")
 
 
 @dataclass
