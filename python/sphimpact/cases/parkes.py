@@ -11,9 +11,9 @@ the clamp. In steel at H/dx = 10 the updated-Lagrangian run developed a column-t
 the root hinge, with section resultants that cannot be right for a free cantilever (axial force 7-12
 kN = 0.3-0.5 sigma0 b H, shear force 5-6 kN, the root moment capped near 0.6 M0 while yielding) and
 a tip deflection 1.7x Parkes'; the total-Lagrangian run keeps the root moment at M0 (1.00-1.04), the
-axial force below 0.8 kN and the shear force near 0.5 kN. alpha = 0.1 rather than 1: the penalty
-scales with E and stiffens plastic flow (aluminium case: W_f / theory 0.80 at alpha = 1, 0.95 at
-0.1).
+axial force below 0.8 kN and the shear force near 0.5 kN. alpha = 0.1 rather than 1, and
+hourglass_yield on: the penalty scales with E and stiffened plastic flow (aluminium case, before
+hourglass_yield: W_f / theory 0.80 at alpha = 1, 0.954 at 0.1; with it 1.001 at 0.1).
 """
 from __future__ import annotations
 
