@@ -89,7 +89,8 @@ class Simulation:
     (total-Lagrangian reference gradient: 1, default, the corrected kernel gradient, exact for
     linear fields; 2, quadratic moving-least-squares weights, exact for quadratic fields, hence for
     bending at free surfaces; same cost per step, one more pair record), reorder (re-sort the
-    storage along a Morton curve for cache locality, on; copies are in creation order either way).
+    storage along a Morton curve for cache locality, a long total-Lagrangian body along its length
+    instead, on; copies are in creation order either way).
     """
 
     def __init__(self, dim: int = 2, **options):

@@ -50,7 +50,8 @@ struct SolverOptions {
   double contact_distance_factor = 1.0;
   // Re-sort particles along a space-filling curve (SpatialOrder.h) for cache locality: updated-
   // Lagrangian at every neighbour-list rebuild, total-Lagrangian once before the reference list is
-  // built. Never while Python views pin the store. Public accessors return particles in creation
+  // built (a long total-Lagrangian body along its length instead: sweep_order). Never while Python
+  // views pin the store. Public accessors return particles in creation
   // (id) order either way; only the storage order changes.
   bool reorder = true;
 

@@ -326,7 +326,8 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     const double V0i = ref_volume_[i], mi = p_.mass[i], rhoi = p_.density[i], ci = p_.sound_speed[i];
     const double Ei = bodies_[p_.body[i]].material.youngs_modulus;
     const double hg_scale = 0.5 * hg * V0i * Ei;
-    const double flow_i = p_.flow_stress[i], inv_E = 1.0 / Ei;
+    // Only the yielding springs need these: no extra load or division per particle otherwise.
+    const double flow_i = slip ? p_.flow_stress[i] : 0.0, inv_E = slip ? 1.0 / Ei : 0.0;
     for (std::size_t q = q0; q < q1; ++q) {
       const std::size_t j = ref_list_.index[q];
       const std::size_t u = ref_entry_pair_[q];
