@@ -84,6 +84,23 @@ def test_total_lagrangian_free_body_conserves_momentum_and_energy(order, rubber)
     assert abs(e["total"] - e0["total"]) < 1e-3 * e0["total"]
 
 
+@pytest.mark.parametrize("dim,n", [(2, 100), (3, 20)])
+def test_total_lagrangian_scalar_reference_records_conserve_momentum(dim, n, rubber):
+    # Past 2 MiB of reference records, order 1 keeps one scalar s per pair and rebuilds grad_0 W =
+    # s X_ij at each use. The torque vanishes only if the correction B0 and both passes see the
+    # same gradients: a mismatch would show here as a drift of the angular momentum.
+    sim = si.Simulation(dim=dim, spacing=0.01, formulation="total", hourglass_alpha=1.0)
+    L = n * 0.01
+    block(sim, rubber, n=n, jitter=0.1, seed=3, dim=dim, velocity=lambda x: 0.5 * np.sin(np.pi * x[:, ::-1] / L))
+    P0, L0 = sim.linear_momentum(), sim.angular_momentum()
+    sim.step(30)
+    assert sim.pair_count // 2 * (dim + 2) * 8 > 2 << 20  # beyond the vector records' 2 MiB
+    scale = sim.get("mass").sum() * 0.5
+    np.testing.assert_allclose(sim.linear_momentum(), P0, atol=1e-13 * scale)
+    np.testing.assert_allclose(sim.angular_momentum(), L0, atol=1e-12 * scale * L)
+    assert sim.energies()["viscous_heat"] > 0  # the pair terms acted
+
+
 @pytest.mark.parametrize("dim", [2, 3])
 def test_free_body_conserves_linear_and_angular_momentum(dim, rubber):
     sim = si.Simulation(dim=dim, spacing=0.01, as_epsilon=0.0)

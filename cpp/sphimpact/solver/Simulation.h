@@ -127,12 +127,26 @@ class Simulation {
   void tl_rates(double dt);
   void tl_pair_factors();  // f_ij of every reference pair from factors_
   std::size_t tl_quadratic_weights();  // gradient_order 2: omega; returns the linear fallbacks
-  /// grad_0 W of the reference pair (i, j) as seen from i (the owner, lower index, stores +g).
+  /// grad_0 W of the reference pair (i, j) as seen from i; the owner (lower index) sees +g.
+  /// Before tl_quadratic_weights overwrites them, order 2's records hold g itself.
   Eigen::Matrix<double, Dim, 1> ref_gradient(std::size_t i, std::size_t j, std::size_t u) const {
     Eigen::Matrix<double, Dim, 1> g;
     const double sign = j > i ? 1.0 : -1.0;
-    for (int a = 0; a < Dim; ++a) g(a) = sign * pair_ref_[u * kPairRecord + a];
+    const double* rec = &pair_ref_[u * ref_record_];
+    if (ref_slots_ == 1) {
+      const std::size_t o = std::min(i, j), k = std::max(i, j);
+      const Eigen::Matrix<double, Dim, 1> Xok = owner_separation(o, k);
+      for (int a = 0; a < Dim; ++a) g(a) = sign * (rec[0] * Xok(a));
+    } else {
+      for (int a = 0; a < Dim; ++a) g(a) = sign * rec[a];
+    }
     return g;
+  }
+  /// X_o - X_k of a reference pair, owner o first: the vector grad_0 W_ok = s X_ok is rebuilt from.
+  Eigen::Matrix<double, Dim, 1> owner_separation(std::size_t o, std::size_t k) const {
+    Eigen::Matrix<double, Dim, 1> d;
+    for (int a = 0; a < Dim; ++a) d(a) = p_.reference_position[a * p_.n + o] - p_.reference_position[a * p_.n + k];
+    return d;
   }
   template <class K> void tl_forces(const K& kernel, double dt);
   bool total_lagrangian() const { return opt_.formulation == Formulation::TotalLagrangian; }
@@ -193,17 +207,29 @@ class Simulation {
   std::vector<double> prescribed_power_;  // per particle: -F.v of prescribed particles, last evaluation
   // Total-Lagrangian reference data (fixed for the run): neighbours within the support in the
   // reference configuration; for every list entry the number u of its unordered pair; per pair
-  // grad_0 W at the lower index (Dim), W_0 / |X_ij|^2 (hourglass) and f_ij; per particle V_0.
+  // grad_0 W at the lower index, W_0 / |X_ij|^2 (hourglass) and f_ij; per particle V_0.
   // Per pair, each step: the force on the lower index, its hourglass coefficient, the viscous heat.
   NeighbourList ref_list_;          // rows sorted by index; entries >= ref_split_[i] are owned by i
   std::vector<std::size_t> ref_split_;
   std::vector<std::uint32_t> ref_entry_pair_;
-  // Per pair, one record of kPairRecord doubles (one read brings all of a pair's data; on a
-  // 64 000-particle plate the separate arrays made the step memory-bound):
-  //   pair_ref_: grad_0 W (Dim; gradient_order 2: omega of the owner's end), W_0 / |X_ij|^2 at
-  //              kHg, f_ij at kF   (fixed for the run)
-  //   pair_out_: force on the owner (Dim), hourglass coefficient at kHg, viscous heat at kF (per step)
+  // Per pair, one record (one read brings all of a pair's data; on a 64 000-particle plate the
+  // separate arrays made the step memory-bound):
+  //   pair_ref_, ref_record_ doubles, fixed for the run: the gradient's ref_slots_ doubles, then
+  //              W_0 / |X_ij|^2 at ref_hg(), f_ij at ref_f(). gradient_order 1: one slot, the
+  //              scalar s = W'(|X_ij|) / |X_ij| of grad_0 W_ij = s X_ij, which the passes rebuild
+  //              from the reference positions by the same product as the set-up (the same bits,
+  //              Dim - 1 doubles a pair fewer to stream: 3 instead of 5 in 3D); order 2: omega of
+  //              the owner's end, Dim slots (not parallel to X_ij).
+  //   pair_out_: kPairRecord doubles per step: force on the owner (Dim), hourglass coefficient at
+  //              kHg, viscous heat at kF
   static constexpr int kPairRecord = Dim + 2, kHg = Dim, kF = Dim + 1;
+  // Reference record lengths: with the scalar s, or with Dim gradient slots. The hot loops
+  // branch once per particle on the layout and index with these constants.
+  static constexpr std::size_t kScalarRecord = 3, kVectorRecord = Dim + 2;
+  int ref_slots_ = Dim;  // 1: scalar s; Dim: grad_0 W or omega
+  std::size_t ref_record_ = kVectorRecord;
+  std::size_t ref_hg() const { return ref_record_ - 2; }
+  std::size_t ref_f() const { return ref_record_ - 1; }
   // Above this size of pair_out_ the force pass is blocked for cache reuse (about a core's L2).
   static constexpr std::size_t kPairCacheBytes = std::size_t{2} << 20;
   // Blocked, and when every gather's records lie within a window of pair numbers that fits this,

@@ -20,7 +20,8 @@
 //
 // Pairs. The reference list is fixed, so each unordered pair {i, j} is numbered once (u, owned by
 // its lower index) and its reference data kept once: grad_0 W_ij (antisymmetric, the entry of the
-// higher index uses -g), W0_ij / |X_ij|^2 for the hourglass term, and f_ij. Every pair force is
+// higher index uses -g; past a core's cache only the scalar s of g = s X_ij, rebuilt at each use),
+// W0_ij / |X_ij|^2 for the hourglass term, and f_ij. Every pair force is
 // antisymmetric (stress, viscosity and hourglass all are), so the force pass computes each pair
 // once into a per-pair buffer, in parallel over owners, and then every particle gathers its pairs
 // in its fixed neighbour order: half the pair arithmetic, and still bit-identical for any number of
@@ -40,6 +41,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
@@ -88,7 +90,15 @@ void Simulation<Dim>::tl_setup() {
   ref_volume_.assign(N, 0.0);
   for (const Body& b : bodies_)
     for (std::size_t i = b.begin; i < b.end; ++i) ref_volume_[i] = p_.mass[i] / b.material.density;
-  pair_ref_.assign(static_cast<std::size_t>(kPairRecord) * U, 0.0);
+  // Order 2's omega needs Dim slots. Order 1 keeps grad_0 W as Dim doubles too while the records
+  // fit in a core's cache: there rebuilding s X_ij at every use costs more than the bytes it saves
+  // (PySPH's plate, 1593 particles, all scalar: 7 % slower). Beyond, it keeps the scalar s: the 3D
+  // block of 97 336 particles 0.50 against 0.38 M particle-steps/s on one thread and 14 % less
+  // memory; a 2D plate of 1e5, 2-7 % faster.
+  const bool scalar = opt_.gradient_order == 1 && U * (Dim + 2) * sizeof(double) > kPairCacheBytes;
+  ref_slots_ = scalar ? 1 : Dim;
+  ref_record_ = scalar ? kScalarRecord : kVectorRecord;
+  pair_ref_.assign(ref_record_ * U, 0.0);
   tl_pair_factors();
   tl_ring_setup(U);
   bool plastic = false;
@@ -107,10 +117,15 @@ void Simulation<Dim>::tl_setup() {
         const std::size_t u = ref_entry_pair_[q];
         const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
         const double R = Xij.norm();
-        const Vec<Dim> g = (kernel.dW(R, h) / R) * Xij;  // grad_0 of W_ij at i
-        double* rec = &pair_ref_[u * kPairRecord];
-        for (int a = 0; a < Dim; ++a) rec[a] = g(a);
-        rec[kHg] = kernel.W(R, h) / (R * R);
+        const double sr = kernel.dW(R, h) / R;  // grad_0 of W_ij at i: sr X_ij
+        double* rec = &pair_ref_[u * ref_record_];
+        if (ref_slots_ == 1) {
+          rec[0] = sr;
+        } else {
+          const Vec<Dim> g = sr * Xij;
+          for (int a = 0; a < Dim; ++a) rec[a] = g(a);
+        }
+        rec[ref_hg()] = kernel.W(R, h) / (R * R);
       }
     }
   });
@@ -124,7 +139,7 @@ void Simulation<Dim>::tl_setup() {
       const std::size_t j = ref_list_.index[q];
       const Vec<Dim> g = ref_gradient(i, j, ref_entry_pair_[q]);
       const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
-      K.noalias() -= (pair_ref_[ref_entry_pair_[q] * kPairRecord + kF] * ref_volume_[j] * Xij) * g.transpose();  // (X_j - X_i) (x) g
+      K.noalias() -= (pair_ref_[ref_entry_pair_[q] * ref_record_ + ref_f()] * ref_volume_[j] * Xij) * g.transpose();  // (X_j - X_i) (x) g
     }
     Mat<Dim> B = Mat<Dim>::Identity();
     if (opt_.kernel_correction) {
@@ -144,7 +159,7 @@ std::size_t Simulation<Dim>::tl_quadratic_weights() {
   using MatM = Eigen::Matrix<double, M, M>;
   const std::size_t N = p_.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
-  const std::size_t U = pair_ref_.size() / kPairRecord;
+  const std::size_t U = pair_ref_.size() / ref_record_;
   const double h = opt_.h();
   pair_omega_back_.assign(static_cast<std::size_t>(Dim) * U, 0.0);
   auto basis = [](const Vec<Dim>& d) {
@@ -168,7 +183,7 @@ std::size_t Simulation<Dim>::tl_quadratic_weights() {
         const std::size_t u = ref_entry_pair_[q];
         const Vec<Dim> d = load_vec<Dim>(p_.reference_position, N, j) - Xi;
         const VecM pb = basis(d / h);
-        A.noalias() += (pair_ref_[u * kPairRecord + kF] * ref_volume_[j] * kernel.W(d.norm(), h)) * pb * pb.transpose();
+        A.noalias() += (pair_ref_[u * ref_record_ + ref_f()] * ref_volume_[j] * kernel.W(d.norm(), h)) * pb * pb.transpose();
       }
       // Scaled by h the basis is O(1): a Cholesky pivot below 1e-10 of the largest diagonal entry
       // means too few neighbours to fit a quadratic (a corner, a line of particles). A plain
@@ -211,7 +226,7 @@ std::size_t Simulation<Dim>::tl_quadratic_weights() {
         } else {
           w = ref_volume_[j] * (B.transpose() * ref_gradient(i, j, u));  // the linear correction
         }
-        double* out = j > i ? &pair_ref_[u * kPairRecord] : &pair_omega_back_[u * Dim];
+        double* out = j > i ? &pair_ref_[u * ref_record_] : &pair_omega_back_[u * Dim];
         for (int a = 0; a < Dim; ++a) out[a] = w(a);
       }
       return ok;
@@ -268,11 +283,11 @@ void Simulation<Dim>::tl_ring_setup(std::size_t U) {
 template <int Dim>
 void Simulation<Dim>::tl_pair_factors() {
   const std::size_t N = p_.n;
-  for (std::size_t u = 0; u * kPairRecord < pair_ref_.size(); ++u) pair_ref_[u * kPairRecord + kF] = 1.0;
+  for (std::size_t u = 0; u * ref_record_ < pair_ref_.size(); ++u) pair_ref_[u * ref_record_ + ref_f()] = 1.0;
   if (factors_.size() == 0) return;
   for (std::size_t i = 0; i < N; ++i)
     for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q)
-      pair_ref_[ref_entry_pair_[q] * kPairRecord + kF] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
+      pair_ref_[ref_entry_pair_[q] * ref_record_ + ref_f()] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
 }
 
 // F, Fdot and L = Fdot F^-1 of each particle, fused with its material update (MaterialPass.h).
@@ -290,8 +305,8 @@ void Simulation<Dim>::tl_rates(double dt) {
         for (std::size_t q = q0; q < q1; ++q) {
           const std::size_t j = ref_list_.index[q];
           const std::size_t u = ref_entry_pair_[q];
-          const double f = pair_ref_[u * kPairRecord + kF];
-          const double* om = owned ? &pair_ref_[u * kPairRecord] : &pair_omega_back_[u * Dim];
+          const double f = pair_ref_[u * kVectorRecord + kVectorRecord - 1];
+          const double* om = owned ? &pair_ref_[u * kVectorRecord] : &pair_omega_back_[u * Dim];
           Vec<Dim> w;
           for (int a = 0; a < Dim; ++a) w(a) = f * om[a];
           F.noalias() += (load_vec<Dim>(p_.position, N, j) - xi) * w.transpose();
@@ -301,21 +316,37 @@ void Simulation<Dim>::tl_rates(double dt) {
       gather(ref_list_.offset[i], ref_split_[i], false);  // omega_ij of the other end of j's pair
       gather(ref_split_[i], ref_list_.offset[i + 1], true);
     } else {
-      // Lower neighbours see the owner's gradient negated: fold the sign into the volume.
-      auto gather = [&](std::size_t q0, std::size_t q1, double sign) {
-        for (std::size_t q = q0; q < q1; ++q) {
+      if (ref_slots_ == 1) {
+        // Seen from i, the pair's gradient is s (X_i - X_j) whichever end owns it: taken here as
+        // s (X_j - X_i) with the volume negated. Negations are exact, so each term has the bits
+        // of the stored g = s X_oj (o the owner) times the signed volume of the branch below.
+        const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
+        for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
           const std::size_t j = ref_list_.index[q];
-          const std::size_t u = ref_entry_pair_[q];
-          const double* rec = &pair_ref_[u * kPairRecord];
+          const double* rec = &pair_ref_[ref_entry_pair_[q] * kScalarRecord];
+          const Vec<Dim> Xji = load_vec<Dim>(p_.reference_position, N, j) - Xi;
           Vec<Dim> g;
-          for (int a = 0; a < Dim; ++a) g(a) = rec[a];
-          const double Vj = sign * rec[kF] * ref_volume_[j];
+          for (int a = 0; a < Dim; ++a) g(a) = rec[0] * Xji(a);
+          const double Vj = -rec[kScalarRecord - 1] * ref_volume_[j];
           F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
           Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
         }
-      };
-      gather(ref_list_.offset[i], ref_split_[i], -1.0);
-      gather(ref_split_[i], ref_list_.offset[i + 1], 1.0);
+      } else {
+        // The owner's stored g; lower neighbours see it negated: fold the sign into the volume.
+        auto gather = [&](std::size_t q0, std::size_t q1, double sign) {
+          for (std::size_t q = q0; q < q1; ++q) {
+            const std::size_t j = ref_list_.index[q];
+            const double* rec = &pair_ref_[ref_entry_pair_[q] * kVectorRecord];
+            Vec<Dim> g;
+            for (int a = 0; a < Dim; ++a) g(a) = rec[a];
+            const double Vj = sign * rec[kVectorRecord - 1] * ref_volume_[j];
+            F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
+            Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
+          }
+        };
+        gather(ref_list_.offset[i], ref_split_[i], -1.0);
+        gather(ref_split_[i], ref_list_.offset[i + 1], 1.0);
+      }
       const Mat<Dim> B = load_mat<Dim>(p_.correction, N, i);
       F = F * B;
       Fd = Fd * B;
@@ -349,8 +380,9 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   //    ring. A pair met twice (ring mode: the pairs across a thread boundary, by each side) is
   //    computed by the same arithmetic both times; only the owner's side (store_slip) writes
   //    its hourglass slip, which both read before either writes (the barrier below).
-  auto owner_pairs = [&](std::size_t i, std::size_t q0, std::size_t q1, double* out_base, std::size_t mask,
-                         bool store_slip) {
+  auto owner_pairs_of = [&](auto record_length, std::size_t i, std::size_t q0, std::size_t q1, double* out_base,
+                            std::size_t mask, bool store_slip) {
+    constexpr std::size_t S = decltype(record_length)::value;  // kScalarRecord or kVectorRecord
     if (q0 == q1) return;
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
@@ -364,29 +396,32 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     for (std::size_t q = q0; q < q1; ++q) {
       const std::size_t j = ref_list_.index[q];
       const std::size_t u = ref_entry_pair_[q];
-      const double* rec = &pair_ref_[u * kPairRecord];
-      const double f = rec[kF];
+      const double* rec = &pair_ref_[u * S];
+      const double f = rec[S - 1];
       const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
       const double r2 = xij.squaredNorm();
       Vec<Dim> force = Vec<Dim>::Zero();
       double c_hg = 0.0, heat = 0.0;
       if (f != 0.0 && r2 != 0.0) {
         const double V0j = ref_volume_[j];
-        if (quadratic) {  // f (V0_i P_i omega_ij - V0_j P_j omega_ji); tau_B_ holds P (B = I)
+        const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
+        if (S == kVectorRecord && quadratic) {  // f (V0_i P_i omega_ij - V0_j P_j omega_ji); tau_B_ holds P (B = I)
           const double* back = &pair_omega_back_[u * Dim];
           Vec<Dim> wi, wj;
           for (int a = 0; a < Dim; ++a) { wi(a) = f * rec[a]; wj(a) = f * back[a]; }
           force.noalias() = V0i * (PBi * wi) - V0j * (load_mat<Dim>(tau_B_, N, j) * wj);
-        } else {
+        } else {  // grad_0 W_ij stored, or rebuilt as s X_ij by the set-up's product
           Vec<Dim> g;
-          for (int a = 0; a < Dim; ++a) g(a) = f * rec[a];
+          if constexpr (S == kScalarRecord)
+            for (int a = 0; a < Dim; ++a) g(a) = f * (rec[0] * Xij(a));
+          else
+            for (int a = 0; a < Dim; ++a) g(a) = f * rec[a];
           force.noalias() = (V0i * V0j) * ((PBi + load_mat<Dim>(tau_B_, N, j)) * g);
         }
         const double r = std::sqrt(r2), inv_r = 1.0 / r;  // the pair's one division for r
         // Hourglass: deviation of the pair from the mean affine map of its two ends,
         // delta / r = eps . x_ij / r^2.
         if (hg > 0.0) {
-          const Vec<Dim> Xij = Xi - load_vec<Dim>(p_.reference_position, N, j);
           const Vec<Dim> eps = (Fi + load_mat<Dim>(p_.deformation_gradient, N, j)) * Xij - 2.0 * xij;
           double d = eps.dot(xij);  // d / r^2 = the pair's hourglass strain e, about 2 delta / r
           if (slip) {
@@ -406,7 +441,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
               if (s != 0.0) d = (e - s) * r2;
             }
           }
-          c_hg = hg_scale * f * V0j * rec[kHg] * d * (inv_r * inv_r);
+          c_hg = hg_scale * f * V0j * rec[S - 2] * d * (inv_r * inv_r);
         }
         // Monaghan viscosity on the current geometry, between approaching particles in the support
         // (evaluated for every pair: Pi = 0 for receding ones, cheaper than a branch on it).
@@ -426,6 +461,13 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       out[kHg] = c_hg;
       out[kF] = heat;
     }
+  };
+  auto owner_pairs = [&](std::size_t i, std::size_t q0, std::size_t q1, double* out_base, std::size_t mask,
+                         bool store_slip) {
+    if (ref_record_ == kScalarRecord)
+      owner_pairs_of(std::integral_constant<std::size_t, kScalarRecord>{}, i, q0, q1, out_base, mask, store_slip);
+    else
+      owner_pairs_of(std::integral_constant<std::size_t, kVectorRecord>{}, i, q0, q1, out_base, mask, store_slip);
   };
   // 2. Particle i gathers its pairs in its own neighbour order.
   auto gather_pairs = [&](std::size_t i, const double* out_base, std::size_t mask) {
