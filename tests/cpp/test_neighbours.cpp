@@ -86,6 +86,17 @@ TEST(PairFactors, StoredByIdAndExpanded) {
   EXPECT_THROW(f.set(1, 2, 1.5), std::invalid_argument);
 }
 
+TEST(PairFactors, ExpandingOverAListNeverBuiltFillsNothing) {
+  // A total-Lagrangian run has no current-configuration list; a factor set mid-run expanded over
+  // it once read offsets that did not exist (a crash in Simulation::set_pair_factor).
+  PairFactors f;
+  f.set(0, 1, 0.0);
+  const std::int64_t ids[2] = {0, 1};
+  std::vector<double> per_entry{0.5};
+  f.expand(NeighbourList{}, ids, per_entry);
+  EXPECT_TRUE(per_entry.empty());
+}
+
 TEST(SpatialOrder, MortonCodesInterleaveTheCellBits) {
   const std::uint64_t a[2] = {0b11, 0b00}, b[2] = {0b00, 0b11}, c[3] = {1, 1, 1}, d[3] = {0, 0, 2};
   EXPECT_EQ(morton_code<2>(a), 0b0101u);
@@ -173,6 +184,8 @@ TEST(SweepOrder, KeepsGroupsContiguousEachAlongItsOwnLongAxis) {
   EXPECT_EQ(first1, 200u);
   for (; k < n; ++k) {
     EXPECT_EQ(g[s.order[k]], 1);
-    if (k > first1) EXPECT_LE(x[n + s.order[k - 1]], x[n + s.order[k]]);
+    if (k > first1) {
+      EXPECT_LE(x[n + s.order[k - 1]], x[n + s.order[k]]);
+    }
   }
 }

@@ -31,7 +31,9 @@ class PairFactors {
   /// Fill `per_entry` (aligned with list.index) with the factor of every listed pair.
   void expand(const NeighbourList& list, const std::int64_t* ids, std::vector<double>& per_entry) const {
     per_entry.assign(list.size(), 1.0);
-    if (stored_.empty()) return;
+    // A list never built (total-Lagrangian runs keep no current-configuration SPH list) has no
+    // offsets at all: nothing to fill, where offset.size() - 1 would wrap around.
+    if (stored_.empty() || list.offset.empty()) return;
     const std::size_t n = list.offset.size() - 1;
     for (std::size_t i = 0; i < n; ++i)
       for (std::size_t p = list.offset[i]; p < list.offset[i + 1]; ++p)
