@@ -280,6 +280,28 @@ def test_pair_factor_survives_rebuilds(rubber):
         sim.set_pair_factor(ids[0], ids[1], 1.5)
 
 
+@pytest.mark.parametrize("order", [1, 2])
+def test_pairs_broken_mid_run_leave_a_particle_without_neighbours(order):
+    # A compact 3D block (Morton order, pair records beyond 2 MiB) keeps a copy of its lower
+    # entries' pair data for the gather of F; breaking pairs after the set-up must reach it too.
+    # All pairs of one inner particle broken: its F sums nothing and is exactly zero.
+    sim = si.Simulation(dim=3, spacing=0.002, formulation="total", hourglass_alpha=1.0, gradient_order=order)
+    x = si.lattice.box(0, 0.04, 0, 0.04, 0, 0.03, 0.002)
+    v = np.zeros_like(x)
+    v[:, 2] = np.sin(x[:, 0] / 0.04 * np.pi)
+    sim.add_body("b", x, si.ElasticMaterial(density=7850.0, youngs_modulus=210e9, poisson_ratio=0.3), velocities=v)
+    sim.step(3)
+    assert sim.pair_count // 2 * 5 * 8 > 2 << 20
+    k = int(np.argmin(np.linalg.norm(x - [0.02, 0.02, 0.015], axis=1)))
+    near = np.flatnonzero(np.linalg.norm(x - x[k], axis=1) < 4 * 0.002)
+    for j in near[near != k]:
+        sim.set_pair_factor(k, j, 0.0)
+    sim.step(1)
+    F = sim.get("deformation_gradient")
+    assert np.all(F[k] == 0.0)
+    assert np.all(np.abs(F[near[near != k]]).sum(axis=1) > 0)
+
+
 def test_a_broken_pair_stops_interacting(rubber):
     """Two particles alone: with f = 0 their interaction vanishes, with f = 1 it does not."""
     def accel(f):

@@ -6,6 +6,15 @@
 #include <cstddef>
 #include <vector>
 
+// For a per-neighbour lambda called from two loops of a gather: g++ 12 may then keep it out of
+// line, and the accumulators it updates (F and Fdot, 3x3 in 3D) go through memory at every
+// neighbour (measured: the 3D block's gather of F 1.3x slower).
+#if defined(__GNUC__)
+#define SPHIMPACT_INLINE __attribute__((always_inline))
+#else
+#define SPHIMPACT_INLINE
+#endif
+
 namespace sphimpact::detail {
 
 template <int Dim>

@@ -126,6 +126,7 @@ class Simulation {
   void tl_evaluate(double dt);
   void tl_rates(double dt);
   void tl_pair_factors();  // f_ij of every reference pair from factors_
+  void tl_lower_records();  // lower_ref_ (compact bodies blocked without rings)
   std::size_t tl_quadratic_weights();  // gradient_order 2: omega; returns the linear fallbacks
   /// grad_0 W of the reference pair (i, j) as seen from i; the owner (lower index) sees +g.
   /// Before tl_quadratic_weights overwrites them, order 2's records hold g itself.
@@ -252,6 +253,11 @@ class Simulation {
   // f_ij not; F_i = sum_j f (x_j - x_i) (x) omega_ij) replace grad_0 W in pair_ref_'s first Dim
   // slots for the owner's end; the other end's omega_ji is here, Dim doubles per pair.
   std::vector<double> pair_omega_back_;
+  // Compact bodies blocked without rings (tl_lower_records): for the gather of F, the data of the
+  // lower entries' pairs copied in row order, row i's from ref_lower_begin_[i] on: (s, f) with
+  // the scalar records, (omega_ji, f) with order 2's. Empty otherwise.
+  std::vector<double> lower_ref_;
+  std::vector<std::size_t> ref_lower_begin_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
   // hourglass_yield: per pair the slipped part of its hourglass strain (empty without plastic bodies)
   std::vector<double> hg_slip_;

@@ -149,6 +149,7 @@ void Simulation<Dim>::tl_setup() {
     store_mat<Dim>(p_.correction, N, i, B);
   }
   if (opt_.gradient_order == 2) n_fallbacks_ += tl_quadratic_weights();
+  tl_lower_records();
   tl_ready_ = true;
 }
 
@@ -284,10 +285,50 @@ template <int Dim>
 void Simulation<Dim>::tl_pair_factors() {
   const std::size_t N = p_.n;
   for (std::size_t u = 0; u * ref_record_ < pair_ref_.size(); ++u) pair_ref_[u * ref_record_ + ref_f()] = 1.0;
-  if (factors_.size() == 0) return;
-  for (std::size_t i = 0; i < N; ++i)
-    for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q)
-      pair_ref_[ref_entry_pair_[q] * ref_record_ + ref_f()] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
+  if (factors_.size() > 0)
+    for (std::size_t i = 0; i < N; ++i)
+      for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q)
+        pair_ref_[ref_entry_pair_[q] * ref_record_ + ref_f()] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
+  if (tl_ready_) tl_lower_records();  // the copies follow f (in tl_setup: built once at the end)
+}
+
+// A compact body in Morton order, blocked without rings: a particle's lower neighbours own pairs
+// whose numbers lie up to a quarter of the body back, so in the gather of F each lower entry's
+// record was a cache miss (the 3D block of 97 336 particles: a third of its rates pass). The
+// gather's copy of what it needs of them, in its row order: (s, f) with the scalar records,
+// (omega_ji, f) with order 2's. Long bodies (rings) have those records in cache already.
+template <int Dim>
+void Simulation<Dim>::tl_lower_records() {
+  lower_ref_.clear();
+  ref_lower_begin_.clear();
+  const bool far = ring_size_ == 0 && pair_out_.size() * sizeof(double) > kPairCacheBytes;
+  if (!far) return;
+  const std::size_t N = p_.n;
+  const bool quadratic = opt_.gradient_order == 2;
+  const std::size_t len = quadratic ? Dim + 1 : 2;
+  ref_lower_begin_.assign(N, 0);
+  std::size_t l = 0;
+  for (std::size_t i = 0; i < N; ++i) {
+    ref_lower_begin_[i] = l;
+    l += ref_split_[i] - ref_list_.offset[i];
+  }
+  lower_ref_.assign(len * l, 0.0);
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    double* out = &lower_ref_[len * ref_lower_begin_[i]];
+    for (std::size_t q = ref_list_.offset[i]; q < ref_split_[i]; ++q, out += len) {
+      const std::size_t u = ref_entry_pair_[q];
+      const double* rec = &pair_ref_[u * ref_record_];
+      if (quadratic) {
+        for (int a = 0; a < Dim; ++a) out[a] = pair_omega_back_[u * Dim + a];
+      } else {
+        out[0] = rec[0];
+      }
+      out[len - 1] = rec[ref_f()];
+    }
+  }
 }
 
 // F, Fdot and L = Fdot F^-1 of each particle, fused with its material update (MaterialPass.h).
@@ -313,7 +354,18 @@ void Simulation<Dim>::tl_rates(double dt) {
           Fd.noalias() += (load_vec<Dim>(p_.velocity, N, j) - vi) * w.transpose();
         }
       };
-      gather(ref_list_.offset[i], ref_split_[i], false);  // omega_ij of the other end of j's pair
+      if (lower_ref_.empty()) {
+        gather(ref_list_.offset[i], ref_split_[i], false);  // omega_ij of the other end of j's pair
+      } else {  // the same (omega, f), copied in this row's order
+        const double* low = &lower_ref_[ref_lower_begin_[i] * (Dim + 1)];
+        for (std::size_t q = ref_list_.offset[i]; q < ref_split_[i]; ++q, low += Dim + 1) {
+          const std::size_t j = ref_list_.index[q];
+          Vec<Dim> w;
+          for (int a = 0; a < Dim; ++a) w(a) = low[Dim] * low[a];
+          F.noalias() += (load_vec<Dim>(p_.position, N, j) - xi) * w.transpose();
+          Fd.noalias() += (load_vec<Dim>(p_.velocity, N, j) - vi) * w.transpose();
+        }
+      }
       gather(ref_split_[i], ref_list_.offset[i + 1], true);
     } else {
       if (ref_slots_ == 1) {
@@ -321,15 +373,27 @@ void Simulation<Dim>::tl_rates(double dt) {
         // s (X_j - X_i) with the volume negated. Negations are exact, so each term has the bits
         // of the stored g = s X_oj (o the owner) times the signed volume of the branch below.
         const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
-        for (std::size_t q = ref_list_.offset[i]; q < ref_list_.offset[i + 1]; ++q) {
-          const std::size_t j = ref_list_.index[q];
-          const double* rec = &pair_ref_[ref_entry_pair_[q] * kScalarRecord];
+        auto term = [&](std::size_t j, double sr, double f) SPHIMPACT_INLINE {
           const Vec<Dim> Xji = load_vec<Dim>(p_.reference_position, N, j) - Xi;
           Vec<Dim> g;
-          for (int a = 0; a < Dim; ++a) g(a) = rec[0] * Xji(a);
-          const double Vj = -rec[kScalarRecord - 1] * ref_volume_[j];
+          for (int a = 0; a < Dim; ++a) g(a) = sr * Xji(a);
+          const double Vj = -f * ref_volume_[j];
           F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
           Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
+        };
+        const std::size_t q0 = ref_list_.offset[i], split = ref_split_[i];
+        if (!lower_ref_.empty()) {  // the lower entries' (s, f), copied in this row's order
+          const double* low = &lower_ref_[ref_lower_begin_[i] * 2];
+          for (std::size_t q = q0; q < split; ++q, low += 2) term(ref_list_.index[q], low[0], low[1]);
+        } else {
+          for (std::size_t q = q0; q < split; ++q) {
+            const double* rec = &pair_ref_[ref_entry_pair_[q] * kScalarRecord];
+            term(ref_list_.index[q], rec[0], rec[kScalarRecord - 1]);
+          }
+        }
+        for (std::size_t q = split; q < ref_list_.offset[i + 1]; ++q) {
+          const double* rec = &pair_ref_[ref_entry_pair_[q] * kScalarRecord];
+          term(ref_list_.index[q], rec[0], rec[kScalarRecord - 1]);
         }
       } else {
         // The owner's stored g; lower neighbours see it negated: fold the sign into the volume.
