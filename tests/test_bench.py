@@ -59,3 +59,21 @@ def test_ceiling_without_a_compiler_is_a_message(tmp_path, monkeypatch):
     monkeypatch.setenv("CXX", "/nonexistent/g++")
     exe, why = bench.build_ceiling(str(tmp_path))
     assert exe is None and "no C++ compiler" in why
+
+
+def test_bitcheck_compare_finds_changed_bits_and_thread_differences(tmp_path, capsys):
+    import numpy as np
+    import bitcheck
+    x = np.linspace(0.0, 1.0, 7)
+    same = {"run/1/position": x, "run/2/position": x.copy()}
+    np.savez(tmp_path / "a.npz", **same)
+    np.savez(tmp_path / "b.npz", **same)
+    assert bitcheck.compare(str(tmp_path / "a.npz"), str(tmp_path / "b.npz")) == 0
+    y = x.copy()
+    y[3] = np.nextafter(y[3], 2.0)  # one bit of one value
+    np.savez(tmp_path / "c.npz", **{"run/1/position": y, "run/2/position": y})
+    assert bitcheck.compare(str(tmp_path / "a.npz"), str(tmp_path / "c.npz")) == 1
+    np.savez(tmp_path / "d.npz", **{"run/1/position": x, "run/2/position": y})
+    assert bitcheck.compare(str(tmp_path / "a.npz"), str(tmp_path / "d.npz")) == 1
+    out = capsys.readouterr().out
+    assert "thread counts differ: ['run/position']" in out
