@@ -134,7 +134,7 @@ class Simulation {
     Eigen::Matrix<double, Dim, 1> g;
     const double sign = j > i ? 1.0 : -1.0;
     const double* rec = &pair_ref_[u * ref_record_];
-    if (ref_slots_ == 1) {
+    if (scalar_records()) {
       const std::size_t o = std::min(i, j), k = std::max(i, j);
       const Eigen::Matrix<double, Dim, 1> Xok = owner_separation(o, k);
       for (int a = 0; a < Dim; ++a) g(a) = sign * (rec[0] * Xok(a));
@@ -215,7 +215,7 @@ class Simulation {
   std::vector<std::uint32_t> ref_entry_pair_;
   // Per pair, one record (one read brings all of a pair's data; on a 64 000-particle plate the
   // separate arrays made the step memory-bound):
-  //   pair_ref_, ref_record_ doubles, fixed for the run: the gradient's ref_slots_ doubles, then
+  //   pair_ref_, ref_record_ doubles, fixed for the run: the gradient's slots, then
   //              W_0 / |X_ij|^2 at ref_hg(), f_ij at ref_f(). gradient_order 1: one slot, the
   //              scalar s = W'(|X_ij|) / |X_ij| of grad_0 W_ij = s X_ij, which the passes rebuild
   //              from the reference positions by the same product as the set-up (the same bits,
@@ -227,12 +227,15 @@ class Simulation {
   // Reference record lengths: with the scalar s, or with Dim gradient slots. The hot loops
   // branch once per particle on the layout and index with these constants.
   static constexpr std::size_t kScalarRecord = 3, kVectorRecord = Dim + 2;
-  int ref_slots_ = Dim;  // 1: scalar s; Dim: grad_0 W or omega
   std::size_t ref_record_ = kVectorRecord;
+  bool scalar_records() const { return ref_record_ == kScalarRecord; }  // else Dim slots: grad_0 W or omega
   std::size_t ref_hg() const { return ref_record_ - 2; }
   std::size_t ref_f() const { return ref_record_ - 1; }
   // Above this size of pair_out_ the force pass is blocked for cache reuse (about a core's L2).
   static constexpr std::size_t kPairCacheBytes = std::size_t{2} << 20;
+  // Whether that many pairs' records (kPairRecord doubles each) exceed it: the force pass is then
+  // blocked, and order 1 keeps the scalar reference records.
+  static bool pairs_beyond_cache(std::size_t pairs) { return pairs * kPairRecord * sizeof(double) > kPairCacheBytes; }
   // Blocked, and when every gather's records lie within a window of pair numbers that fits this,
   // each thread keeps its pairs' records in its own ring (pair u in slot u mod ring_size_) instead
   // of pair_out_: at 1e5 particles pair_out_ is ~30 MB, and each record then went to memory and

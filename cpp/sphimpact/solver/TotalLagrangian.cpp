@@ -95,9 +95,7 @@ void Simulation<Dim>::tl_setup() {
   // (PySPH's plate, 1593 particles, all scalar: 7 % slower). Beyond, it keeps the scalar s: the 3D
   // block of 97 336 particles 0.50 against 0.38 M particle-steps/s on one thread and 14 % less
   // memory; a 2D plate of 1e5, 2-7 % faster.
-  const bool scalar = opt_.gradient_order == 1 && U * (Dim + 2) * sizeof(double) > kPairCacheBytes;
-  ref_slots_ = scalar ? 1 : Dim;
-  ref_record_ = scalar ? kScalarRecord : kVectorRecord;
+  ref_record_ = opt_.gradient_order == 1 && pairs_beyond_cache(U) ? kScalarRecord : kVectorRecord;
   pair_ref_.assign(ref_record_ * U, 0.0);
   tl_pair_factors();
   tl_ring_setup(U);
@@ -119,7 +117,7 @@ void Simulation<Dim>::tl_setup() {
         const double R = Xij.norm();
         const double sr = kernel.dW(R, h) / R;  // grad_0 of W_ij at i: sr X_ij
         double* rec = &pair_ref_[u * ref_record_];
-        if (ref_slots_ == 1) {
+        if (scalar_records()) {
           rec[0] = sr;
         } else {
           const Vec<Dim> g = sr * Xij;
@@ -275,7 +273,7 @@ void Simulation<Dim>::tl_ring_setup(std::size_t U) {
   }
   std::size_t ring = 1;
   while (ring <= window) ring <<= 1;
-  const bool blocked = U * kPairRecord * sizeof(double) > kPairCacheBytes;
+  const bool blocked = pairs_beyond_cache(U);
   ring_size_ = blocked && ring * kPairRecord * sizeof(double) <= kRingBytes ? ring : 0;
   pair_ring_.clear();
   pair_out_.assign(ring_size_ ? 0 : static_cast<std::size_t>(kPairRecord) * U, 0.0);
@@ -301,8 +299,8 @@ template <int Dim>
 void Simulation<Dim>::tl_lower_records() {
   lower_ref_.clear();
   ref_lower_begin_.clear();
-  const bool far = ring_size_ == 0 && pair_out_.size() * sizeof(double) > kPairCacheBytes;
-  if (!far) return;
+  // Blocked without rings: pair_out_ exists (rings leave it empty) and exceeds the cache.
+  if (!pairs_beyond_cache(pair_out_.size() / kPairRecord)) return;
   const std::size_t N = p_.n;
   const bool quadratic = opt_.gradient_order == 2;
   const std::size_t len = quadratic ? Dim + 1 : 2;
@@ -368,7 +366,7 @@ void Simulation<Dim>::tl_rates(double dt) {
       }
       gather(ref_split_[i], ref_list_.offset[i + 1], true);
     } else {
-      if (ref_slots_ == 1) {
+      if (scalar_records()) {
         // Seen from i, the pair's gradient is s (X_i - X_j) whichever end owns it: taken here as
         // s (X_j - X_i) with the volume negated. Negations are exact, so each term has the bits
         // of the stored g = s X_oj (o the owner) times the signed volume of the branch below.
@@ -381,17 +379,12 @@ void Simulation<Dim>::tl_rates(double dt) {
           F.noalias() += (Vj * (load_vec<Dim>(p_.position, N, j) - xi)) * g.transpose();
           Fd.noalias() += (Vj * (load_vec<Dim>(p_.velocity, N, j) - vi)) * g.transpose();
         };
-        const std::size_t q0 = ref_list_.offset[i], split = ref_split_[i];
+        std::size_t q = ref_list_.offset[i];
         if (!lower_ref_.empty()) {  // the lower entries' (s, f), copied in this row's order
           const double* low = &lower_ref_[ref_lower_begin_[i] * 2];
-          for (std::size_t q = q0; q < split; ++q, low += 2) term(ref_list_.index[q], low[0], low[1]);
-        } else {
-          for (std::size_t q = q0; q < split; ++q) {
-            const double* rec = &pair_ref_[ref_entry_pair_[q] * kScalarRecord];
-            term(ref_list_.index[q], rec[0], rec[kScalarRecord - 1]);
-          }
+          for (; q < ref_split_[i]; ++q, low += 2) term(ref_list_.index[q], low[0], low[1]);
         }
-        for (std::size_t q = split; q < ref_list_.offset[i + 1]; ++q) {
+        for (; q < ref_list_.offset[i + 1]; ++q) {  // the rest from the pair records
           const double* rec = &pair_ref_[ref_entry_pair_[q] * kScalarRecord];
           term(ref_list_.index[q], rec[0], rec[kScalarRecord - 1]);
         }
@@ -574,7 +567,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   // In every scheme each pair is computed by the same arithmetic whoever computes it, and each
   // particle gathers in its fixed order: the results are bit-identical between them and for any
   // number of threads.
-  const bool blocked = ring_size_ > 0 || pair_out_.size() * sizeof(double) > kPairCacheBytes;
+  const bool blocked = ring_size_ > 0 || pairs_beyond_cache(pair_out_.size() / kPairRecord);
   if (ring_size_ > 0) {
     const std::size_t size = max_threads() * ring_size_ * kPairRecord;
     if (pair_ring_.size() < size) pair_ring_.assign(size, 0.0);  // once per thread count, not per step
