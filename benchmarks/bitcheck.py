@@ -11,8 +11,8 @@ outranks PYTHONPATH.)
 
 `dump` steps a set of runs that between them take every path of the solver's passes (two-sweep,
 blocked with rings, blocked with the per-pair array, scalar and vector reference records, the
-row-order copy of lower entries, orders 1 and 2, yielding hourglass springs, 2D and 3D, UL and
-TL) and saves their final states. `compare` reports the arrays that differ between two dumps and
+row-order copy of lower entries, orders 1 and 2, yielding hourglass springs, broken and weakened
+pairs, 2D and 3D, UL and TL) and saves their final states. `compare` reports the arrays that differ between two dumps and
 the runs whose states differ between thread counts; exit status 1 if any do. A few minutes in all.
 """
 from __future__ import annotations
@@ -60,6 +60,22 @@ def _block3d(order: int):  # compact 3D block (Morton order, per-pair array, low
     return sim
 
 
+def _cut(make, x0: float, reach: float):
+    """The run of make() with every pair across the line x = x0 broken (f = 0) and, just beside it,
+    weakened (f = 0.5): rows with and without broken pairs in one body (ids are the add order)."""
+    def run():
+        sim = make()
+        x = np.asarray(sim.get("position"))[np.argsort(sim.get("id"))]
+        left = np.flatnonzero((x[:, 0] < x0) & (x[:, 0] > x0 - reach))
+        right = np.flatnonzero((x[:, 0] >= x0) & (x[:, 0] < x0 + reach))
+        for a in left:
+            near = right[np.linalg.norm(x[right] - x[a], axis=1) < reach]
+            for b in near:
+                sim.set_pair_factor(int(a), int(b), 0.0 if x[b, 0] - x[a, 0] > 0.25 * reach else 0.5)
+        return sim
+    return run
+
+
 # name: (set-up, steps, fields)
 RUNS = {
     "plate-10": (lambda: WORKLOADS["plate-10"]()[0], 200, ("position", "velocity", "internal_energy")),
@@ -73,6 +89,10 @@ RUNS = {
     "rubber-2": (lambda: _rubber(2), 30, ("position", "velocity", "internal_energy", "viscous_heat")),
     "block3d-1": (lambda: _block3d(1), 15, ("position", "velocity", "internal_energy")),
     "block3d-2": (lambda: _block3d(2), 15, ("position", "velocity", "internal_energy")),
+    # Broken and weakened pairs: the passes' variants that read f_ij.
+    "strip-cut": (_cut(_strip, 1.0, 2.6 * 0.0025), 60, ("position", "velocity", "internal_energy", "plastic_strain")),
+    "rubber-2-cut": (_cut(lambda: _rubber(2), 0.5, 2.6 * 0.01), 30, ("position", "velocity", "internal_energy")),
+    "block3d-1-cut": (_cut(lambda: _block3d(1), 0.02, 2.6 * 0.002), 15, ("position", "velocity", "internal_energy")),
 }
 
 

@@ -302,6 +302,32 @@ def test_pairs_broken_mid_run_leave_a_particle_without_neighbours(order):
     assert np.all(np.abs(F[near[near != k]]).sum(axis=1) > 0)
 
 
+@pytest.mark.parametrize("dim, order", [(2, 1), (2, 2), (3, 1), (3, 2)])
+def test_a_total_lagrangian_body_cut_in_two_moves_as_two(dim, order):
+    # Every pair across x = 0.02 broken before the first step: the left half is thrown, the right
+    # half must stay at rest (only rounding of its own F = I moves it). Particles beside the cut
+    # keep unbroken pairs too, so rows with and without broken pairs meet in every pass (the
+    # passes read f only in the rows that have one). 3D: pair records past 2 MiB (scalar records
+    # at order 1, the lower-entry copy); 2D: small records.
+    dx = 0.002
+    sim = si.Simulation(dim=dim, spacing=dx, formulation="total", hourglass_alpha=1.0, gradient_order=order)
+    x = si.lattice.box(0, 0.04, 0, 0.02, 0, 0.02, dx) if dim == 3 else si.lattice.rectangle(0, 0.04, 0, 0.02, dx)
+    v = np.zeros_like(x)
+    left = x[:, 0] < 0.02
+    v[left, 1] = 5.0
+    sim.add_body("b", x, si.ElasticMaterial(density=7850.0, youngs_modulus=210e9, poisson_ratio=0.3), velocities=v)
+    reach = 2.6 * dx
+    right = np.flatnonzero(~left & (x[:, 0] < 0.02 + reach))
+    for a in np.flatnonzero(left & (x[:, 0] > 0.02 - reach)):
+        for b in right[np.linalg.norm(x[right] - x[a], axis=1) < reach]:
+            sim.set_pair_factor(int(a), int(b), 0.0)
+    sim.step(20)
+    order_of = np.argsort(sim.get("id"))
+    u = np.asarray(sim.get("velocity"))[order_of]
+    assert np.abs(u[~left]).max() < 1e-9 * 5.0
+    assert np.abs(u[left, 1] - 5.0).max() < 1e-6 * 5.0  # a rigid translation: no strain
+
+
 def test_a_broken_pair_stops_interacting(rubber):
     """Two particles alone: with f = 0 their interaction vanishes, with f = 1 it does not."""
     def accel(f):

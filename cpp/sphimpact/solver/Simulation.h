@@ -247,6 +247,13 @@ class Simulation {
   // about 1 kB each in 2D (3 kB in 3D) with their pair records, stays well within a 2 MiB L2.
   static constexpr std::size_t kSweepReach = Dim == 2 ? 1024 : 384;
   std::vector<double> pair_ref_, pair_out_, ref_volume_;
+  // Per particle: 1 if every f_ij of its reference pairs is 1 (no pair broken or weakened). The
+  // force pass then takes, row by row, its variant that reads no f (x 1 is exact: the same bits);
+  // without the f loads, products and the f = 0 test it is 10 % faster on the plates (154 against
+  // 139 ns per particle-step at H/dx 10, 197 against 180 at 100). The gather of F asks once per
+  // pass (ref_all_unit_, every row unit): a per-row variant there kept g++ from inlining it.
+  std::vector<std::uint8_t> ref_unit_;
+  bool ref_all_unit_ = true;
   // Ring mode (kRingBytes): the ring size in records (a power of two; 0: no ring, pair_out_
   // instead), the farthest back a particle's lower neighbour lies (in index), and the rings,
   // ring_size_ records per thread.

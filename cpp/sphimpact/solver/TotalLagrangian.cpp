@@ -283,10 +283,16 @@ template <int Dim>
 void Simulation<Dim>::tl_pair_factors() {
   const std::size_t N = p_.n;
   for (std::size_t u = 0; u * ref_record_ < pair_ref_.size(); ++u) pair_ref_[u * ref_record_ + ref_f()] = 1.0;
+  ref_unit_.assign(N, 1);
   if (factors_.size() > 0)
     for (std::size_t i = 0; i < N; ++i)
-      for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q)
-        pair_ref_[ref_entry_pair_[q] * ref_record_ + ref_f()] = factors_.get(p_.id[i], p_.id[ref_list_.index[q]]);
+      for (std::size_t q = ref_split_[i]; q < ref_list_.offset[i + 1]; ++q) {
+        const std::size_t j = ref_list_.index[q];
+        const double f = factors_.get(p_.id[i], p_.id[j]);
+        pair_ref_[ref_entry_pair_[q] * ref_record_ + ref_f()] = f;
+        if (f != 1.0) ref_unit_[i] = ref_unit_[j] = 0;
+      }
+  ref_all_unit_ = std::find(ref_unit_.begin(), ref_unit_.end(), 0) == ref_unit_.end();
   if (tl_ready_) tl_lower_records();  // the copies follow f (in tl_setup: built once at the end)
 }
 
@@ -335,16 +341,19 @@ void Simulation<Dim>::tl_rates(double dt) {
   const std::size_t N = p_.n;
   PhaseTimer timer(times_.rates);
   const bool quadratic = opt_.gradient_order == 2;
+  const bool unit = ref_all_unit_;  // no pair broken: order 2 reads no f (x 1 is exact: same bits)
   auto gradient = [&](std::size_t i) -> std::size_t {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     Mat<Dim> F = Mat<Dim>::Zero(), Fd = Mat<Dim>::Zero();
     if (quadratic) {
       // omega of this end of each pair: the owner's slot for owned entries, the other for lower ones.
-      auto gather = [&](std::size_t q0, std::size_t q1, bool owned) {
+      // Inline by force: with the force pass's four variants g++'s LTO kept it out of line (the
+      // rates pass 150 against 114 ns per particle-step on plate H/dx 10).
+      auto gather = [&](std::size_t q0, std::size_t q1, bool owned) SPHIMPACT_INLINE {
         for (std::size_t q = q0; q < q1; ++q) {
           const std::size_t j = ref_list_.index[q];
           const std::size_t u = ref_entry_pair_[q];
-          const double f = pair_ref_[u * kVectorRecord + kVectorRecord - 1];
+          const double f = unit ? 1.0 : pair_ref_[u * kVectorRecord + kVectorRecord - 1];
           const double* om = owned ? &pair_ref_[u * kVectorRecord] : &pair_omega_back_[u * Dim];
           Vec<Dim> w;
           for (int a = 0; a < Dim; ++a) w(a) = f * om[a];
@@ -437,9 +446,10 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   //    ring. A pair met twice (ring mode: the pairs across a thread boundary, by each side) is
   //    computed by the same arithmetic both times; only the owner's side (store_slip) writes
   //    its hourglass slip, which both read before either writes (the barrier below).
-  auto owner_pairs_of = [&](auto record_length, std::size_t i, std::size_t q0, std::size_t q1, double* out_base,
-                            std::size_t mask, bool store_slip) {
+  auto owner_pairs_of = [&](auto record_length, auto unit, std::size_t i, std::size_t q0, std::size_t q1,
+                            double* out_base, std::size_t mask, bool store_slip) {
     constexpr std::size_t S = decltype(record_length)::value;  // kScalarRecord or kVectorRecord
+    constexpr bool kUnit = decltype(unit)::value;  // every f_ij of row i is 1: none read, none multiplied
     if (q0 == q1) return;
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     const Vec<Dim> Xi = load_vec<Dim>(p_.reference_position, N, i);
@@ -454,7 +464,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       const std::size_t j = ref_list_.index[q];
       const std::size_t u = ref_entry_pair_[q];
       const double* rec = &pair_ref_[u * S];
-      const double f = rec[S - 1];
+      const double f = kUnit ? 1.0 : rec[S - 1];
       const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
       const double r2 = xij.squaredNorm();
       Vec<Dim> force = Vec<Dim>::Zero();
@@ -521,10 +531,17 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   };
   auto owner_pairs = [&](std::size_t i, std::size_t q0, std::size_t q1, double* out_base, std::size_t mask,
                          bool store_slip) {
-    if (ref_record_ == kScalarRecord)
-      owner_pairs_of(std::integral_constant<std::size_t, kScalarRecord>{}, i, q0, q1, out_base, mask, store_slip);
+    using Scalar = std::integral_constant<std::size_t, kScalarRecord>;
+    using Vector = std::integral_constant<std::size_t, kVectorRecord>;
+    const bool unit = ref_unit_[i];
+    if (ref_record_ == kScalarRecord && unit)
+      owner_pairs_of(Scalar{}, std::true_type{}, i, q0, q1, out_base, mask, store_slip);
+    else if (ref_record_ == kScalarRecord)
+      owner_pairs_of(Scalar{}, std::false_type{}, i, q0, q1, out_base, mask, store_slip);
+    else if (unit)
+      owner_pairs_of(Vector{}, std::true_type{}, i, q0, q1, out_base, mask, store_slip);
     else
-      owner_pairs_of(std::integral_constant<std::size_t, kVectorRecord>{}, i, q0, q1, out_base, mask, store_slip);
+      owner_pairs_of(Vector{}, std::false_type{}, i, q0, q1, out_base, mask, store_slip);
   };
   // 2. Particle i gathers its pairs in its own neighbour order.
   auto gather_pairs = [&](std::size_t i, const double* out_base, std::size_t mask) {
