@@ -36,7 +36,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PYSPH_PYTHON = "/usr/bin/python3"
 PYSPH_MODULE = "pysph.examples.solid_mech.oscillating_plate"
 # Work per timed repetition, in particle-steps: ~1-3 s on one core.
-WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "plate-100": 6e6, "parkes": 4e6,
+WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "plate-100": 6e6, "long-plate-10": 6e6, "parkes": 4e6,
         "block-3d": 1.5e6, "pysph-plate-ul": 3e6, "pysph-plate-tl": 6e6}
 
 
@@ -349,6 +349,10 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
     plates = [r for r in results if r["workload"].startswith("plate-") and r["threads"] == 1]
     cost_spread = (max(r["particle_steps_per_s"] for r in plates) / min(r["particle_steps_per_s"] for r in plates)
                    if len(plates) > 1 else None)
+    # Size alone: plate-10's cross-section at 1e5 particles against plate-10 itself (same neighbours
+    # per particle and surface share; the plate series also refines the resolution).
+    one = {r["workload"]: r["particle_steps_per_s"] for r in results if r["threads"] == 1}
+    size_cost = one["plate-10"] / one["long-plate-10"] if {"plate-10", "long-plate-10"} <= one.keys() else None
     period = None
     if not args.no_period:
         period = period_on_pysph_case()
@@ -356,7 +360,8 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
     report = {"machine": machine(), "date": time.strftime("%Y-%m-%d %H:%M:%S"), "results": results,
               "machine_ceiling_two_thread_speedup": ceiling_by_workload, "machine_ceiling_skipped": ceiling_skipped,
               "pysph": pysph, "pysph_skipped": skipped, "ratios": ratios, "two_thread_speedup": scaling,
-              "plate_cost_per_particle_step_max_over_min": cost_spread, "period_on_pysph_particles": period,
+              "plate_cost_per_particle_step_max_over_min": cost_spread,
+              "long_plate_10_cost_over_plate_10": size_cost, "period_on_pysph_particles": period,
               "units": {"particle_steps_per_s": "1/s", "simulated_s_per_wall_s": "s/s",
                         "peak_memory_per_particle_B": "bytes (peak RSS from before the set-up, VmHWM reset there, "
                                                       "minus the RSS then, / particles)",
@@ -370,6 +375,8 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
               + ", ".join(f"{k} {v:.2f}x" for k, v in ceiling_by_workload.items()))
     if cost_spread:
         print(f"plate cost per particle-step, max/min over {', '.join(r['workload'] for r in plates)}: {cost_spread:.2f}")
+    if size_cost:
+        print(f"cost per particle-step, long-plate-10 (1e5) over plate-10 (1e3), same cross-section: {size_cost:.2f}")
     if period:
         print(f"our period on PySPH's particles (TL defaults): {period['period_ratio']:.3f} x theory for H, "
               f"{period['period_ratio_particle_thickness']:.3f} x theory for the particles' H + dx")

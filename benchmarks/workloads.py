@@ -4,6 +4,7 @@ Each returns (sim, note). Set-ups reuse the package's own cases where one exists
 measures exactly what a user runs:
 - plate-N (N = 10, 20, 40, 80, 100: 1 040 to 100 400 particles): the oscillating-plate case (Gray, Monaghan & Swift 2001) at H/dx = N, its defaults
   (total-Lagrangian, hourglass 1, cubic spline, h = 1.3 dx, CFL 0.3);
+- long-plate-10: plate-10's cross-section 100 x longer (100 040 particles): size without resolution;
 - parkes: the default Parkes cantilever (aluminium, H/dx = 10, plane stress, J2, lumped striker);
 - block-3d: a free 3D elastic steel block of 46^3 = 97 336 particles in a smooth velocity field;
 - pysph-plate-*: PySPH's own oscillating plate (pysph.examples.solid_mech.oscillating_plate):
@@ -31,6 +32,17 @@ def plate(n_thick: int):
     p["dx"] = p["H"] / n_thick
     sim, _ = oscillating_plate.build(p)
     return sim, f"oscillating plate, H/dx = {n_thick}, {p['formulation']}-Lagrangian"
+
+
+def long_plate(n_thick: int = 10, length_factor: float = 100.0):
+    """plate-N's cross-section (particles through the thickness, neighbours per particle, surface
+    share) made length_factor times longer: with plate-N it separates the cost of size alone from
+    that of finer resolution, which the plate-N series mixes."""
+    p = defaults("oscillating-plate")
+    p["dx"] = p["H"] / n_thick
+    p["L"] = p["L"] * length_factor
+    sim, _ = oscillating_plate.build(p)
+    return sim, f"oscillating plate, H/dx = {n_thick}, {length_factor:g} x longer, {p['formulation']}-Lagrangian"
 
 
 def parkes():
@@ -106,6 +118,7 @@ WORKLOADS = {
     "plate-40": lambda: plate(40),
     "plate-80": lambda: plate(80),
     "plate-100": lambda: plate(100),
+    "long-plate-10": long_plate,
     "parkes": parkes,
     "block-3d": block_3d,
     "pysph-plate-ul": lambda: pysph_plate("ul"),
