@@ -15,6 +15,9 @@ part with a message when it is absent): PySPH's own oscillating plate is timed f
 line at two step counts (the difference removes set-up and compilation), and sphimpact runs the
 identical case (same particles, kernel, h; PySPH's scheme and time step) for the same steps.
 
+The cost per particle-step of the plates (and of plate-10's cross-section at 1e5 particles) is
+also timed round-robin in one process, one thread, and its spread taken round by round.
+
 Writes bench.json (every figure, the machine, the commit) and prints a table. Units: seconds, bytes.
 Run it alone on the machine: two multi-threaded jobs at once distort every figure.
 """
@@ -129,6 +132,49 @@ def worker(name: str, thread_counts: list[int], reps: int, steps: int | None, ce
                 r["speedup_over_machine_ceiling"] = statistics.median([a / c for a, c in zip(ratios, ceiling_ratios)])
         out.append(r)
     return out
+
+
+def spread_worker(names: list[str], reps: int, steps: int | None) -> dict:
+    """Runs in its own process: the cost per particle-step of several workloads on one thread, timed
+    round-robin in one process (each round one stretch of each, after a warm-up of all), so that a
+    noisy spell of the machine hits every size alike; per round the slowest over the fastest."""
+    sys.path.insert(0, HERE)
+    import sphimpact as si
+    from workloads import WORKLOADS
+    si.set_num_threads(1)
+    sims = {}
+    for name in names:
+        sims[name] = WORKLOADS[name]()[0]
+        sims[name].step(3)
+    rates = {name: [] for name in names}
+    for _ in range(reps):
+        for name, sim in sims.items():
+            k = steps or max(10, int(WORK[name] / sim.n_particles))
+            w0 = time.perf_counter()
+            sim.step(k)
+            rates[name].append(sim.n_particles * k / (time.perf_counter() - w0))
+    return {name: r for name, r in rates.items()}
+
+
+def interleaved_spread(names: list[str], reps: int, steps: int | None) -> dict:
+    """spread_worker in a fresh process; per-round ratios and their medians."""
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    cmd = [sys.executable, os.path.abspath(__file__), "--spread-worker", ",".join(names), "--reps", str(reps)] \
+        + (["--steps", str(steps)] if steps else [])
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"interleaved cost spread failed:\n{out.stderr.strip()}")
+    rates = json.loads(out.stdout.strip().splitlines()[-1])
+    plates = [n for n in names if n.startswith("plate-")]
+    rounds = range(reps)
+    per_round = [max(rates[n][r] for n in plates) / min(rates[n][r] for n in plates) for r in rounds]
+    result = {"workloads": names, "particle_steps_per_s_all": rates,
+              "plate_max_over_min_per_round": per_round, "plate_max_over_min": statistics.median(per_round)}
+    if "plate-10" in rates and "long-plate-10" in rates:
+        long = [rates["plate-10"][r] / rates["long-plate-10"][r] for r in rounds]
+        result["long_plate_10_over_plate_10_per_round"] = long
+        result["long_plate_10_over_plate_10"] = statistics.median(long)
+    return result
 
 
 def run_worker(name: str, thread_counts: list[int], reps: int, steps: int | None = None,
@@ -289,10 +335,16 @@ def main(argv=None) -> int:
     ap.add_argument("--no-pysph", action="store_true", help="skip the side-by-side run of PySPH")
     ap.add_argument("--no-period", action="store_true", help="skip our period on PySPH's particles")
     ap.add_argument("--worker")
+    ap.add_argument("--spread-worker", help=argparse.SUPPRESS)  # worker: the interleaved cost spread
+    ap.add_argument("--no-spread", action="store_true",
+                    help="skip the plates' cost per particle-step timed round-robin in one process")
     ap.add_argument("--ceiling", help=argparse.SUPPRESS)  # worker: the built parallel_ceiling program
     ap.add_argument("--no-ceiling", action="store_true", help="skip the machine's two-thread ceiling")
     ap.add_argument("--steps", type=int, help="steps per timed repetition (default: ~%g particle-steps)" % 6e6)
     args = ap.parse_args(argv)
+    if args.spread_worker:
+        print(json.dumps(spread_worker(args.spread_worker.split(","), args.reps, args.steps)))
+        return 0
     if args.worker:
         print(json.dumps(worker(args.worker, [int(t) for t in args.threads.split(",")], args.reps, args.steps,
                                 args.ceiling)))
@@ -353,6 +405,12 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
     # per particle and surface share; the plate series also refines the resolution).
     one = {r["workload"]: r["particle_steps_per_s"] for r in results if r["threads"] == 1}
     size_cost = one["plate-10"] / one["long-plate-10"] if {"plate-10", "long-plate-10"} <= one.keys() else None
+    # The same two figures from one process timing every size round-robin (the medians above come
+    # from separate processes minutes apart, and a noisy spell on one size inflates them).
+    spread = None
+    spread_names = [r["workload"] for r in plates] + (["long-plate-10"] if "long-plate-10" in one else [])
+    if not args.no_spread and len(plates) > 1:
+        spread = interleaved_spread(spread_names, args.reps, args.steps)
     period = None
     if not args.no_period:
         period = period_on_pysph_case()
@@ -361,7 +419,8 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
               "machine_ceiling_two_thread_speedup": ceiling_by_workload, "machine_ceiling_skipped": ceiling_skipped,
               "pysph": pysph, "pysph_skipped": skipped, "ratios": ratios, "two_thread_speedup": scaling,
               "plate_cost_per_particle_step_max_over_min": cost_spread,
-              "long_plate_10_cost_over_plate_10": size_cost, "period_on_pysph_particles": period,
+              "long_plate_10_cost_over_plate_10": size_cost, "cost_spread_interleaved": spread,
+              "period_on_pysph_particles": period,
               "units": {"particle_steps_per_s": "1/s", "simulated_s_per_wall_s": "s/s",
                         "peak_memory_per_particle_B": "bytes (peak RSS from before the set-up, VmHWM reset there, "
                                                       "minus the RSS then, / particles)",
@@ -377,6 +436,11 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
         print(f"plate cost per particle-step, max/min over {', '.join(r['workload'] for r in plates)}: {cost_spread:.2f}")
     if size_cost:
         print(f"cost per particle-step, long-plate-10 (1e5) over plate-10 (1e3), same cross-section: {size_cost:.2f}")
+    if spread:
+        print(f"the same, timed round-robin in one process (median of {args.reps} rounds): plates "
+              f"max/min {spread['plate_max_over_min']:.2f}"
+              + (f", long-plate-10 over plate-10 {spread['long_plate_10_over_plate_10']:.2f}"
+                 if "long_plate_10_over_plate_10" in spread else ""))
     if period:
         print(f"our period on PySPH's particles (TL defaults): {period['period_ratio']:.3f} x theory for H, "
               f"{period['period_ratio_particle_thickness']:.3f} x theory for the particles' H + dx")

@@ -32,6 +32,22 @@ def test_tiny_run_writes_every_figure(tmp_path, capsys):
     assert "plate-10" in capsys.readouterr().out  # the table
 
 
+def test_plate_cost_spread_is_also_timed_round_robin(tmp_path):
+    out = tmp_path / "bench.json"
+    rc = bench.main(["--workloads", "plate-10,plate-20", "--threads", "1", "--reps", "3", "--steps", "10",
+                     "--no-pysph", "--no-period", "--no-ceiling", "--out", str(out)])
+    assert rc == 0
+    d = json.loads(out.read_text())
+    s = d["cost_spread_interleaved"]
+    assert s["workloads"] == ["plate-10", "plate-20"]
+    rates = s["particle_steps_per_s_all"]
+    assert all(len(rates[n]) == 3 and min(rates[n]) > 0 for n in s["workloads"])
+    per_round = [max(rates[n][r] for n in rates) / min(rates[n][r] for n in rates) for r in range(3)]
+    assert s["plate_max_over_min_per_round"] == per_round and all(x >= 1.0 for x in per_round)
+    assert s["plate_max_over_min"] == sorted(per_round)[1]
+    assert "long_plate_10_over_plate_10" not in s  # only with long-plate-10 among the workloads
+
+
 def test_pysph_absent_is_a_message_not_a_failure(monkeypatch):
     monkeypatch.setattr(bench, "PYSPH_PYTHON", "/nonexistent/python3")
     assert "not found" in bench.pysph_available()
