@@ -12,8 +12,9 @@ outranks PYTHONPATH.)
 `dump` steps a set of runs that between them take every path of the solver's passes (two-sweep,
 blocked with rings, blocked with the per-pair array, scalar and vector reference records, the
 row-order copy of lower entries, orders 1 and 2, yielding hourglass springs, broken and weakened
-pairs, 2D and 3D, UL and TL) and saves their final states. `compare` reports the arrays that differ between two dumps and
-the runs whose states differ between thread counts; exit status 1 if any do. A few minutes in all.
+pairs, 2D and 3D, UL and TL) and saves their final states. `compare` reports the arrays that
+differ between two dumps and the runs whose states differ between thread counts; exit status 1 if
+any do. A few minutes in all.
 """
 from __future__ import annotations
 
