@@ -39,8 +39,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PYSPH_PYTHON = "/usr/bin/python3"
 PYSPH_MODULE = "pysph.examples.solid_mech.oscillating_plate"
 # Work per timed repetition, in particle-steps: ~1-3 s on one core.
-WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "plate-100": 6e6, "long-plate-10": 6e6, "parkes": 4e6,
-        "block-3d": 1.5e6, "pysph-plate-ul": 3e6, "pysph-plate-tl": 6e6}
+WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "plate-100": 6e6,
+        "long-plate-10": 6e6, "parkes": 4e6, "block-3d": 1.5e6, "pysph-plate-ul": 3e6, "pysph-plate-tl": 6e6}
 
 
 # ------------------------------------------------------------------------------------ worker
