@@ -44,6 +44,11 @@ WORK = {"plate-10": 6e6, "plate-20": 6e6, "plate-40": 6e6, "plate-80": 6e6, "pla
 
 
 # ------------------------------------------------------------------------------------ worker
+def steps_per_rep(name: str, particles: int) -> int:
+    """Steps of one timed stretch: WORK[name] particle-steps, at least 10."""
+    return max(10, int(WORK[name] / particles))
+
+
 def _status_kB(key: str) -> int | None:
     try:
         with open("/proc/self/status") as f:
@@ -87,7 +92,7 @@ def worker(name: str, thread_counts: list[int], reps: int, steps: int | None, ce
     n = sim.n_particles
     sim.step(3)  # lists, reference data, first rates: not part of the step cost
     if steps is None:
-        steps = max(10, int(WORK[name] / n))
+        steps = steps_per_rep(name, n)
     rates = {th: [] for th in thread_counts}
     sim_rates = {th: [] for th in thread_counts}
     nshare = {th: [] for th in thread_counts}
@@ -149,7 +154,7 @@ def spread_worker(names: list[str], reps: int, steps: int | None) -> dict:
     rates = {name: [] for name in names}
     for _ in range(reps):
         for name, sim in sims.items():
-            k = steps or max(10, int(WORK[name] / sim.n_particles))
+            k = steps or steps_per_rep(name, sim.n_particles)
             w0 = time.perf_counter()
             sim.step(k)
             rates[name].append(sim.n_particles * k / (time.perf_counter() - w0))
@@ -158,13 +163,8 @@ def spread_worker(names: list[str], reps: int, steps: int | None) -> dict:
 
 def interleaved_spread(names: list[str], reps: int, steps: int | None) -> dict:
     """spread_worker in a fresh process; per-round ratios and their medians."""
-    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
-    cmd = [sys.executable, os.path.abspath(__file__), "--spread-worker", ",".join(names), "--reps", str(reps)] \
-        + (["--steps", str(steps)] if steps else [])
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    if out.returncode != 0:
-        raise RuntimeError(f"interleaved cost spread failed:\n{out.stderr.strip()}")
-    rates = json.loads(out.stdout.strip().splitlines()[-1])
+    rates = run_self(["--spread-worker", ",".join(names), "--reps", str(reps)]
+                     + (["--steps", str(steps)] if steps else []), 1, "interleaved cost spread")
     plates = [n for n in names if n.startswith("plate-")]
     rounds = range(reps)
     per_round = [max(rates[n][r] for n in plates) / min(rates[n][r] for n in plates) for r in rounds]
@@ -179,13 +179,18 @@ def interleaved_spread(names: list[str], reps: int, steps: int | None) -> dict:
 
 def run_worker(name: str, thread_counts: list[int], reps: int, steps: int | None = None,
                ceiling: str | None = None) -> list[dict]:
-    env = dict(os.environ, OMP_NUM_THREADS=str(max(thread_counts)), OPENBLAS_NUM_THREADS="1")
-    cmd = [sys.executable, os.path.abspath(__file__), "--worker", name,
-           "--threads", ",".join(map(str, thread_counts)), "--reps", str(reps)] + (["--steps", str(steps)] if steps else []) \
-        + (["--ceiling", ceiling] if ceiling else [])
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    return run_self(["--worker", name, "--threads", ",".join(map(str, thread_counts)), "--reps", str(reps)]
+                    + (["--steps", str(steps)] if steps else []) + (["--ceiling", ceiling] if ceiling else []),
+                    max(thread_counts), f"benchmark {name}")
+
+
+def run_self(args: list[str], threads: int, what: str):
+    """This script with args in a fresh process (its own peak memory, up to `threads` OpenMP
+    threads); the JSON of its last output line."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OPENBLAS_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, os.path.abspath(__file__)] + args, env=env, capture_output=True, text=True)
     if out.returncode != 0:
-        raise RuntimeError(f"benchmark {name} failed:\n{out.stderr.strip()}")
+        raise RuntimeError(f"{what} failed:\n{out.stderr.strip()}")
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

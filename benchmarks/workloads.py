@@ -27,22 +27,17 @@ def defaults(case: str) -> dict:
     return {p.name: p.default for p in get_case(case).parameters}
 
 
-def plate(n_thick: int):
-    p = defaults("oscillating-plate")
-    p["dx"] = p["H"] / n_thick
-    sim, _ = oscillating_plate.build(p)
-    return sim, f"oscillating plate, H/dx = {n_thick}, {p['formulation']}-Lagrangian"
-
-
-def long_plate(n_thick: int = 10, length_factor: float = 100.0):
-    """plate-N's cross-section (particles through the thickness, neighbours per particle, surface
-    share) made length_factor times longer: with plate-N it separates the cost of size alone from
-    that of finer resolution, which the plate-N series mixes."""
+def plate(n_thick: int, length_factor: float = 1.0):
+    """The oscillating-plate case at H/dx = n_thick; length_factor > 1 keeps that cross-section
+    (particles through the thickness, neighbours per particle, surface share) and makes the plate
+    that many times longer: with plate-N it separates the cost of size alone from that of finer
+    resolution, which the plate-N series mixes."""
     p = defaults("oscillating-plate")
     p["dx"] = p["H"] / n_thick
     p["L"] = p["L"] * length_factor
     sim, _ = oscillating_plate.build(p)
-    return sim, f"oscillating plate, H/dx = {n_thick}, {length_factor:g} x longer, {p['formulation']}-Lagrangian"
+    longer = f", {length_factor:g} x longer" if length_factor != 1.0 else ""
+    return sim, f"oscillating plate, H/dx = {n_thick}{longer}, {p['formulation']}-Lagrangian"
 
 
 def parkes():
@@ -118,7 +113,7 @@ WORKLOADS = {
     "plate-40": lambda: plate(40),
     "plate-80": lambda: plate(80),
     "plate-100": lambda: plate(100),
-    "long-plate-10": long_plate,
+    "long-plate-10": lambda: plate(10, length_factor=100.0),
     "parkes": parkes,
     "block-3d": block_3d,
     "pysph-plate-ul": lambda: pysph_plate("ul"),

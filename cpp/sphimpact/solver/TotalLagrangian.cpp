@@ -341,7 +341,9 @@ void Simulation<Dim>::tl_rates(double dt) {
   const std::size_t N = p_.n;
   PhaseTimer timer(times_.rates);
   const bool quadratic = opt_.gradient_order == 2;
-  const bool unit = ref_all_unit_;  // no pair broken: order 2 reads no f (x 1 is exact: same bits)
+  // No pair broken: order 2 reads no f from the pair records (x 1 is exact: same bits). The
+  // lower-entry copy keeps its f beside omega, in the same cache line, and still reads it.
+  const bool unit = ref_all_unit_;
   auto gradient = [&](std::size_t i) -> std::size_t {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i), vi = load_vec<Dim>(p_.velocity, N, i);
     Mat<Dim> F = Mat<Dim>::Zero(), Fd = Mat<Dim>::Zero();
