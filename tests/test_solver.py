@@ -217,6 +217,69 @@ def test_total_lagrangian_rings_with_slipping_hourglass_springs_bit_identical_ac
     assert not np.array_equal(rigid.get("velocity"), runs[0]["velocity"])  # the springs did slip
 
 
+def _bar_3d(rubber, fused_step=True):
+    # 44 x 10 x 10 particles: past the 2 MiB of pair records, in sweep order (rings); a reach of
+    # about 300 particles, so that on 3 threads each range is narrower than 4 reaches and the
+    # fused step's end zones overlap.
+    sim = si.Simulation(dim=3, spacing=0.01, formulation="total", hourglass_alpha=1.0, fused_step=fused_step)
+    x = si.lattice.box(0, 0.44, 0, 0.1, 0, 0.1, 0.01)
+    v = 0.3 * np.random.default_rng(3).standard_normal(x.shape)
+    sim.add_body("bar", x, rubber, velocities=v)
+    return sim
+
+
+@pytest.mark.parametrize("case", ["square-1", "square-2", "bar-3d"])
+def test_fused_step_gives_the_separate_passes_bits(case, rubber):
+    # A body past the 2 MiB of pair records, stored along its length (per-thread rings): its steps
+    # run as one wavefront over memory. Run as the separate passes instead, the states and the
+    # energy account (the hourglass work included) must be the same bit for bit, on 1 to 3 threads.
+    def make(fused_step):
+        if case == "bar-3d":
+            return _bar_3d(rubber, fused_step)
+        sim = si.Simulation(dim=2, spacing=0.01, formulation="total", hourglass_alpha=1.0,
+                            gradient_order=int(case[-1]), fused_step=fused_step)
+        block(sim, rubber, n=100, jitter=0.1, seed=6)
+        return sim
+    fields = ("position", "velocity", "internal_energy", "viscous_heat", "density", "deformation_gradient")
+    steps = 12
+    try:
+        for threads in (1, 2, 3):
+            si.set_num_threads(threads)
+            runs = []
+            for fused_step in (True, False):
+                sim = make(fused_step)
+                sim.step(steps)
+                runs.append(({f: sim.get(f) for f in fields}, sim.energies(), sim.fused_step_count))
+            (fused, e_fused, n_fused), (separate, e_separate, n_separate) = runs
+            assert (n_fused, n_separate) == (steps, 0)
+            for f in fields:
+                assert np.array_equal(fused[f], separate[f]), (threads, f)
+            assert e_fused == e_separate, threads
+            assert e_fused["hourglass_work"] != 0.0
+    finally:
+        si.set_num_threads(2)
+
+
+def test_fused_step_only_where_it_applies(rubber):
+    # Small bodies (the two-sweep force pass), plastic ones (dynamically scheduled, slipping
+    # hourglass springs) and several bodies (contact) step by the separate passes.
+    small = si.Simulation(dim=2, spacing=0.01, formulation="total")
+    block(small, rubber, n=40, seed=1)
+    plastic = si.Simulation(dim=2, spacing=0.01, formulation="total")
+    block(plastic, si.J2Material(density=1000.0, youngs_modulus=2e6, poisson_ratio=0.3, yield_stress=1e4), n=100, seed=2)
+    pair = si.Simulation(dim=2, spacing=0.01, formulation="total")
+    block(pair, rubber, n=100, seed=3)
+    pair.add_body("other", si.lattice.rectangle(0, 0.2, 1.2, 1.4, 0.01), rubber)
+    updated = si.Simulation(dim=2, spacing=0.01)
+    block(updated, rubber, n=100, seed=4)
+    for sim in (small, plastic, pair, updated):
+        sim.step(2)
+        assert sim.fused_step_count == 0
+    bar = _bar_3d(rubber)  # the control: a long elastic body past the cache does fuse
+    bar.step(2)
+    assert bar.fused_step_count == 2
+
+
 def test_get_is_a_copy_and_view_is_live_and_pins(rubber):
     sim = si.Simulation(dim=2, spacing=0.01)
     block(sim, rubber, n=6)

@@ -151,6 +151,7 @@ void bind_simulation(py::module_& m, const char* name) {
       .def_property_readonly("step_count", &S::step_count)
       .def_property_readonly("rebuild_count", &S::rebuild_count)
       .def_property_readonly("reorder_count", &S::reorder_count)
+      .def_property_readonly("fused_step_count", &S::fused_step_count)
       .def("storage_ids", [](const S& s) {
         const auto& id = s.particles().id;
         return py::array_t<std::int64_t>(static_cast<py::ssize_t>(id.size()), id.data());
@@ -237,6 +238,7 @@ void bind_solver(py::module_& m) {
                     })
       .def_readwrite("contact_distance_factor", &SolverOptions::contact_distance_factor)
       .def_readwrite("reorder", &SolverOptions::reorder)
+      .def_readwrite("fused_step", &SolverOptions::fused_step)
       .def_property_readonly("h", &SolverOptions::h)
       .def("validate", &SolverOptions::validate);
 

@@ -30,7 +30,7 @@ _OPTION_NAMES = ("plane", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "a
                  "av_eta", "as_epsilon", "as_exponent", "xsph", "xsph_epsilon", "kernel_correction",
                  "correction_threshold", "skin_factor", "speed_limit", "contact_modulus",
                  "contact_distance_factor", "formulation", "hourglass_alpha", "hourglass_yield", "gradient_order",
-                 "reorder")
+                 "reorder", "fused_step")
 
 
 def set_num_threads(n: int) -> None:
@@ -90,7 +90,9 @@ class Simulation:
     linear fields; 2, quadratic moving-least-squares weights, exact for quadratic fields, hence for
     bending at free surfaces; same cost per step, one more pair record), reorder (re-sort the
     storage along a Morton curve for cache locality, a long total-Lagrangian body along its length
-    instead, on; copies are in creation order either way).
+    instead, on; copies are in creation order either way), fused_step (total-Lagrangian: a step
+    of a single elastic body stored along its length runs as one wavefront over memory instead
+    of four sweeps, the same results bit for bit; on).
     """
 
     def __init__(self, dim: int = 2, **options):
@@ -222,6 +224,11 @@ class Simulation:
     def reorder_count(self) -> int:
         """How many times the solver re-sorted its storage."""
         return self._core.reorder_count
+
+    @property
+    def fused_step_count(self) -> int:
+        """How many of the steps ran as one wavefront over memory (option ``fused_step``)."""
+        return self._core.fused_step_count
 
     def timings(self) -> dict:
         """Wall time, s, spent in each phase of the steps taken since the start or the last

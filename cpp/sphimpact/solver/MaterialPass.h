@@ -17,9 +17,13 @@ namespace sphimpact {
 // Then: density, deviatoric stress, plastic state, thickness, pressure, stress power into e, the
 // force pass's stress input (UL: tau B; TL: P B0 = J tau F^-T B0) and the artificial stress.
 // Returns the number of correction fallbacks.
+// material_pass hands each body and its per-particle step point(i) (gradient, then update; it
+// returns gradient's fallback count) to sweep(body, point), which runs point over the body's
+// particles and returns the fallbacks it counted: update_materials' parallel loop below, or the
+// fused total-Lagrangian step's schedule (Wavefront.h).
 template <int Dim>
-template <class Gradient>
-std::size_t Simulation<Dim>::update_materials(double dt, const Gradient& gradient) {
+template <class Gradient, class Sweep>
+std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, const Sweep& sweep) {
   using detail::load_mat;
   using detail::load_sym;
   using detail::store_mat;
@@ -31,7 +35,6 @@ std::size_t Simulation<Dim>::update_materials(double dt, const Gradient& gradien
   std::size_t fallbacks = 0;
   for (const Body& body : bodies_) {
     with_eos(body.material, [&](const auto& eos) {
-      const std::int64_t b0 = static_cast<std::int64_t>(body.begin), b1 = static_cast<std::int64_t>(body.end);
       auto update = [&](std::size_t i) {
         Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
         L.template topLeftCorner<Dim, Dim>() = load_mat<Dim>(p_.velocity_gradient, N, i);
@@ -93,27 +96,37 @@ std::size_t Simulation<Dim>::update_materials(double dt, const Gradient& gradien
           store_mat<Dim>(art_stress_, N, i, R);
         }
       };
-      // Each particle's update is independent, so the schedule cannot change the results. Elastic
-      // bodies: static, so each thread keeps its particles (and their cache lines) step after step.
-      // Plastic bodies: dynamic chunks, because plastic particles (a hinge, the zone under a striker)
-      // cost several times an elastic one (return mapping, plane-stress iteration) and cluster in
-      // space, hence in storage (measured on the parkes case, 2 threads: 1.75x against 1.5x static).
-      if (body.material.strength.plastic()) {
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fallbacks)
-        for (std::int64_t ii = b0; ii < b1; ++ii) {
-          fallbacks += gradient(static_cast<std::size_t>(ii));
-          update(static_cast<std::size_t>(ii));
-        }
-      } else {
-#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
-        for (std::int64_t ii = b0; ii < b1; ++ii) {
-          fallbacks += gradient(static_cast<std::size_t>(ii));
-          update(static_cast<std::size_t>(ii));
-        }
-      }
+      auto point = [&](std::size_t i) SPHIMPACT_INLINE {
+        const std::size_t fallback = gradient(i);
+        update(i);
+        return fallback;
+      };
+      fallbacks += sweep(body, point);
     });
   }
   return fallbacks;
+}
+
+template <int Dim>
+template <class Gradient>
+std::size_t Simulation<Dim>::update_materials(double dt, const Gradient& gradient) {
+  return material_pass(dt, gradient, [](const Body& body, const auto& point) {
+    const std::int64_t b0 = static_cast<std::int64_t>(body.begin), b1 = static_cast<std::int64_t>(body.end);
+    std::size_t fallbacks = 0;
+    // Each particle's update is independent, so the schedule cannot change the results. Elastic
+    // bodies: static, so each thread keeps its particles (and their cache lines) step after step.
+    // Plastic bodies: dynamic chunks, because plastic particles (a hinge, the zone under a striker)
+    // cost several times an elastic one (return mapping, plane-stress iteration) and cluster in
+    // space, hence in storage (measured on the parkes case, 2 threads: 1.75x against 1.5x static).
+    if (body.material.strength.plastic()) {
+#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fallbacks)
+      for (std::int64_t ii = b0; ii < b1; ++ii) fallbacks += point(static_cast<std::size_t>(ii));
+    } else {
+#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
+      for (std::int64_t ii = b0; ii < b1; ++ii) fallbacks += point(static_cast<std::size_t>(ii));
+    }
+    return fallbacks;
+  });
 }
 
 }  // namespace sphimpact

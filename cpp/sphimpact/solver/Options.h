@@ -54,6 +54,10 @@ struct SolverOptions {
   // views pin the store. Public accessors return particles in creation
   // (id) order either way; only the storage order changes.
   bool reorder = true;
+  // Total-Lagrangian: a step of a single elastic body in ring mode (a long body in sweep order)
+  // runs as one wavefront over memory (Wavefront.h) instead of four sweeps: the same results bit
+  // for bit, the force pass reading the state the rates just wrote while it is still in cache.
+  bool fused_step = true;
 
   double h() const { return h_factor * spacing; }
 

@@ -470,40 +470,28 @@ double Simulation<Dim>::checked_dt() {
 
 template <int Dim>
 void Simulation<Dim>::advance(double dt) {
-  const std::size_t N = p_.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
-  const double half = 0.5 * dt;
-  auto kick = [&](std::size_t i) {
-    const int k = p_.kind[i];
-    for (int a = 0; a < Dim; ++a) {
-      double& v = p_.velocity[a * N + i];
-      if (k == static_cast<int>(ParticleKind::Free)) v += half * p_.acceleration[a * N + i];
-      else if (k == static_cast<int>(ParticleKind::Fixed)) v = 0.0;
-      else v = p_.prescribed_velocity[a * N + i];
-    }
-  };
-  // Opening kick and drift in one loop.
+  if (tl_fusable(dt)) {
+    tl_fused_advance(dt);  // the same step as one wavefront over memory (TotalLagrangian.cpp)
+  } else {
+    const std::int64_t NN = static_cast<std::int64_t>(p_.n);
+    const double half = 0.5 * dt;
+    // Opening kick and drift in one loop.
 #pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    kick(i);
-    if (p_.kind[i] == static_cast<int>(ParticleKind::Fixed)) continue;
-    for (int a = 0; a < Dim; ++a)
-      p_.position[a * N + i] += dt * (p_.velocity[a * N + i] + p_.xsph_velocity[a * N + i]);
-  }
-  maybe_rebuild();
-  evaluate(dt);
-  // Closing kick, measuring on the way what the next time step needs (as measure_motion does).
-  double smax = 0.0, amax = 0.0, over = 0.0;
-  bool finite = true;
-  const double limit = opt_.speed_limit;
+    for (std::int64_t ii = 0; ii < NN; ++ii) open_point(static_cast<std::size_t>(ii), half, dt);
+    maybe_rebuild();
+    evaluate(dt);
+    // Closing kick, measuring on the way what the next time step needs (as measure_motion does).
+    double smax = 0.0, amax = 0.0, over = 0.0;
+    bool finite = true;
+    const double limit = opt_.speed_limit;
 #pragma omp parallel for schedule(static) reduction(max : smax, amax, over) reduction(&& : finite)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    kick(i);
-    measure_point(i, limit, smax, amax, over, finite);
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      kick_point(i, half);
+      measure_point(i, limit, smax, amax, over, finite);
+    }
+    motion_ = MotionStats{smax, amax, over, finite};
   }
-  motion_ = MotionStats{smax, amax, over, finite};
   motion_valid_ = true;
   time_ += dt;
   last_dt_ = dt;

@@ -88,6 +88,7 @@ class Simulation {
   std::size_t step_count() const { return n_steps_; }
   std::size_t rebuild_count() const { return n_rebuilds_; }
   std::size_t reorder_count() const { return n_reorders_; }
+  std::size_t fused_step_count() const { return n_fused_steps_; }  // steps run by tl_fused_advance
   std::size_t correction_fallbacks() const { return n_fallbacks_; }
   /// Pairs in the neighbour list the SPH sums use (the reference list in total-Lagrangian runs).
   std::size_t pair_count() const { return total_lagrangian() ? ref_list_.size() : list_.size(); }
@@ -119,12 +120,20 @@ class Simulation {
   // Per-particle velocity gradient (the formulation's gather) and constitutive update in one loop
   // (MaterialPass.h); returns the number of kernel-correction fallbacks.
   template <class Gradient> std::size_t update_materials(double dt, const Gradient& gradient);
+  // The same per body and per particle, run by sweep(body, point) (MaterialPass.h).
+  template <class Gradient, class Sweep> std::size_t material_pass(double dt, const Gradient& gradient, const Sweep& sweep);
   // Total-Lagrangian variant (TotalLagrangian.cpp): reference neighbours and corrected gradients
   // once, then per step F, L = Fdot F^-1, the material update, P = J tau F^-T, and the forces.
   void tl_setup();
   void tl_ring_setup(std::size_t pairs);
   void tl_evaluate(double dt);
   void tl_rates(double dt);
+  template <class Then> void tl_with_gradient(const Then& then);  // then(gradient): tl_rates' gather of F
+  template <class K> void tl_forces(const K& kernel, double dt);
+  template <class K, class Then> void tl_with_pair_stages(const K& kernel, double dt, const Then& then);
+  template <class Owner, class Lower, class Gather>
+  void tl_force_sweeps(const Owner& owner_pairs, const Lower& lower_pairs, const Gather& gather_pairs);
+  void tl_reserve_rings();  // ring mode: ring_size_ records per thread, once per thread count
   void tl_pair_factors();  // f_ij of every reference pair from factors_
   void tl_lower_records();  // lower_ref_ (compact bodies blocked without rings)
   std::size_t tl_quadratic_weights();  // gradient_order 2: omega; returns the linear fallbacks
@@ -149,7 +158,6 @@ class Simulation {
     for (int a = 0; a < Dim; ++a) d(a) = p_.reference_position[a * p_.n + o] - p_.reference_position[a * p_.n + k];
     return d;
   }
-  template <class K> void tl_forces(const K& kernel, double dt);
   bool total_lagrangian() const { return opt_.formulation == Formulation::TotalLagrangian; }
   // A current-configuration list to keep up to date as particles move: the SPH list (updated-
   // Lagrangian) or the contact list (several bodies). A single total-Lagrangian body has neither.
@@ -186,6 +194,32 @@ class Simulation {
     amax = std::max(amax, a2);
     over = std::max(over, v / (limit * c));
   }
+  // Half a step's kick of particle i (free: v += half a; fixed: v = 0; prescribed: v = v_prescribed).
+  void kick_point(std::size_t i, double half) {
+    const std::size_t N = p_.n;
+    const int k = p_.kind[i];
+    for (int a = 0; a < Dim; ++a) {
+      double& v = p_.velocity[a * N + i];
+      if (k == static_cast<int>(ParticleKind::Free)) v += half * p_.acceleration[a * N + i];
+      else if (k == static_cast<int>(ParticleKind::Fixed)) v = 0.0;
+      else v = p_.prescribed_velocity[a * N + i];
+    }
+  }
+  // The opening kick and the drift x += dt (v + xsph) of particle i.
+  void open_point(std::size_t i, double half, double dt) {
+    const std::size_t N = p_.n;
+    kick_point(i, half);
+    if (p_.kind[i] == static_cast<int>(ParticleKind::Fixed)) return;
+    for (int a = 0; a < Dim; ++a) p_.position[a * N + i] += dt * (p_.velocity[a * N + i] + p_.xsph_velocity[a * N + i]);
+  }
+  // Whether advance(dt) may run as tl_fused_advance: a single elastic total-Lagrangian body in ring
+  // mode (every pair within ref_reach_ in index), nothing summed over other bodies or prescribed
+  // particles, and a real step.
+  bool tl_fusable(double dt) const {
+    return opt_.fused_step && !keeps_current_list() && tl_ready_ && list_valid_ && ring_size_ > 0 && !has_prescribed_ && dt > 0.0 &&
+           hg_slip_.empty() && !bodies_.front().material.strength.plastic();
+  }
+  void tl_fused_advance(double dt);
   MotionStats motion_;
   bool motion_valid_ = false;
   bool has_prescribed_ = false;  // any prescribed-velocity particle (their power is summed each step)
@@ -269,6 +303,7 @@ class Simulation {
   std::vector<double> lower_ref_;
   std::vector<std::size_t> ref_lower_begin_;
   std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
+  std::vector<double> hg_velocity_;  // tl_fused_advance: per particle Dim, the half-step v of the hourglass work
   // hourglass_yield: per pair the slipped part of its hourglass strain (empty without plastic bodies)
   std::vector<double> hg_slip_;
   double hg_work_ = 0.0;
@@ -278,7 +313,7 @@ class Simulation {
   bool list_valid_ = false;
   double time_ = 0.0, last_dt_ = 0.0, external_work_ = 0.0, as_work_ = 0.0;
   double first_dt_ = 0.0;
-  std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_fallbacks_ = 0, n_reorders_ = 0;
+  std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_fallbacks_ = 0, n_reorders_ = 0, n_fused_steps_ = 0;
 };
 
 }  // namespace sphimpact

@@ -40,6 +40,7 @@
 // symmetric). Where A_i is singular (too few neighbours) the particle keeps V0_j B0_i^T grad_0 W_ij.
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <type_traits>
 
@@ -47,6 +48,7 @@
 #include "sphimpact/solver/MaterialPass.h"
 #include "sphimpact/solver/Simulation.h"
 #include "sphimpact/solver/ThreadRange.h"
+#include "sphimpact/solver/Wavefront.h"
 
 namespace sphimpact {
 using namespace detail;
@@ -280,6 +282,12 @@ void Simulation<Dim>::tl_ring_setup(std::size_t U) {
 }
 
 template <int Dim>
+void Simulation<Dim>::tl_reserve_rings() {
+  const std::size_t size = max_threads() * ring_size_ * kPairRecord;
+  if (ring_size_ > 0 && pair_ring_.size() < size) pair_ring_.assign(size, 0.0);
+}
+
+template <int Dim>
 void Simulation<Dim>::tl_pair_factors() {
   const std::size_t N = p_.n;
   for (std::size_t u = 0; u * ref_record_ < pair_ref_.size(); ++u) pair_ref_[u * ref_record_ + ref_f()] = 1.0;
@@ -338,8 +346,15 @@ void Simulation<Dim>::tl_lower_records() {
 // F, Fdot and L = Fdot F^-1 of each particle, fused with its material update (MaterialPass.h).
 template <int Dim>
 void Simulation<Dim>::tl_rates(double dt) {
-  const std::size_t N = p_.n;
   PhaseTimer timer(times_.rates);
+  tl_with_gradient([&](const auto& gradient) { update_materials(dt, gradient); });
+}
+
+// then(gradient), gradient(i) storing particle i's F and L = Fdot F^-1 (returns 0: no fallback).
+template <int Dim>
+template <class Then>
+void Simulation<Dim>::tl_with_gradient(const Then& then) {
+  const std::size_t N = p_.n;
   const bool quadratic = opt_.gradient_order == 2;
   // No pair broken: order 2 reads no f from the pair records (x 1 is exact: same bits). The
   // lower-entry copy keeps its f beside omega, in the same cache line, and still reads it.
@@ -425,14 +440,19 @@ void Simulation<Dim>::tl_rates(double dt) {
     // finite-state check reports the blow-up if it persists).
     const Mat<Dim> L = (std::isfinite(J) && J > 1e-12) ? Mat<Dim>(Fd * F.inverse()) : Mat<Dim>::Zero();
     store_mat<Dim>(p_.velocity_gradient, N, i, L);
-    return 0;
+    return std::size_t{0};
   };
-  update_materials(dt, gradient);
+  then(gradient);
 }
 
+// then(owner_pairs, lower_pairs, gather_pairs), the force pass's three per-particle stages:
+// owner_pairs(i, q0, q1, out_base, mask, store_slip) computes the pairs of i's owned entries
+// [q0, q1) into records out_base[(u & mask) ...]; lower_pairs(a, b, ring, mask) those owned below
+// a whose other end lies in [a, b) (ring mode's up-front pairs, no slip stored);
+// gather_pairs(i, out_base, mask) sums i's pairs into its force and acceleration.
 template <int Dim>
-template <class K>
-void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
+template <class K, class Then>
+void Simulation<Dim>::tl_with_pair_stages(const K& kernel, double dt, const Then& then) {
   const std::size_t N = p_.n;
   const double h = opt_.h();
   const double rs2 = std::pow(K::support() * h, 2);
@@ -440,7 +460,6 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   const double alpha = opt_.av_alpha, beta = opt_.av_beta, hg = opt_.hourglass_alpha;
   const bool quadratic = opt_.gradient_order == 2;
   double* const slip = hg_slip_.empty() ? nullptr : hg_slip_.data();  // hourglass_yield, plastic bodies
-  PhaseTimer timer(times_.forces);
   // 1. Each pair once, by its owner i < j, for the owner's entries [q0, q1): the force on i (j gets
   //    minus it), the hourglass part's coefficient c (force c x_ij on i) and the viscous heating
   //    per unit of the other's mass, into the pair's pair_out_ record.
@@ -573,6 +592,35 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
       p_.viscous_heat[i] += dt * visc;
     }
   };
+  // The pairs owned below a whose other end is in [a, b): owners within ref_reach_ of a, their
+  // entries j in [a, b) a contiguous stretch of the ascending owned part of the row.
+  auto lower_pairs = [&](std::size_t a, std::size_t b, double* ring, std::size_t mask) {
+    const auto first = ref_list_.index.begin();
+    for (std::size_t i = a > ref_reach_ ? a - ref_reach_ : 0; i < a; ++i) {
+      const auto row0 = first + static_cast<std::ptrdiff_t>(ref_split_[i]);
+      const auto row1 = first + static_cast<std::ptrdiff_t>(ref_list_.offset[i + 1]);
+      const auto lo = std::lower_bound(row0, row1, static_cast<std::uint32_t>(a));
+      const auto hi = std::lower_bound(lo, row1, static_cast<std::uint32_t>(b));
+      if (lo != hi) owner_pairs(i, static_cast<std::size_t>(lo - first), static_cast<std::size_t>(hi - first), ring, mask, false);
+    }
+  };
+  then(owner_pairs, lower_pairs, gather_pairs);
+}
+
+template <int Dim>
+template <class K>
+void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
+  PhaseTimer timer(times_.forces);
+  tl_with_pair_stages(kernel, dt, [&](const auto& owner_pairs, const auto& lower_pairs, const auto& gather_pairs) {
+    tl_force_sweeps(owner_pairs, lower_pairs, gather_pairs);
+  });
+}
+
+// The force pass's schedule, given its stages (tl_with_pair_stages).
+template <int Dim>
+template <class Owner, class Lower, class Gather>
+void Simulation<Dim>::tl_force_sweeps(const Owner& owner_pairs, const Lower& lower_pairs, const Gather& gather_pairs) {
+  const std::size_t N = p_.n;
   // While the per-pair records fit in a core's cache (small bodies), one sweep computes every pair
   // and a second gathers them. Beyond that (at 1e5 particles the records are ~30 MB: written in
   // one sweep and read back in the next, they went to memory and back) the pass is blocked so that
@@ -587,10 +635,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
   // particle gathers in its fixed order: the results are bit-identical between them and for any
   // number of threads.
   const bool blocked = ring_size_ > 0 || pairs_beyond_cache(pair_out_.size() / kPairRecord);
-  if (ring_size_ > 0) {
-    const std::size_t size = max_threads() * ring_size_ * kPairRecord;
-    if (pair_ring_.size() < size) pair_ring_.assign(size, 0.0);  // once per thread count, not per step
-  }
+  tl_reserve_rings();
 #pragma omp parallel
   {
     const auto [a, b] = thread_range(N);
@@ -602,17 +647,7 @@ void Simulation<Dim>::tl_forces(const K& kernel, double dt) {
     } else if (ring_size_ > 0) {
       double* const ring = pair_ring_.data() + thread_index() * ring_size_ * kPairRecord;
       const std::size_t mask = ring_size_ - 1;
-      // The pairs owned below a whose other end is in [a, b): owners within ref_reach_ of a, their
-      // entries j in [a, b) a contiguous stretch of the ascending owned part of the row.
-      const auto first = ref_list_.index.begin();
-      for (std::size_t i = a > ref_reach_ ? a - ref_reach_ : 0; i < a; ++i) {
-        const auto row0 = first + static_cast<std::ptrdiff_t>(ref_split_[i]);
-        const auto row1 = first + static_cast<std::ptrdiff_t>(ref_list_.offset[i + 1]);
-        const auto lo = std::lower_bound(row0, row1, static_cast<std::uint32_t>(a));
-        const auto hi = std::lower_bound(lo, row1, static_cast<std::uint32_t>(b));
-        if (lo != hi)
-          owner_pairs(i, static_cast<std::size_t>(lo - first), static_cast<std::size_t>(hi - first), ring, mask, false);
-      }
+      lower_pairs(a, b, ring, mask);
 #pragma omp barrier
       for (std::size_t k0 = a; k0 < b; k0 += kForceBlock) {
         const std::size_t k1 = std::min(k0 + kForceBlock, b);
@@ -649,6 +684,80 @@ void Simulation<Dim>::tl_evaluate(double dt) {
   hg_force_old_ = hg_force_;
 }
 
+// One whole step of a single elastic body in ring mode (tl_fusable) as one wavefront over memory
+// (Wavefront.h): the stages of advance's opening loop, tl_rates, tl_forces and the closing loop,
+// each particle's in the same order and by the same arithmetic, so the results are those of the
+// separate passes bit for bit. The phase timers take thread 0's time in the rate and force stages.
+template <int Dim>
+void Simulation<Dim>::tl_fused_advance(double dt) {
+  const std::size_t N = p_.n;
+  const double half = 0.5 * dt, limit = opt_.speed_limit;
+  tl_reserve_rings();
+  hg_velocity_.resize(static_cast<std::size_t>(Dim) * N);
+  double smax = 0.0, amax = 0.0, over = 0.0;
+  bool finite = true;
+  double rates_time = 0.0, forces_time = 0.0;
+  with_kernel<Dim>(opt_.kernel, [&](auto kernel) {
+    tl_with_gradient([&](const auto& gradient) {
+      material_pass(dt, gradient, [&](const Body&, const auto& point) {
+        tl_with_pair_stages(kernel, dt, [&](const auto& owner_pairs, const auto& lower_pairs, const auto& gather_pairs) {
+#pragma omp parallel reduction(max : smax, amax, over) reduction(&& : finite)
+          {
+            double* const ring = pair_ring_.data() + thread_index() * ring_size_ * kPairRecord;
+            const std::size_t mask = ring_size_ - 1;
+            const bool timed = thread_index() == 0;
+            auto clocked = [&](double& sink, const auto& work) {
+              if (!timed) return work();
+              const auto t0 = std::chrono::steady_clock::now();
+              work();
+              sink += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            };
+            auto open = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
+              for (std::size_t i = i0; i < i1; ++i) open_point(i, half, dt);
+            };
+            auto rate = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
+              clocked(rates_time, [&] {
+                for (std::size_t i = i0; i < i1; ++i) point(i);
+              });
+            };
+            auto own = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
+              clocked(forces_time, [&] {
+                for (std::size_t i = i0; i < i1; ++i) owner_pairs(i, ref_split_[i], ref_list_.offset[i + 1], ring, mask, true);
+              });
+            };
+            auto lower = [&](std::size_t a, std::size_t b) SPHIMPACT_NOINLINE {
+              clocked(forces_time, [&] { lower_pairs(a, b, ring, mask); });
+            };
+            auto gather = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
+              clocked(forces_time, [&] {
+                for (std::size_t i = i0; i < i1; ++i) {
+                  gather_pairs(i, ring, mask);
+                  for (int a = 0; a < Dim; ++a) hg_velocity_[a * N + i] = p_.velocity[a * N + i];
+                }
+              });
+            };
+            auto close = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
+              for (std::size_t i = i0; i < i1; ++i) {
+                kick_point(i, half);
+                measure_point(i, limit, smax, amax, over, finite);
+              }
+            };
+            wavefront_step(N, ref_reach_, kForceBlock, open, rate, own, lower, gather, close);
+          }
+        });
+        return std::size_t{0};
+      });
+    });
+  });
+  times_.rates += rates_time;
+  times_.forces += forces_time;
+  // As tl_evaluate: the hourglass work with the half-step velocity (serial, thread-independent).
+  hg_work_ += trapezoid_work<Dim>(hg_velocity_, hg_force_old_, hg_force_, N, dt);
+  hg_force_old_ = hg_force_;
+  motion_ = MotionStats{smax, amax, over, finite};
+  ++n_fused_steps_;
+}
+
 // The rest of Simulation<Dim> is instantiated in Simulation.cpp; the member templates above are
 // instantiated through tl_evaluate.
 template void Simulation<2>::tl_setup();
@@ -656,6 +765,8 @@ template void Simulation<3>::tl_setup();
 template void Simulation<2>::tl_evaluate(double);
 template void Simulation<3>::tl_evaluate(double);
 template void Simulation<2>::tl_pair_factors();
+template void Simulation<2>::tl_fused_advance(double);
+template void Simulation<3>::tl_fused_advance(double);
 template void Simulation<3>::tl_pair_factors();
 
 }  // namespace sphimpact
