@@ -46,13 +46,17 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
         mp.plastic_strain = p_.plastic_strain[i];
         mp.plastic_work = p_.plastic_work[i];
         const double rho_old = mp.density;
-        const M tau_old = load_mat<Dim>(tau_old_, N, i);
+        // tau at the start of the step, from the stored state by the very expression that gave it
+        // at the end of the last update (or of refresh's dt = 0 one, after any change of state):
+        // no array of it to stream and carry (2 Dim^2 doubles per particle-step). Rounding alone
+        // can differ from a stored copy, where -ffp-contract fuses the sum below otherwise.
+        const M tau_old = mp.thickness_ratio * M(mp.S.template topLeftCorner<Dim, Dim>() - p_.pressure[i] * M::Identity());
         MaterialResponse r = dt > 0.0
             ? material_update(body.material, eos, dim, opt_.plane, L, dt, mp)
             : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
         // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
         const M sigma = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * M::Identity();
-        const M tau = mp.thickness_ratio * sigma;
+        const M tau = mp.thickness_ratio * M(sigma);
         if (dt > 0.0) {
           // Stress power, trapezoidal in tau, on the mid-step density: m de = V tau : D dt.
           const M Lp = L.template topLeftCorner<Dim, Dim>();
@@ -71,7 +75,6 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
           p_.plastic_work[i] = mp.plastic_work;
           p_.plastic_strain_rate[i] = mp.plastic_strain_rate;
         }
-        store_mat<Dim>(tau_old_, N, i, tau);
         const M B = load_mat<Dim>(p_.correction, N, i);
         if (tl) {
           // First Piola-Kirchhoff stress times the reference correction: J tau F^-T B0. An inverted

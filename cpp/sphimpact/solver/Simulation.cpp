@@ -65,7 +65,6 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
   }
   bodies_.push_back(Body{name, old, N, material});
   tau_B_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
-  tau_old_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
   prescribed_power_.assign(N, 0.0);
   if (!total_lagrangian()) {  // updated-Lagrangian state only: no memory for it in a TL run
     art_stress_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
@@ -107,7 +106,6 @@ void Simulation<Dim>::reorder_particles() {
   // Solver state carried from one step to the next moves with its particles; everything else is
   // recomputed before it is read.
   std::vector<double> tmp;
-  p_.permute_field(tau_old_, Dim * Dim, order, tmp);
   if (!art_force_old_.empty()) p_.permute_field(art_force_old_, Dim, order, tmp);
   p_.permute_field(prescribed_power_, 1, order, tmp);
   list_valid_ = false;  // the lists hold indices

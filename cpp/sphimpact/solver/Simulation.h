@@ -236,7 +236,6 @@ class Simulation {
   std::vector<double> x_at_build_;    // positions when the list was built
   std::vector<double> tau_B_;         // per particle Dim*Dim: tau_i B_i (pass 2 input)
   std::vector<double> art_stress_;    // per particle Dim*Dim: R_i (already divided by rho^2)
-  std::vector<double> tau_old_;       // per particle Dim*Dim: tau at the start of the step
   std::vector<double> art_force_, art_force_old_;  // per particle Dim: artificial-stress force now / before
   std::vector<double> volume_;        // per particle: m / rho at the start of the step (both passes)
   std::vector<double> prescribed_power_;  // per particle: -F.v of prescribed particles, last evaluation
