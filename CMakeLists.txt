@@ -40,6 +40,13 @@ endif()
 if(SPHIMPACT_ARCH_NATIVE)
   target_compile_options(sphimpact_core PUBLIC -march=native)
 endif()
+# Eigen's small fixed-size operations always inlined: left to g++'s inliner they go out of line
+# wherever a translation unit's inlining budget runs out, and which hot loop that hits shifts
+# with unrelated edits (the force pass 162 -> 273 ns per particle-step from a prefetch added to
+# another stage).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_definitions(sphimpact_core PUBLIC "EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
+endif()
 
 if(SPHIMPACT_BUILD_PYTHON)
   find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
