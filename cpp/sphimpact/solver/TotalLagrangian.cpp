@@ -40,6 +40,7 @@
 // symmetric). Where A_i is singular (too few neighbours) the particle keeps V0_j B0_i^T grad_0 W_ij.
 #include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <type_traits>
@@ -697,6 +698,47 @@ void Simulation<Dim>::tl_fused_advance(double dt) {
   double smax = 0.0, amax = 0.0, over = 0.0;
   bool finite = true;
   double rates_time = 0.0, forces_time = 0.0;
+  // The rate stage's inputs come from memory, about 30 arrays of one component each: more
+  // sequential streams than the L2 prefetcher follows (it tracks 32). So the stage prefetches
+  // them itself, kRateAhead particles ahead (one line of each every 8 particles), with the
+  // neighbour rows and owned pair records of that particle (the omega of lower entries lies behind,
+  // in pairs read for other rows). Plate H/dx = 100: rates 143-145 against 153-155 ns per
+  // particle-step, the step 321-326 against 334-337. A hint only: the results are unchanged.
+  constexpr std::size_t kRateAhead = 64;
+  std::array<const double*, 64> streams{};  // 3D: 51
+  std::size_t n_streams = 0;
+  auto add_stream = [&](const std::vector<double>& f, int comps) {
+    for (int c = 0; c < comps; ++c) streams[n_streams++] = f.data() + static_cast<std::size_t>(c) * N;
+  };
+  add_stream(p_.correction, Dim * Dim);
+  add_stream(p_.deformation_gradient, Dim * Dim);
+  add_stream(p_.velocity_gradient, Dim * Dim);
+  add_stream(tau_B_, Dim * Dim);
+  add_stream(p_.deviatoric_stress, Dim == 2 ? 4 : 6);
+  for (const std::vector<double>* f : {&p_.density, &p_.thickness_ratio, &p_.internal_energy, &p_.plastic_strain,
+                                       &p_.plastic_work, &p_.pressure, &p_.sound_speed, &p_.flow_stress,
+                                       &p_.plastic_strain_rate})
+    add_stream(*f, 1);
+  auto prefetch_rate_inputs = [&](std::size_t i) SPHIMPACT_INLINE {
+    if (i + 2 * kRateAhead >= N) return;
+    const std::size_t k = i + kRateAhead;
+    if ((i & 7) == 0) {
+      for (std::size_t s = 0; s < n_streams; ++s) __builtin_prefetch(streams[s] + k, 1, 3);
+      __builtin_prefetch(ref_list_.offset.data() + k + kRateAhead, 0, 3);  // read below, a stretch later
+      __builtin_prefetch(ref_split_.data() + k + kRateAhead, 0, 3);
+    }
+    const std::size_t qi = ref_list_.offset[i], qk = ref_list_.offset[k];
+    const char* index = reinterpret_cast<const char*>(ref_list_.index.data() + qk);
+    const char* pairs = reinterpret_cast<const char*>(ref_entry_pair_.data() + qk);
+    for (int l = 0; l < 2; ++l) {  // a row's ~20 four-byte entries: two lines
+      __builtin_prefetch(index + 64 * l, 0, 3);
+      __builtin_prefetch(pairs + 64 * l, 0, 3);
+    }
+    // k's owned records follow i's by about half the entries between them (owned = higher half).
+    const std::size_t u = ref_entry_pair_[ref_split_[i]] + (qk - qi) / 2;
+    const char* rec = reinterpret_cast<const char*>(pair_ref_.data() + u * ref_record_);
+    for (int l = 0; l < 5; ++l) __builtin_prefetch(rec + 64 * l, 0, 3);
+  };
   with_kernel<Dim>(opt_.kernel, [&](auto kernel) {
     tl_with_gradient([&](const auto& gradient) {
       material_pass(dt, gradient, [&](const Body&, const auto& point) {
@@ -717,7 +759,10 @@ void Simulation<Dim>::tl_fused_advance(double dt) {
             };
             auto rate = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
               clocked(rates_time, [&] {
-                for (std::size_t i = i0; i < i1; ++i) point(i);
+                for (std::size_t i = i0; i < i1; ++i) {
+                  prefetch_rate_inputs(i);
+                  point(i);
+                }
               });
             };
             auto own = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
