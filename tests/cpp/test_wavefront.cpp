@@ -95,43 +95,40 @@ void slow_down(std::size_t slow_thread) {
 }
 
 void run(Chain& c, std::size_t threads, std::size_t slow_thread) {
-  auto open = [&](std::size_t i0, std::size_t i1) {
+  // A stage over [i0, i1): each particle's work under a ticket of its own.
+  auto over = [&](std::size_t i0, std::size_t i1, const auto& work) {
     slow_down(slow_thread);
-    for (std::size_t i = i0; i < i1; ++i) {
-      const long t = ++c.ticket;
+    for (std::size_t i = i0; i < i1; ++i) work(i, ++c.ticket);
+  };
+  auto mark = [](std::atomic<long>& stamp, std::atomic<int>& count, long t) {
+    stamp = t;
+    ++count;
+  };
+  auto open = [&](std::size_t i0, std::size_t i1) {
+    over(i0, i1, [&](std::size_t i, long t) {
       if (c.last_read[i] != 0) c.fail("opened " + std::to_string(i) + " after it was read");
-      c.opened[i] = t;
-      ++c.opens[i];
-    }
+      mark(c.opened[i], c.opens[i], t);
+    });
   };
   auto rate = [&](std::size_t i0, std::size_t i1) {
-    slow_down(slow_thread);
-    for (std::size_t i = i0; i < i1; ++i) {
-      const long t = ++c.ticket;
+    over(i0, i1, [&](std::size_t i, long t) {
       for (std::size_t j = c.lo(i); j < c.hi(i); ++j) c.read(j, t, false, "rate", i);
-      c.rated[i] = t;
-      ++c.rates[i];
-    }
+      mark(c.rated[i], c.rates[i], t);
+    });
   };
   auto own = [&](std::size_t i0, std::size_t i1) {
-    slow_down(slow_thread);
-    for (std::size_t i = i0; i < i1; ++i) {
-      const long t = ++c.ticket;
+    over(i0, i1, [&](std::size_t i, long t) {
       for (std::size_t j = i + 1; j < c.hi(i); ++j) c.compute_pair(i, j, t, "own");
-    }
+    });
   };
-  auto lower = [&](std::size_t a, std::size_t b) {
-    slow_down(slow_thread);
-    for (std::size_t o = c.lo(a); o < a; ++o) {
-      const long t = ++c.ticket;
+  auto lower = [&](std::size_t a, std::size_t b) {  // owners [a - reach, a), other ends in [a, b)
+    over(c.lo(a), a, [&](std::size_t o, long t) {
       for (std::size_t k = std::max(o + 1, a); k < std::min(c.hi(o), b); ++k) c.compute_pair(o, k, t, "lower");
-    }
+    });
   };
   auto gather = [&](std::size_t i0, std::size_t i1) {
-    slow_down(slow_thread);
     const auto& ring = c.rings[thread_index()];
-    for (std::size_t i = i0; i < i1; ++i) {
-      const long t = ++c.ticket;
+    over(i0, i1, [&](std::size_t i, long t) {
       for (std::size_t j = c.lo(i); j < c.hi(i); ++j) {
         if (j == i) continue;
         const std::size_t u = j < i ? c.pair(j, i) : c.pair(i, j);
@@ -139,18 +136,14 @@ void run(Chain& c, std::size_t threads, std::size_t slow_thread) {
           c.fail("gather of " + std::to_string(i) + " missed pair with " + std::to_string(j));
         c.read_position(j, "gather", i);
       }
-      c.gathered[i] = t;
-      ++c.gathers[i];
-    }
+      mark(c.gathered[i], c.gathers[i], t);
+    });
   };
   auto close = [&](std::size_t i0, std::size_t i1) {
-    slow_down(slow_thread);
-    for (std::size_t i = i0; i < i1; ++i) {
-      const long t = ++c.ticket;
+    over(i0, i1, [&](std::size_t i, long t) {
       if (c.gathered[i] == 0) c.fail("closed " + std::to_string(i) + " before its gather");
-      c.closed[i] = t;
-      ++c.closes[i];
-    }
+      mark(c.closed[i], c.closes[i], t);
+    });
   };
 #pragma omp parallel num_threads(static_cast<int>(threads))
   wavefront_step(c.n, c.reach, c.block, open, rate, own, lower, gather, close);
