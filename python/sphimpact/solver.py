@@ -236,7 +236,8 @@ class Simulation:
         total-Lagrangian reference list), rates (per particle the velocity gradient, i.e. pass 1 or F
         and L, fused with the stress update, EOS and plasticity), forces (pass 2 and contact) and total
         (whole steps; the rest is integration and bookkeeping). Measured with a steady clock, a few
-        reads a step."""
+        reads a step; in a fused step (``fused_step``) rates and forces are the first thread's time
+        in those stages, so the rest then includes its waits at the step's barriers."""
         return self._core.timings()
 
     def reset_timings(self) -> None:
