@@ -325,6 +325,8 @@ def test_set_field_shape_is_checked(rubber):
     (dict(spacing=-1.0), "spacing"), (dict(spacing=0.01, cfl=2.0), "cfl"),
     (dict(spacing=0.01, kernel="gauss"), "kernel"), (dict(spacing=0.01, plane="membrane"), "plane"),
     (dict(spacing=0.01, h_factor=10.0), "h_factor"), (dict(spacing=0.01, colour=1), "colour"),
+    (dict(spacing=0.01, fused_step="yes"), "fused_step"), (dict(spacing=0.01, reorder=2), "reorder"),
+    (dict(spacing=0.01, cfl="fast"), "cfl"),
 ])
 def test_bad_options_name_the_parameter(options, name):
     with pytest.raises(ValueError, match=name):

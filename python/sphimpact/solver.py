@@ -33,6 +33,19 @@ _OPTION_NAMES = ("plane", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "a
                  "reorder", "fused_step")
 
 
+def _set_option(opts, key: str, value) -> None:
+    """One option, its type checked with a one-line error naming it (pybind11's own TypeError
+    lists signatures; a bool option would silently take any number)."""
+    default = getattr(opts, key)
+    kind = {bool: "True or False", int: "an integer", float: "a number", str: "a string"}.get(type(default))
+    if isinstance(default, bool) and not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{key} must be {kind}, got {value!r}")
+    try:
+        setattr(opts, key, value)
+    except TypeError:
+        raise ValueError(f"{key} must be {kind or type(default).__name__}, got {value!r}") from None
+
+
 def set_num_threads(n: int) -> None:
     """Number of OpenMP threads of the core (results are bit-identical for any number)."""
     if not isinstance(n, int) or n < 1:
@@ -105,7 +118,7 @@ class Simulation:
             raise ValueError("spacing (the particle spacing dx, m) is required")
         opts = _core.SolverOptions()
         for key, value in options.items():
-            setattr(opts, key, value)
+            _set_option(opts, key, value)
         opts.validate()
         self.dim = dim
         self._core = (_core.Simulation2D if dim == 2 else _core.Simulation3D)(opts)
