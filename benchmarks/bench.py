@@ -158,7 +158,7 @@ def spread_worker(names: list[str], reps: int, steps: int | None) -> dict:
             w0 = time.perf_counter()
             sim.step(k)
             rates[name].append(sim.n_particles * k / (time.perf_counter() - w0))
-    return {name: r for name, r in rates.items()}
+    return rates
 
 
 def interleaved_spread(names: list[str], reps: int, steps: int | None) -> dict:

@@ -127,6 +127,7 @@ class Simulation {
   void tl_setup();
   void tl_ring_setup(std::size_t pairs);
   void tl_evaluate(double dt);
+  void tl_hourglass_work(const std::vector<double>& half_step_velocity, double dt);  // into hg_work_
   void tl_rates(double dt);
   template <class Then> void tl_with_gradient(const Then& then);  // then(gradient): tl_rates' gather of F
   template <class K> void tl_forces(const K& kernel, double dt);

@@ -679,9 +679,14 @@ void Simulation<Dim>::tl_evaluate(double dt) {
   if (!tl_ready_) tl_setup();
   tl_rates(dt);  // gradients are stored per pair: no kernel evaluation here
   with_kernel<Dim>(opt_.kernel, [&](auto k) { tl_forces(k, dt); });
-  // Work of the hourglass forces, trapezoidal in the force with the half-step velocity (as for
-  // the artificial stress of the UL solver).
-  if (dt > 0.0) hg_work_ += trapezoid_work<Dim>(p_.velocity, hg_force_old_, hg_force_, p_.n, dt);
+  tl_hourglass_work(p_.velocity, dt);
+}
+
+// Work of the hourglass forces, trapezoidal in the force with the half-step velocity (as for the
+// artificial stress of the UL solver); serial, so thread-independent.
+template <int Dim>
+void Simulation<Dim>::tl_hourglass_work(const std::vector<double>& half_step_velocity, double dt) {
+  if (dt > 0.0) hg_work_ += trapezoid_work<Dim>(half_step_velocity, hg_force_old_, hg_force_, p_.n, dt);
   hg_force_old_ = hg_force_;
 }
 
@@ -796,9 +801,7 @@ void Simulation<Dim>::tl_fused_advance(double dt) {
   });
   times_.rates += rates_time;
   times_.forces += forces_time;
-  // As tl_evaluate: the hourglass work with the half-step velocity (serial, thread-independent).
-  hg_work_ += trapezoid_work<Dim>(hg_velocity_, hg_force_old_, hg_force_, N, dt);
-  hg_force_old_ = hg_force_;
+  tl_hourglass_work(hg_velocity_, dt);  // the velocity the gathers saw, before the closing kick
   motion_ = MotionStats{smax, amax, over, finite};
   ++n_fused_steps_;
 }
