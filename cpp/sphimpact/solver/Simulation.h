@@ -127,7 +127,7 @@ class Simulation {
   void tl_setup();
   void tl_ring_setup(std::size_t pairs);
   void tl_evaluate(double dt);
-  void tl_hourglass_work(const std::vector<double>& half_step_velocity, double dt);  // into hg_work_
+  void tl_hourglass_work(double dt);  // hg_power_ summed into hg_work_
   void tl_rates(double dt);
   template <class Then> void tl_with_gradient(const Then& then);  // then(gradient): tl_rates' gather of F
   template <class K> void tl_forces(const K& kernel, double dt);
@@ -302,8 +302,10 @@ class Simulation {
   // the scalar records, (omega_ji, f) with order 2's. Empty otherwise.
   std::vector<double> lower_ref_;
   std::vector<std::size_t> ref_lower_begin_;
-  std::vector<double> hg_force_, hg_force_old_;  // per particle Dim: hourglass force now / before
-  std::vector<double> hg_velocity_;  // tl_fused_advance: per particle Dim, the half-step v of the hourglass work
+  // Per particle: the hourglass force of the last evaluation (Dim), and v . (f_hg^n + f_hg^{n+1})
+  // with the half-step v, the integrand of the step's trapezoidal hourglass work, both written by
+  // the force pass's gather (which reads the old force just before replacing it).
+  std::vector<double> hg_force_, hg_power_;
   // hourglass_yield: per pair the slipped part of its hourglass strain (empty without plastic bodies)
   std::vector<double> hg_slip_;
   double hg_work_ = 0.0;

@@ -106,7 +106,7 @@ void Simulation<Dim>::tl_setup() {
   for (const Body& b : bodies_) plastic = plastic || b.material.strength.plastic();
   hg_slip_.assign(opt_.hourglass_yield && opt_.hourglass_alpha > 0.0 && plastic ? U : 0, 0.0);
   hg_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
-  hg_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+  hg_power_.assign(N, 0.0);
   const double h = opt_.h();
   with_kernel<Dim>(opt_.kernel, [&](auto kernel) {
 #pragma omp parallel for schedule(static)
@@ -583,11 +583,14 @@ void Simulation<Dim>::tl_with_pair_stages(const K& kernel, double dt, const Then
     gather(ref_list_.offset[i], ref_split_[i], -1.0);  // pairs owned by lower neighbours: minus their force
     gather(ref_split_[i], ref_list_.offset[i + 1], 1.0);
     const double inertia = p_.mass[i] + p_.added_mass[i];
+    double hg_power = 0.0;  // v is still the half-step velocity: the closing kick comes after
     for (int a = 0; a < Dim; ++a) {
       p_.force[a * N + i] = F(a);
       p_.acceleration[a * N + i] = F(a) / inertia;
+      hg_power += p_.velocity[a * N + i] * (hg_force_[a * N + i] + Fh(a));
       hg_force_[a * N + i] = Fh(a);
     }
+    hg_power_[i] = hg_power;
     if (dt > 0.0) {
       p_.internal_energy[i] += dt * visc;
       p_.viscous_heat[i] += dt * visc;
@@ -679,15 +682,19 @@ void Simulation<Dim>::tl_evaluate(double dt) {
   if (!tl_ready_) tl_setup();
   tl_rates(dt);  // gradients are stored per pair: no kernel evaluation here
   with_kernel<Dim>(opt_.kernel, [&](auto k) { tl_forces(k, dt); });
-  tl_hourglass_work(p_.velocity, dt);
+  tl_hourglass_work(dt);
 }
 
 // Work of the hourglass forces, trapezoidal in the force with the half-step velocity (as for the
-// artificial stress of the UL solver); serial, so thread-independent.
+// artificial stress of the UL solver): the gathers' per-particle integrands summed in index
+// order, serially, so thread-independent. (Summing three Dim-component arrays here and copying
+// the force to an old one was a serial stretch of the step that two threads could not share.)
 template <int Dim>
-void Simulation<Dim>::tl_hourglass_work(const std::vector<double>& half_step_velocity, double dt) {
-  if (dt > 0.0) hg_work_ += trapezoid_work<Dim>(half_step_velocity, hg_force_old_, hg_force_, p_.n, dt);
-  hg_force_old_ = hg_force_;
+void Simulation<Dim>::tl_hourglass_work(double dt) {
+  if (!(dt > 0.0)) return;
+  double w = 0.0;
+  for (const double p : hg_power_) w += p;
+  hg_work_ += 0.5 * dt * w;
 }
 
 // One whole step of a single elastic body in ring mode (tl_fusable) as one wavefront over memory
@@ -699,7 +706,6 @@ void Simulation<Dim>::tl_fused_advance(double dt) {
   const std::size_t N = p_.n;
   const double half = 0.5 * dt, limit = opt_.speed_limit;
   tl_reserve_rings();
-  hg_velocity_.resize(static_cast<std::size_t>(Dim) * N);
   double smax = 0.0, amax = 0.0, over = 0.0;
   bool finite = true;
   double rates_time = 0.0, forces_time = 0.0;
@@ -780,10 +786,7 @@ void Simulation<Dim>::tl_fused_advance(double dt) {
             };
             auto gather = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
               clocked(forces_time, [&] {
-                for (std::size_t i = i0; i < i1; ++i) {
-                  gather_pairs(i, ring, mask);
-                  for (int a = 0; a < Dim; ++a) hg_velocity_[a * N + i] = p_.velocity[a * N + i];
-                }
+                for (std::size_t i = i0; i < i1; ++i) gather_pairs(i, ring, mask);
               });
             };
             auto close = [&](std::size_t i0, std::size_t i1) SPHIMPACT_NOINLINE {
@@ -801,7 +804,7 @@ void Simulation<Dim>::tl_fused_advance(double dt) {
   });
   times_.rates += rates_time;
   times_.forces += forces_time;
-  tl_hourglass_work(hg_velocity_, dt);  // the velocity the gathers saw, before the closing kick
+  tl_hourglass_work(dt);
   motion_ = MotionStats{smax, amax, over, finite};
   ++n_fused_steps_;
 }
