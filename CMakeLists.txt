@@ -75,6 +75,7 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_strength.cpp
     tests/cpp/test_contact.cpp
     tests/cpp/test_solver.cpp
+    tests/cpp/test_thread_range.cpp
     tests/cpp/test_wavefront.cpp
     tests/cpp/test_beam.cpp)
   target_link_libraries(sphimpact_cpp_tests PRIVATE sphimpact_core GTest::gtest_main)

@@ -9,6 +9,7 @@
 
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/Simulation.h"
+#include "sphimpact/solver/ThreadRange.h"
 
 namespace sphimpact {
 
@@ -113,21 +114,23 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
 template <int Dim>
 template <class Gradient>
 std::size_t Simulation<Dim>::update_materials(double dt, const Gradient& gradient) {
-  return material_pass(dt, gradient, [](const Body& body, const auto& point) {
-    const std::int64_t b0 = static_cast<std::int64_t>(body.begin), b1 = static_cast<std::int64_t>(body.end);
+  detail::StealingLoop& loop = particle_loop_;
+  return material_pass(dt, gradient, [&loop](const Body& body, const auto& point) {
     std::size_t fallbacks = 0;
-    // Each particle's update is independent, so the schedule cannot change the results. Elastic
-    // bodies: static, so each thread keeps its particles (and their cache lines) step after step.
-    // Plastic bodies: dynamic chunks, because plastic particles (a hinge, the zone under a striker)
-    // cost several times an elastic one (return mapping, plane-stress iteration) and cluster in
-    // space, hence in storage (measured on the parkes case, 2 threads: 1.75x against 1.5x static).
-    if (body.material.strength.plastic()) {
-#pragma omp parallel for schedule(dynamic, 64) reduction(+ : fallbacks)
-      for (std::int64_t ii = b0; ii < b1; ++ii) fallbacks += point(static_cast<std::size_t>(ii));
-    } else {
-#pragma omp parallel for schedule(static) reduction(+ : fallbacks)
-      for (std::int64_t ii = b0; ii < b1; ++ii) fallbacks += point(static_cast<std::size_t>(ii));
-    }
+    // Each particle's update is independent, so the schedule cannot change the results. Shared
+    // out with stealing (ThreadRange.h): each thread keeps mostly its particles (and their cache
+    // lines) step after step, and takes over the rest of another's share when it finishes first:
+    // plastic particles (a hinge, the zone under a striker) cost several times an elastic one
+    // (return mapping, plane-stress iteration) and cluster in space, hence in storage (the parkes
+    // case on 2 threads ran 1.5x static, 1.75x with dynamic chunks), and on a shared machine one
+    // core is often slower than the other for a while. The parkes case on 2 threads, best of 12
+    // stretches in 3 interleaved runs: 203-219 ns per particle-step against 216-229 with dynamic
+    // chunks of 64.
+    loop.reset(body.begin, body.end, detail::max_threads());
+#pragma omp parallel reduction(+ : fallbacks)
+    loop.run(kStealChunk, [&](std::size_t i0, std::size_t i1) {
+      for (std::size_t i = i0; i < i1; ++i) fallbacks += point(i);
+    });
     return fallbacks;
   });
 }

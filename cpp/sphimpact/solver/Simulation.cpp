@@ -1,6 +1,7 @@
 #include "sphimpact/solver/Simulation.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
+#include "sphimpact/solver/ThreadRange.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -287,7 +288,6 @@ template <int Dim>
 template <class K>
 void Simulation<Dim>::forces(const K& kernel, double dt) {
   const std::size_t N = p_.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
   const double h = opt_.h();
   const double rs2 = std::pow(K::support() * h, 2);
   const double eta2 = opt_.av_eta * opt_.av_eta * h * h;
@@ -296,54 +296,56 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
   const double inv_wdx = 1.0 / kernel.W(opt_.spacing, h);
   const double nexp = opt_.as_exponent;
   PhaseTimer timer(times_.forces);
-
-#pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
-    const Vec<Dim> vi = load_vec<Dim>(p_.velocity, N, i);
-    const Mat<Dim> Pi = load_mat<Dim>(tau_B_, N, i);
-    const Mat<Dim> Ri = load_mat<Dim>(art_stress_, N, i);
-    const double Vi = volume_[i];
-    const double rhoi = p_.density[i], ci = p_.sound_speed[i];
-    Vec<Dim> Fstress = Vec<Dim>::Zero(), Fvisc = Vec<Dim>::Zero(), Fart = Vec<Dim>::Zero();
-    double visc = 0.0;
-    for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
-      const std::size_t j = list_.index[q];
-      const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
-      const double r2 = xij.squaredNorm();
-      if (r2 >= rs2 || r2 == 0.0) continue;
-      const double r = std::sqrt(r2);
-      const double f = pair_f_[q];
-      const Vec<Dim> gradW = (f * kernel.dW(r, h) / r) * xij;  // f_ij grad_i W_ij
-      const double Vj = volume_[j];
-      Fstress.noalias() += Vj * ((Pi + load_mat<Dim>(tau_B_, N, j)) * gradW);
-      // Monaghan artificial viscosity, acting only between approaching particles.
-      const Vec<Dim> vij = vi - load_vec<Dim>(p_.velocity, N, j);
-      const double PI = monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p_.sound_speed[j], rhoi,
-                                           p_.density[j]);
-      const double mj = p_.mass[j];
-      Fvisc.noalias() -= (mj * PI) * gradW;
-      visc += 0.5 * mj * PI * vij.dot(gradW);
-      if (art) {
-        const double w = kernel.W(r, h) * inv_wdx;
-        const double phi = nexp == 4.0 ? (w * w) * (w * w) : std::pow(w, nexp);  // 4: the usual n, no libm pow
-        Fart.noalias() += (mj * phi) * ((Ri + load_mat<Dim>(art_stress_, N, j)) * gradW);
+  // Each particle gathers its own force: shared out with stealing (ThreadRange.h).
+  particle_loop_.reset(0, N, max_threads());
+#pragma omp parallel
+  particle_loop_.run(kStealChunk, [&](std::size_t i0, std::size_t i1) {
+    for (std::size_t i = i0; i < i1; ++i) {
+      const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
+      const Vec<Dim> vi = load_vec<Dim>(p_.velocity, N, i);
+      const Mat<Dim> Pi = load_mat<Dim>(tau_B_, N, i);
+      const Mat<Dim> Ri = load_mat<Dim>(art_stress_, N, i);
+      const double Vi = volume_[i];
+      const double rhoi = p_.density[i], ci = p_.sound_speed[i];
+      Vec<Dim> Fstress = Vec<Dim>::Zero(), Fvisc = Vec<Dim>::Zero(), Fart = Vec<Dim>::Zero();
+      double visc = 0.0;
+      for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
+        const std::size_t j = list_.index[q];
+        const Vec<Dim> xij = xi - load_vec<Dim>(p_.position, N, j);
+        const double r2 = xij.squaredNorm();
+        if (r2 >= rs2 || r2 == 0.0) continue;
+        const double r = std::sqrt(r2);
+        const double f = pair_f_[q];
+        const Vec<Dim> gradW = (f * kernel.dW(r, h) / r) * xij;  // f_ij grad_i W_ij
+        const double Vj = volume_[j];
+        Fstress.noalias() += Vj * ((Pi + load_mat<Dim>(tau_B_, N, j)) * gradW);
+        // Monaghan artificial viscosity, acting only between approaching particles.
+        const Vec<Dim> vij = vi - load_vec<Dim>(p_.velocity, N, j);
+        const double PI = monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p_.sound_speed[j], rhoi,
+                                             p_.density[j]);
+        const double mj = p_.mass[j];
+        Fvisc.noalias() -= (mj * PI) * gradW;
+        visc += 0.5 * mj * PI * vij.dot(gradW);
+        if (art) {
+          const double w = kernel.W(r, h) * inv_wdx;
+          const double phi = nexp == 4.0 ? (w * w) * (w * w) : std::pow(w, nexp);  // 4: the usual n, no libm pow
+          Fart.noalias() += (mj * phi) * ((Ri + load_mat<Dim>(art_stress_, N, j)) * gradW);
+        }
+      }
+      const double mi = p_.mass[i];
+      const Vec<Dim> F = Vi * Fstress + mi * (Fvisc + Fart);
+      const double inertia = mi + p_.added_mass[i];  // a lumped mass rides on the particle
+      for (int a = 0; a < Dim; ++a) {
+        p_.force[a * N + i] = F(a);
+        p_.acceleration[a * N + i] = F(a) / inertia;
+        art_force_[a * N + i] = mi * Fart(a);
+      }
+      if (dt > 0.0) {
+        p_.internal_energy[i] += dt * visc;
+        p_.viscous_heat[i] += dt * visc;
       }
     }
-    const double mi = p_.mass[i];
-    const Vec<Dim> F = Vi * Fstress + mi * (Fvisc + Fart);
-    const double inertia = mi + p_.added_mass[i];  // a lumped mass rides on the particle
-    for (int a = 0; a < Dim; ++a) {
-      p_.force[a * N + i] = F(a);
-      p_.acceleration[a * N + i] = F(a) / inertia;
-      art_force_[a * N + i] = mi * Fart(a);
-    }
-    if (dt > 0.0) {
-      p_.internal_energy[i] += dt * visc;
-      p_.viscous_heat[i] += dt * visc;
-    }
-  }
+  });
 }
 
 template <int Dim>

@@ -33,6 +33,7 @@
 #include "sphimpact/particles/ParticleStore.h"
 #include "sphimpact/solver/Options.h"
 #include "sphimpact/solver/PhaseTimes.h"
+#include "sphimpact/solver/ThreadRange.h"
 
 namespace sphimpact {
 
@@ -277,6 +278,10 @@ class Simulation {
   // have gathered it.
   static constexpr std::size_t kRingBytes = std::size_t{1} << 20;
   static constexpr std::size_t kForceBlock = 256;  // particles per block of the blocked force pass
+  // Particles per claim of the stealing loops (ThreadRange.h): a few microseconds of work, so that
+  // the claims' atomic additions cost nothing and the last one leaves little to wait for.
+  static constexpr std::size_t kStealChunk = 16;
+  detail::StealingLoop particle_loop_;  // its cursors (scratch, reset by each pass that uses it)
   // The sweep order (reorder_particles) is taken up to this reach: the data of that many particles,
   // about 1 kB each in 2D (3 kB in 3D) with their pair records, stays well within a 2 MiB L2.
   static constexpr std::size_t kSweepReach = Dim == 2 ? 1024 : 384;
