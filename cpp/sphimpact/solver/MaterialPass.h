@@ -33,6 +33,7 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
   const std::size_t N = p_.n;
   const int dim = Dim;
   const bool tl = total_lagrangian();
+  const bool identity_correction = tl && opt_.gradient_order == 2;  // tl_quadratic_weights
   std::size_t fallbacks = 0;
   for (const Body& body : bodies_) {
     with_eos(body.material, [&](const auto& eos) {
@@ -76,15 +77,20 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
           p_.plastic_work[i] = mp.plastic_work;
           p_.plastic_strain_rate[i] = mp.plastic_strain_rate;
         }
-        const M B = load_mat<Dim>(p_.correction, N, i);
         if (tl) {
           // First Piola-Kirchhoff stress times the reference correction: J tau F^-T B0. An inverted
           // or collapsed neighbourhood carries none (the finite-state check reports a blow-up).
+          // Order 2 folds B0 into its weights and stores B0 = I: neither read nor multiplied.
           const M F = load_mat<Dim>(p_.deformation_gradient, N, i);
           const double J = F.determinant();
-          store_mat<Dim>(tau_B_, N, i, (std::isfinite(J) && J > 1e-12) ? M(J * tau * F.inverse().transpose() * B)
-                                                                       : M(M::Zero()));
+          const bool ok = std::isfinite(J) && J > 1e-12;
+          if (identity_correction)
+            store_mat<Dim>(tau_B_, N, i, ok ? M(J * tau * F.inverse().transpose()) : M(M::Zero()));
+          else
+            store_mat<Dim>(tau_B_, N, i, ok ? M(J * tau * F.inverse().transpose() * load_mat<Dim>(p_.correction, N, i))
+                                            : M(M::Zero()));
         } else {
+          const M B = load_mat<Dim>(p_.correction, N, i);
           store_mat<Dim>(tau_B_, N, i, tau * B);
           // Artificial stress (Gray, Monaghan & Swift 2001): R = -eps sum_a max(sigma_a, 0)/rho^2 n_a n_a^T.
           M R = M::Zero();
