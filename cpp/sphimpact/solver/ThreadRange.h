@@ -3,6 +3,7 @@
 // thread t of T gets [n t / T, n (t + 1) / T), the split of schedule(static) for equal items. For
 // passes that sequence work within a thread's range themselves (blocked loops) instead of an
 // `omp for`. Outside a parallel region, or built without OpenMP, the one thread gets [0, n).
+// And StealingLoop: the same shares, with what a thread leaves unstarted taken over by the others.
 #include <algorithm>
 #include <atomic>
 #include <cstddef>
