@@ -33,7 +33,7 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
   const std::size_t N = p_.n;
   const int dim = Dim;
   const bool tl = total_lagrangian();
-  const bool identity_correction = tl && opt_.gradient_order == 2;  // tl_quadratic_weights
+  const bool identity_correction = tl_identity_correction();
   std::size_t fallbacks = 0;
   for (const Body& body : bodies_) {
     with_eos(body.material, [&](const auto& eos) {
@@ -80,7 +80,6 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
         if (tl) {
           // First Piola-Kirchhoff stress times the reference correction: J tau F^-T B0. An inverted
           // or collapsed neighbourhood carries none (the finite-state check reports a blow-up).
-          // Order 2 folds B0 into its weights and stores B0 = I: neither read nor multiplied.
           const M F = load_mat<Dim>(p_.deformation_gradient, N, i);
           const double J = F.determinant();
           const bool ok = std::isfinite(J) && J > 1e-12;

@@ -217,10 +217,14 @@ class Simulation {
   // Whether advance(dt) may run as tl_fused_advance: a single elastic total-Lagrangian body in ring
   // mode (every pair within ref_reach_ in index), nothing summed over other bodies or prescribed
   // particles, and a real step.
+  // (An elastic single body also has no hourglass slips, which plastic bodies alone keep.)
   bool tl_fusable(double dt) const {
     return opt_.fused_step && !keeps_current_list() && tl_ready_ && list_valid_ && ring_size_ > 0 && !has_prescribed_ && dt > 0.0 &&
-           hg_slip_.empty() && !bodies_.front().material.strength.plastic();
+           !bodies_.front().material.strength.plastic();
   }
+  // gradient_order 2 folds B0 into its weights and stores B0 = I (tl_quadratic_weights): the
+  // material pass neither reads nor multiplies it, and the fused step does not prefetch it.
+  bool tl_identity_correction() const { return total_lagrangian() && opt_.gradient_order == 2; }
   void tl_fused_advance(double dt);
   MotionStats motion_;
   bool motion_valid_ = false;

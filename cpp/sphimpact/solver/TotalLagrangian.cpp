@@ -721,7 +721,7 @@ void Simulation<Dim>::tl_fused_advance(double dt) {
   auto add_stream = [&](const std::vector<double>& f, int comps) {
     for (int c = 0; c < comps; ++c) streams[n_streams++] = f.data() + static_cast<std::size_t>(c) * N;
   };
-  if (opt_.gradient_order != 2) add_stream(p_.correction, Dim * Dim);  // order 2 reads none
+  if (!tl_identity_correction()) add_stream(p_.correction, Dim * Dim);
   add_stream(p_.deformation_gradient, Dim * Dim);
   add_stream(p_.velocity_gradient, Dim * Dim);
   add_stream(tau_B_, Dim * Dim);
