@@ -455,14 +455,17 @@ def test_reorder_off_keeps_the_creation_order(rubber):
 
 def test_timings_account_for_the_steps(rubber):
     sim = si.Simulation(dim=2, spacing=0.01)
-    block(sim, rubber, n=20, jitter=0.1, seed=8)
+    rng = np.random.default_rng(8)
+    block(sim, rubber, n=20, jitter=0.1, velocity=lambda x: 3.0 * rng.standard_normal(x.shape))
     sim.step(2)
     sim.reset_timings()
+    rebuilds = sim.rebuild_count
     sim.step(40)
+    assert sim.rebuild_count > rebuilds  # random velocities of 3 m/s outrun the skin within 40 steps
     t = sim.timings()
     phases = ("neighbour_search", "rates", "forces")
     assert set(t) == set(phases) | {"total"}
-    assert all(t[k] > 0.0 for k in phases)  # random velocities: the list is rebuilt within 40 steps
+    assert all(t[k] > 0.0 for k in phases)
     assert sum(t[k] for k in phases) <= t["total"]
     sim.reset_timings()
     assert all(v == 0.0 for v in sim.timings().values())

@@ -245,8 +245,8 @@ class Simulation:
 
     def timings(self) -> dict:
         """Wall time, s, spent in each phase of the steps taken since the start or the last
-        ``reset_timings()``: neighbour_search (cell lists, displacement checks, re-sorting, the
-        total-Lagrangian reference list), rates (per particle the velocity gradient, i.e. pass 1 or F
+        ``reset_timings()``: neighbour_search (cell lists, re-sorting, the total-Lagrangian
+        reference list; the skin's displacement check runs within the opening kick), rates (per particle the velocity gradient, i.e. pass 1 or F
         and L, fused with the stress update, EOS and plasticity), forces (pass 2 and contact) and total
         (whole steps; the rest is integration and bookkeeping). Measured with a steady clock, a few
         reads a step; in a fused step (``fused_step``) rates and forces are the first thread's time

@@ -108,6 +108,7 @@ void Simulation<Dim>::reorder_particles() {
   // recomputed before it is read.
   std::vector<double> tmp;
   if (!art_force_old_.empty()) p_.permute_field(art_force_old_, Dim, order, tmp);
+  if (!volume_.empty()) p_.permute_field(volume_, 1, order, tmp);  // stored by the opening kick before the rebuild
   p_.permute_field(prescribed_power_, 1, order, tmp);
   list_valid_ = false;  // the lists hold indices
   ++n_reorders_;
@@ -142,25 +143,20 @@ template <int Dim>
 void Simulation<Dim>::maybe_rebuild() {
   if (!list_valid_) { rebuild_neighbours(); return; }
   if (!keeps_current_list()) return;
-  bool rebuild = false;
+  double max2 = 0.0;
   {
     PhaseTimer timer(times_.neighbour_search);  // the displacement check is part of the search's cost
-  const double radius = support_radius();
-  const double half_skin = 0.5 * opt_.skin_factor * radius;
-  const std::int64_t N = static_cast<std::int64_t>(p_.n);
-  double max2 = 0.0;
+    const std::int64_t N = static_cast<std::int64_t>(p_.n);
 #pragma omp parallel for schedule(static) reduction(max : max2)
-  for (std::int64_t i = 0; i < N; ++i) {
-    double d2 = 0.0;
-    for (int a = 0; a < Dim; ++a) {
-      const double d = p_.position[a * N + i] - x_at_build_[a * N + i];
-      d2 += d * d;
-    }
-    max2 = std::max(max2, d2);
+    for (std::int64_t i = 0; i < N; ++i) max2 = std::max(max2, displacement2(static_cast<std::size_t>(i)));
   }
-    rebuild = !(max2 < half_skin * half_skin);
-  }
-  if (rebuild) rebuild_neighbours();
+  rebuild_if_moved(max2);
+}
+
+template <int Dim>
+void Simulation<Dim>::rebuild_if_moved(double max2) {
+  const double half_skin = 0.5 * opt_.skin_factor * support_radius();
+  if (!(max2 < half_skin * half_skin)) rebuild_neighbours();
 }
 
 template <int Dim>
@@ -232,20 +228,18 @@ void Simulation<Dim>::check_finite(const char* where) const {
 // Pass 1, fused with the material update (MaterialPass.h): per particle the kernel-correction
 // matrix, velocity gradient and XSPH term, then density, deviatoric stress, thickness, stress power.
 // With dt = 0 it only refreshes. The gather reads start-of-step data only (positions, velocities,
-// the volumes below), never what the update writes, so gather and update share one loop.
+// the stored volumes), never what the update writes, so gather and update share one loop.
 template <int Dim>
 template <class K>
 void Simulation<Dim>::rates(const K& kernel, double dt) {
   const std::size_t N = p_.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
   const double h = opt_.h();
   const double rs2 = std::pow(K::support() * h, 2);
   const double min_det = std::pow(opt_.correction_threshold, Dim);
   PhaseTimer timer(times_.rates);
-  // The volumes of this step, V = m / rho at its start: pass 2 must use the very same ones, or the
-  // force is no longer the exact transpose of the gradient (momentum and energy would drift).
-#pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) volume_[ii] = p_.mass[ii] / p_.density[ii];
+  // volume_ holds this step's volumes, V = m / rho at its start (stored by the opening kick, or by
+  // refresh): pass 2 must use the very same ones, or the force is no longer the exact transpose of
+  // the gradient (momentum and energy would drift).
 
   auto gradient = [&](std::size_t i) -> std::size_t {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
@@ -439,6 +433,11 @@ void Simulation<Dim>::refresh() {
     reorder_particles();
   }
   maybe_rebuild();
+  if (!total_lagrangian()) {
+    const std::int64_t NN = static_cast<std::int64_t>(p_.n);
+#pragma omp parallel for schedule(static)
+    for (std::int64_t ii = 0; ii < NN; ++ii) store_volume(static_cast<std::size_t>(ii));
+  }
   // Stored tau of the start of the next step must match the state: one dt = 0 evaluation.
   evaluate(0.0);
   motion_valid_ = false;  // new accelerations
@@ -475,10 +474,21 @@ void Simulation<Dim>::advance(double dt) {
   } else {
     const std::int64_t NN = static_cast<std::int64_t>(p_.n);
     const double half = 0.5 * dt;
-    // Opening kick and drift in one loop.
-#pragma omp parallel for schedule(static)
-    for (std::int64_t ii = 0; ii < NN; ++ii) open_point(static_cast<std::size_t>(ii), half, dt);
-    maybe_rebuild();
+    // Opening kick and drift in one loop, which on the way stores the step's volumes (updated-
+    // Lagrangian: density is not changed before the material pass) and measures the skin check's
+    // largest displacement: one thread-team start and one pass over memory for the three.
+    const bool volumes = !total_lagrangian();
+    const bool check = list_valid_ && keeps_current_list();
+    double max2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max2)
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      open_point(i, half, dt);
+      if (volumes) store_volume(i);
+      if (check) max2 = std::max(max2, displacement2(i));
+    }
+    if (!list_valid_) rebuild_neighbours();  // (a rebuild's re-sort carries the volumes along)
+    else if (check) rebuild_if_moved(max2);
     evaluate(dt);
     // Closing kick, measuring on the way what the next time step needs (as measure_motion does).
     double smax = 0.0, amax = 0.0, over = 0.0;

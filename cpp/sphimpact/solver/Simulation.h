@@ -171,6 +171,19 @@ class Simulation {
   void advance(double dt);  // one kick-drift-kick step of exactly dt
   double checked_dt();      // stable_dt(), stopping with a diagnosis if it collapsed
   void maybe_rebuild();
+  void rebuild_if_moved(double max2);  // rebuild when the largest squared displacement reaches (skin / 2)^2
+  // Squared distance particle i has moved since the list was built (the skin check's measure).
+  double displacement2(std::size_t i) const {
+    const std::size_t N = p_.n;
+    double d2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      const double d = p_.position[a * N + i] - x_at_build_[a * N + i];
+      d2 += d * d;
+    }
+    return d2;
+  }
+  // Particle i's volume at the start of the step, m / rho (updated-Lagrangian).
+  void store_volume(std::size_t i) { volume_[i] = p_.mass[i] / p_.density[i]; }
   double support_radius() const {  // kernel support, m
     return with_kernel<Dim>(opt_.kernel, [](auto k) { return k.support(); }) * opt_.h();
   }
