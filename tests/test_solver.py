@@ -453,6 +453,31 @@ def test_reorder_off_keeps_the_creation_order(rubber):
     np.testing.assert_array_equal(sim.view("reference_position"), x[perm])
 
 
+def test_a_re_sort_mid_step_carries_the_step_volumes_along(rubber):
+    # Updated-Lagrangian: the opening kick stores the step's volumes m / rho before the skin check,
+    # and a rebuild then re-sorts storage. The volumes must move with their particles: with
+    # particle volumes that differ by up to +-40 %, misplaced ones change that step's rates and
+    # forces (positions off by 5e-4 of the block after 60 steps); summation orders that differ
+    # only round off (below 1e-14 here).
+    rng = np.random.default_rng(5)
+    x = si.lattice.rectangle(0, 0.2, 0, 0.2, 0.01)
+    x = x + 0.1 * 0.01 * rng.uniform(-1, 1, x.shape)
+    vol = 1e-4 * rng.uniform(0.6, 1.4, len(x))
+    v = 3.0 * rng.standard_normal(x.shape)
+
+    def run(reorder):
+        sim = si.Simulation(dim=2, spacing=0.01, reorder=reorder, fixed_dt=2e-5)
+        sim.add_body("block", x, rubber, volumes=vol, velocities=v)
+        sim.step(60)
+        return sim
+
+    moved, kept = run(True), run(False)
+    assert moved.reorder_count > 1 and moved.rebuild_count > 1  # re-sorted mid-run, not only at the start
+    for f in ("position", "velocity", "density"):
+        a, b = moved.get(f), kept.get(f)
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b)), f
+
+
 def test_timings_account_for_the_steps(rubber):
     sim = si.Simulation(dim=2, spacing=0.01)
     rng = np.random.default_rng(8)
