@@ -468,8 +468,13 @@ void Simulation<Dim>::tl_with_pair_stages(const K& kernel, double dt, const Then
   //    ring. A pair met twice (ring mode: the pairs across a thread boundary, by each side) is
   //    computed by the same arithmetic both times; only the owner's side (store_slip) writes
   //    its hourglass slip, which both read before either writes (the barrier below).
+  //    Both stages (this and gather_pairs below) are forced inline into each schedule's loops:
+  //    g++ 12 kept them out of line (24 and 6 copies in the object), one call per particle with
+  //    every captured constant read through the closure. Forced: the force pass on one thread
+  //    138-142 against 144-151 ns per particle-step on PySPH's plate, 137-139 against 150-152 on
+  //    plate H/dx = 10, 158 against 165-171 at H/dx = 100.
   auto owner_pairs_of = [&](auto record_length, auto unit, std::size_t i, std::size_t q0, std::size_t q1,
-                            double* out_base, std::size_t mask, bool store_slip) {
+                            double* out_base, std::size_t mask, bool store_slip) SPHIMPACT_INLINE {
     constexpr std::size_t S = decltype(record_length)::value;  // kScalarRecord or kVectorRecord
     constexpr bool kUnit = decltype(unit)::value;  // every f_ij of row i is 1: none read, none multiplied
     if (q0 == q1) return;
@@ -566,7 +571,7 @@ void Simulation<Dim>::tl_with_pair_stages(const K& kernel, double dt, const Then
       owner_pairs_of(Vector{}, std::false_type{}, i, q0, q1, out_base, mask, store_slip);
   };
   // 2. Particle i gathers its pairs in its own neighbour order.
-  auto gather_pairs = [&](std::size_t i, const double* out_base, std::size_t mask) {
+  auto gather_pairs = [&](std::size_t i, const double* out_base, std::size_t mask) SPHIMPACT_INLINE {
     const Vec<Dim> xi = load_vec<Dim>(p_.position, N, i);
     Vec<Dim> F = Vec<Dim>::Zero(), Fh = Vec<Dim>::Zero();
     double visc = 0.0;
