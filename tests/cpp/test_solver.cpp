@@ -1,5 +1,5 @@
 // Solver invariants: exact linear gradients, momentum conservation, pair factors across rebuilds,
-// bit-identical results for 1 and 2 threads.
+// bit-identical results for 1 and 2 threads, and the fixed-order sum of per-particle terms.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +11,7 @@
 #include <omp.h>
 #endif
 
+#include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/Simulation.h"
 
 using namespace sphimpact;
@@ -319,4 +320,27 @@ TEST(Solver, InstabilityIsDiagnosed) {
   for (double& c : v) c = g(rng);
   sim.add_body("b", x.size() / 2, x.data(), nullptr, v.data(), nullptr, rubber());
   EXPECT_THROW(sim.steps(500), InstabilityError);
+}
+
+// fixed_order_sum (the hourglass work's sum): every element counted once, whatever n mod 8 (exact
+// sums of integers for n = 0..50), and as accurate as a running sum (random signs and magnitudes
+// against a long-double reference).
+TEST(FixedOrderSum, CountsEveryElementOnceAndStaysAccurate) {
+  for (std::size_t n = 0; n <= 50; ++n) {
+    std::vector<double> p(n);
+    for (std::size_t i = 0; i < n; ++i) p[i] = static_cast<double>(i + 1);
+    EXPECT_EQ(detail::fixed_order_sum(p.data(), n), static_cast<double>(n * (n + 1) / 2)) << "n = " << n;
+  }
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-20, 20);
+  std::vector<double> p(1001);
+  long double exact = 0.0L, magnitude = 0.0L;
+  for (double& v : p) {
+    v = std::ldexp(mantissa(rng), exponent(rng));
+    exact += v;
+    magnitude += std::fabs(v);
+  }
+  EXPECT_LE(std::fabs(static_cast<long double>(detail::fixed_order_sum(p.data(), p.size())) - exact),
+            1e-13L * magnitude);
 }

@@ -81,6 +81,21 @@ inline double monaghan_viscosity(double vx, double r2, double h, double eta2_h2,
   return hv * (beta * hv - alpha * cbar * d) / (d * d * rhobar);
 }
 
+/// Sum of p[0..n) in a fixed order whatever the thread count: element i into partial sum i mod 8,
+/// the eight combined pairwise. One running sum waits out an add's latency per element; eight
+/// independent ones let the adds overlap (and vectorise), with the order still fixed by the code.
+inline double fixed_order_sum(const double* p, std::size_t n) {
+  constexpr std::size_t kLanes = 8;
+  double lane[kLanes] = {};
+  const std::size_t whole = n - n % kLanes;
+  for (std::size_t i = 0; i < whole; i += kLanes)
+    for (std::size_t k = 0; k < kLanes; ++k) lane[k] += p[i + k];
+  for (std::size_t i = whole; i < n; ++i) lane[i - whole] += p[i];
+  for (std::size_t width = kLanes / 2; width > 0; width /= 2)
+    for (std::size_t k = 0; k < width; ++k) lane[k] += lane[k + width];
+  return lane[0];
+}
+
 /// Work over a step of a numerical force (artificial stress, hourglass) that derives from no stored
 /// energy: trapezoidal in the force (the kicks use a^n and a^{n+1}) with the half-step velocity,
 /// 0.5 dt sum v . (f_old + f_new). Component-major arrays of n particles and Dim components.

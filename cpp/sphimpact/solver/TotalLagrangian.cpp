@@ -692,23 +692,13 @@ void Simulation<Dim>::tl_evaluate(double dt) {
 
 // Work of the hourglass forces, trapezoidal in the force with the half-step velocity (as for the
 // artificial stress of the UL solver): the gathers' per-particle integrands summed serially, in
-// a fixed order, so thread-independent. (Summing three Dim-component arrays here and copying the
-// force to an old one was a serial stretch of the step that two threads could not share.) Eight
-// partial sums, particle i into sum i mod 8, combined pairwise: one running sum waited out an
-// add's latency per particle; eight independent ones let the adds overlap (and vectorise).
+// a fixed order (fixed_order_sum), so thread-independent. (Summing three Dim-component arrays
+// here and copying the force to an old one was a serial stretch of the step that two threads
+// could not share.)
 template <int Dim>
 void Simulation<Dim>::tl_hourglass_work(double dt) {
   if (!(dt > 0.0)) return;
-  constexpr std::size_t kLanes = 8;
-  double lane[kLanes] = {};
-  const std::size_t n = hg_power_.size(), whole = n - n % kLanes;
-  const double* p = hg_power_.data();
-  for (std::size_t i = 0; i < whole; i += kLanes)
-    for (std::size_t k = 0; k < kLanes; ++k) lane[k] += p[i + k];
-  for (std::size_t i = whole; i < n; ++i) lane[i - whole] += p[i];
-  for (std::size_t width = kLanes / 2; width > 0; width /= 2)
-    for (std::size_t k = 0; k < width; ++k) lane[k] += lane[k + width];
-  hg_work_ += 0.5 * dt * lane[0];
+  hg_work_ += 0.5 * dt * fixed_order_sum(hg_power_.data(), hg_power_.size());
 }
 
 // One whole step of a single elastic body in ring mode (tl_fusable) as one wavefront over memory
