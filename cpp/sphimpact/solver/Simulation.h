@@ -299,6 +299,7 @@ class Simulation {
   // the claims' atomic additions cost nothing and the last one leaves little to wait for.
   static constexpr std::size_t kStealChunk = 16;
   detail::StealingLoop particle_loop_;  // its cursors (scratch, reset by each pass that uses it)
+  detail::StealingLoop gather_loop_;    // a second loop's, for a region that runs two in turn
   // The sweep order (reorder_particles) is taken up to this reach: the data of that many particles,
   // about 1 kB each in 2D (3 kB in 3D) with their pair records, stays well within a 2 MiB L2.
   static constexpr std::size_t kSweepReach = Dim == 2 ? 1024 : 384;

@@ -645,14 +645,28 @@ void Simulation<Dim>::tl_force_sweeps(const Owner& owner_pairs, const Lower& low
   // number of threads.
   const bool blocked = ring_size_ > 0 || pairs_beyond_cache(pair_out_.size() / kPairRecord);
   tl_reserve_rings();
+  // The two sweeps of small bodies are shared out with stealing (ThreadRange.h): each pair's
+  // record and each particle's gather are the same whichever thread computes them, and on this
+  // shared machine one core is often slower than the other for a while (another tenant on it).
+  // PySPH's plate on two threads, three sets of interleaved runs (24-32 stretches of 2000 steps
+  // each): medians 157, 162 and 174 ns per particle-step against 170, 168 and 193 without; the
+  // best stretches 148-149 against 147-157. One thread: the same.
+  if (!blocked) {
+    particle_loop_.reset(0, N, max_threads());
+    gather_loop_.reset(0, N, max_threads());
+  }
 #pragma omp parallel
   {
     const auto [a, b] = thread_range(N);
     if (!blocked) {
       const std::size_t all = ~std::size_t{0};
-      for (std::size_t i = a; i < b; ++i) owner_pairs(i, ref_split_[i], ref_list_.offset[i + 1], pair_out_.data(), all, true);
+      particle_loop_.run(kStealChunk, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) owner_pairs(i, ref_split_[i], ref_list_.offset[i + 1], pair_out_.data(), all, true);
+      });
 #pragma omp barrier
-      for (std::size_t i = a; i < b; ++i) gather_pairs(i, pair_out_.data(), all);
+      gather_loop_.run(kStealChunk, [&](std::size_t i0, std::size_t i1) {
+        for (std::size_t i = i0; i < i1; ++i) gather_pairs(i, pair_out_.data(), all);
+      });
     } else if (ring_size_ > 0) {
       double* const ring = pair_ring_.data() + thread_index() * ring_size_ * kPairRecord;
       const std::size_t mask = ring_size_ - 1;
