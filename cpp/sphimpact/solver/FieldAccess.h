@@ -96,16 +96,4 @@ inline double fixed_order_sum(const double* p, std::size_t n) {
   return lane[0];
 }
 
-/// Work over a step of a numerical force (artificial stress, hourglass) that derives from no stored
-/// energy: trapezoidal in the force (the kicks use a^n and a^{n+1}) with the half-step velocity,
-/// 0.5 dt sum v . (f_old + f_new). Component-major arrays of n particles and Dim components.
-template <int Dim>
-double trapezoid_work(const std::vector<double>& velocity, const std::vector<double>& force_old,
-                      const std::vector<double>& force_new, std::size_t n, double dt) {
-  double w = 0.0;
-  for (int a = 0; a < Dim; ++a)
-    for (std::size_t i = 0; i < n; ++i) w += velocity[a * n + i] * (force_old[a * n + i] + force_new[a * n + i]);
-  return 0.5 * dt * w;
-}
-
 }  // namespace sphimpact::detail

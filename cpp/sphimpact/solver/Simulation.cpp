@@ -71,7 +71,7 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
     art_stress_.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
     volume_.assign(N, 0.0);
     art_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
-    art_force_old_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+    as_power_.assign(N, 0.0);
   }
   initialised_ = false;
   list_valid_ = false;
@@ -107,7 +107,7 @@ void Simulation<Dim>::reorder_particles() {
   // Solver state carried from one step to the next moves with its particles; everything else is
   // recomputed before it is read.
   std::vector<double> tmp;
-  if (!art_force_old_.empty()) p_.permute_field(art_force_old_, Dim, order, tmp);
+  if (!art_force_.empty()) p_.permute_field(art_force_, Dim, order, tmp);  // the old force of the next work
   if (!volume_.empty()) p_.permute_field(volume_, 1, order, tmp);  // stored by the opening kick before the rebuild
   p_.permute_field(prescribed_power_, 1, order, tmp);
   list_valid_ = false;  // the lists hold indices
@@ -329,11 +329,16 @@ void Simulation<Dim>::forces(const K& kernel, double dt) {
       const double mi = p_.mass[i];
       const Vec<Dim> F = Vi * Fstress + mi * (Fvisc + Fart);
       const double inertia = mi + p_.added_mass[i];  // a lumped mass rides on the particle
+      // The artificial stress's work integrand v . (f_old + f_new), formed as the new force
+      // replaces the old (v is still the half-step velocity: the closing kick comes after).
+      double as_power = 0.0;
       for (int a = 0; a < Dim; ++a) {
         p_.force[a * N + i] = F(a);
         p_.acceleration[a * N + i] = F(a) / inertia;
+        as_power += p_.velocity[a * N + i] * (art_force_[a * N + i] + mi * Fart(a));
         art_force_[a * N + i] = mi * Fart(a);
       }
+      as_power_[i] = as_power;
       if (dt > 0.0) {
         p_.internal_energy[i] += dt * visc;
         p_.viscous_heat[i] += dt * visc;
@@ -417,11 +422,12 @@ void Simulation<Dim>::evaluate(double dt) {
   external_work_ += 0.5 * dt * (power_old + power_new);
   // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
   // apart from the internal energy, trapezoidal in the force (the kicks use a^n and a^{n+1}) with
-  // the half-step velocity.
-  if (opt_.as_epsilon > 0.0 && !total_lagrangian()) {
-    if (dt > 0.0) as_work_ += trapezoid_work<Dim>(p_.velocity, art_force_old_, art_force_, N, dt);
-    art_force_old_ = art_force_;
-  }
+  // the half-step velocity, 0.5 dt sum v . (f_old + f_new). The force pass forms each particle's
+  // integrand; summed here in a fixed order (fixed_order_sum), so thread-independent. (The sum
+  // over two Dim-component arrays and the copy of the force to an old one were a serial stretch of
+  // the step.)
+  if (opt_.as_epsilon > 0.0 && !total_lagrangian() && dt > 0.0)
+    as_work_ += 0.5 * dt * fixed_order_sum(as_power_.data(), as_power_.size());
 }
 
 template <int Dim>

@@ -255,7 +255,8 @@ class Simulation {
   std::vector<double> x_at_build_;    // positions when the list was built
   std::vector<double> tau_B_;         // per particle Dim*Dim: tau_i B_i (pass 2 input)
   std::vector<double> art_stress_;    // per particle Dim*Dim: R_i (already divided by rho^2)
-  std::vector<double> art_force_, art_force_old_;  // per particle Dim: artificial-stress force now / before
+  std::vector<double> art_force_;    // per particle Dim: artificial-stress force, last evaluation
+  std::vector<double> as_power_;     // per particle: its artificial-stress work integrand (force pass)
   std::vector<double> volume_;        // per particle: m / rho at the start of the step (both passes)
   std::vector<double> prescribed_power_;  // per particle: -F.v of prescribed particles, last evaluation
   // Total-Lagrangian reference data (fixed for the run): neighbours within the support in the
