@@ -478,6 +478,29 @@ def test_a_re_sort_mid_step_carries_the_step_volumes_along(rubber):
         assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b)), f
 
 
+def test_a_re_sort_carries_the_artificial_stress_force_into_its_work(rubber):
+    # The artificial stress's work is trapezoidal in its force: each step's force pass dots the
+    # half-step velocity with the previous force plus the new one, so the previous force is state
+    # carried from step to step and must move with its particles when a rebuild re-sorts storage.
+    # Misplaced, the work of every step after a re-sort is off by the order of itself.
+    rng = np.random.default_rng(6)
+    x = si.lattice.rectangle(0, 0.2, 0, 0.2, 0.01)
+    x = x + 0.1 * 0.01 * rng.uniform(-1, 1, x.shape)
+    v = 3.0 * rng.standard_normal(x.shape)
+
+    def run(reorder):
+        sim = si.Simulation(dim=2, spacing=0.01, reorder=reorder, fixed_dt=2e-5, as_epsilon=0.3)
+        sim.add_body("block", x, rubber, velocities=v)
+        sim.step(60)
+        return sim
+
+    moved, kept = run(True), run(False)
+    assert moved.reorder_count > 1  # re-sorted mid-run
+    a, b = moved.energies()["artificial_stress_work"], kept.energies()["artificial_stress_work"]
+    assert b != 0.0
+    assert abs(a - b) <= 1e-9 * abs(b)
+
+
 def test_timings_account_for_the_steps(rubber):
     sim = si.Simulation(dim=2, spacing=0.01)
     rng = np.random.default_rng(8)
