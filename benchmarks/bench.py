@@ -8,7 +8,9 @@ counts back to back, and the two-thread speed-up is the median of the per-round 
 machine a noisy spell then hits both sides of a ratio alike. The machine's own ceiling for that
 speed-up (parallel_ceiling.cpp: a compute-bound loop with equal, independent work per thread, built
 with the system's g++) is timed the same way in every round, just before the workload, so each
-two-thread figure can be read against what the machine gave at that moment.
+two-thread figure can be read against what the machine gave at that moment; and since the probe
+does the same work every time, its one-thread seconds in those rounds show when the machine
+itself was slow (about 0.25 s when this VM is quiet).
 
 Side by side with PySPH (Debian package python3-pysph; the script installs nothing and skips this
 part with a message when it is absent): PySPH's own oscillating plate is timed from its "Run took"
@@ -97,10 +99,12 @@ def worker(name: str, thread_counts: list[int], reps: int, steps: int | None, ce
     sim_rates = {th: [] for th in thread_counts}
     nshare = {th: [] for th in thread_counts}
     shares = {}
-    ceiling_ratios = []
+    ceiling_ratios, ceiling_one = [], []
     for _ in range(reps):
         if ceiling:
-            ceiling_ratios.append(ceiling_speedups(ceiling, rounds=1)[0])
+            ratio, one_thread_s = ceiling_rounds(ceiling, rounds=1)[0]
+            ceiling_ratios.append(ratio)
+            ceiling_one.append(one_thread_s)
         for th in thread_counts:
             si.set_num_threads(th)
             sim.reset_timings()
@@ -124,6 +128,10 @@ def worker(name: str, thread_counts: list[int], reps: int, steps: int | None, ce
             "peak_memory_per_particle_B": (peak - base) / n,
             "phase_shares": shares[th],
         }
+        if ceiling_one and th == thread_counts[0]:
+            # The probe's one-thread time in the same rounds: a slow repetition of the workload
+            # beside a slow probe is the machine's (quiet here: 0.25 s).
+            r["machine_probe_one_thread_s_all"] = ceiling_one
         if th != thread_counts[0]:
             ratios = [b / a for a, b in zip(rates[thread_counts[0]], rates[th])]
             r["speedup_over_first_thread_count"] = statistics.median(ratios)
@@ -211,11 +219,18 @@ def build_ceiling(out_dir: str) -> tuple[str | None, str | None]:
     return exe, None
 
 
-def ceiling_speedups(exe: str, rounds: int) -> list[float]:
-    """The two-thread speed-up of the compute-bound loop, one per round (1 and 2 threads back to back)."""
+def ceiling_rounds(exe: str, rounds: int) -> list[tuple[float, float]]:
+    """(two-thread speed-up, one-thread seconds) of the compute-bound loop, one pair per round (1 and
+    2 threads back to back). The same work every time, so the one-thread seconds also show how fast
+    the machine's core was in that round: a slow spell of the VM, not of the code."""
     out = subprocess.run([exe, str(rounds)], capture_output=True, text=True, check=True)
     sec = json.loads(out.stdout)["seconds"]
-    return [a / b for a, b in zip(sec["1"], sec["2"])]
+    return [(a / b, a) for a, b in zip(sec["1"], sec["2"])]
+
+
+def ceiling_speedups(exe: str, rounds: int) -> list[float]:
+    """The two-thread speed-up of the compute-bound loop, one per round."""
+    return [r for r, _ in ceiling_rounds(exe, rounds)]
 
 
 # ------------------------------------------------------------------------------------- PySPH
@@ -437,6 +452,10 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
     if ceiling_by_workload:
         print("machine's ceiling in the same rounds (compute-bound loop): "
               + ", ".join(f"{k} {v:.2f}x" for k, v in ceiling_by_workload.items()))
+    probe = {r["workload"]: r["machine_probe_one_thread_s_all"] for r in results if "machine_probe_one_thread_s_all" in r}
+    if probe:
+        print("the same loop's one-thread seconds in those rounds (the same work each time: a slow round is the "
+              "machine's): " + ", ".join(f"{k} {min(v):.3f}-{max(v):.3f}" for k, v in probe.items()))
     if cost_spread:
         print(f"plate cost per particle-step, max/min over {', '.join(r['workload'] for r in plates)}: {cost_spread:.2f}")
     if size_cost:

@@ -28,6 +28,8 @@ def test_tiny_run_writes_every_figure(tmp_path, capsys):
     for r in d["results"]:
         if r["threads"] == 2:
             assert len(r["machine_ceiling_speedup_all"]) == 2 and r["speedup_best_rounds"] > 0
+        else:  # the probe's one-thread time in the same rounds, beside the workload's repetitions
+            assert len(r["machine_probe_one_thread_s_all"]) == 2 and min(r["machine_probe_one_thread_s_all"]) > 0
     assert d["machine"]["cpus"] >= 1
     assert "plate-10" in capsys.readouterr().out  # the table
 
@@ -69,6 +71,8 @@ def test_machine_ceiling_is_measured_beside_the_two_thread_figures(tmp_path):
     assert why is None, why
     speedups = bench.ceiling_speedups(exe, rounds=2)
     assert len(speedups) == 2 and all(0.5 < s < 4.0 for s in speedups)  # two cores: about 2, never 4
+    rounds = bench.ceiling_rounds(exe, rounds=2)
+    assert len(rounds) == 2 and all(0.5 < s < 4.0 and t > 0.0 for s, t in rounds)
 
 
 def test_ceiling_without_a_compiler_is_a_message(tmp_path, monkeypatch):
