@@ -228,11 +228,6 @@ def ceiling_rounds(exe: str, rounds: int) -> list[tuple[float, float]]:
     return [(a / b, a) for a, b in zip(sec["1"], sec["2"])]
 
 
-def ceiling_speedups(exe: str, rounds: int) -> list[float]:
-    """The two-thread speed-up of the compute-bound loop, one per round."""
-    return [r for r, _ in ceiling_rounds(exe, rounds)]
-
-
 # ------------------------------------------------------------------------------------- PySPH
 def pysph_available() -> str | None:
     """None if PySPH can run here, else why not."""

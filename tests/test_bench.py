@@ -69,10 +69,9 @@ def test_pysph_particles_are_pysph_s_count():
 def test_machine_ceiling_is_measured_beside_the_two_thread_figures(tmp_path):
     exe, why = bench.build_ceiling(str(tmp_path))
     assert why is None, why
-    speedups = bench.ceiling_speedups(exe, rounds=2)
-    assert len(speedups) == 2 and all(0.5 < s < 4.0 for s in speedups)  # two cores: about 2, never 4
-    rounds = bench.ceiling_rounds(exe, rounds=2)
-    assert len(rounds) == 2 and all(0.5 < s < 4.0 and t > 0.0 for s, t in rounds)
+    rounds = bench.ceiling_rounds(exe, rounds=2)  # (two-thread speed-up, one-thread seconds) per round
+    assert len(rounds) == 2 and all(0.5 < s < 4.0 for s, _ in rounds)  # two cores: about 2, never 4
+    assert all(t > 0.0 for _, t in rounds)
 
 
 def test_ceiling_without_a_compiler_is_a_message(tmp_path, monkeypatch):
