@@ -138,7 +138,8 @@ def summary_lines(bench: dict) -> list[str]:
     spread = bench.get("plate_cost_per_particle_step_max_over_min")
     rr = bench.get("cost_spread_interleaved") or {}
     if spread is not None:
-        line = f"- Cost per particle-step over the plate series, slowest over fastest: {spread:.2f} (separate processes)"
+        line = (f"- Cost per particle-step over the plate series, slowest over fastest: {spread:.2f} "
+                "(separate processes)")
         if "plate_max_over_min" in rr:
             line += f", {rr['plate_max_over_min']:.2f} (round-robin in one process)"
         out.append(line + ".")

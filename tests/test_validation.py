@@ -24,8 +24,8 @@ def plate_ratio(h_over_dx, tmp_path_factory):
 
 
 def test_plate_period_within_5_percent_at_h_over_dx_10(tmp_path_factory):
-    # The case's defaults: total-Lagrangian with the quadratic-consistent gradient (measured 1.030;
-    # 1.060 with the linearly corrected gradient, 1.103 updated-Lagrangian).
+    # The case's defaults: total-Lagrangian with the quadratic-consistent gradient (measured figures,
+    # also of the other schemes: docs/validation.md#oscillating-plate).
     assert abs(plate_ratio(10, tmp_path_factory) - 1.0) < 0.05
 
 

@@ -29,10 +29,8 @@ def test_default_case_against_parkes_theory(tmp_path_factory):
     assert s["final_tip_deflection"] == pytest.approx(s["final_tip_deflection_theory"], rel=0.2)
 
 
-@pytest.mark.xfail(strict=True, reason="measured t1 / theory 0.794 at H/dx = 10 and 0.773 at H/dx = 20 (total-"
-                                        "Lagrangian); the hinge is detected within H of the root (hinge_root_"
-                                        "band), which Parkes' hinge passes at 0.83 t1 (hinge_detection_time_"
-                                        "ratio 0.96); the fibre beam model gives 0.773")
+@pytest.mark.xfail(strict=True, reason="SPH's hinge reaches the root early, just outside the 20 % band; "
+                                        "figures and why: docs/validation.md#hinge-arrival")
 def test_default_case_hinge_arrival_within_20_percent_of_parkes(tmp_path_factory):
     s = parkes(tmp_path_factory)
     assert s["hinge_arrival_time"] == pytest.approx(s["hinge_arrival_time_theory"], rel=0.2)
@@ -44,10 +42,8 @@ def test_default_case_is_converged_in_tip_deflection(tmp_path_factory):
     assert abs(w20 - w10) / w20 < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="measured at H/dx = 10 (total-Lagrangian, hourglass_yield): W_f / "
-                                        "theory 0.926, 1.001, 1.014 at R = 10, 41, 165 (beam model 0.985, "
-                                        "1.038, 1.050): |W_f / theory - 1| is 0.1 % at R = 41 and 1.4 % at "
-                                        "R = 165 (1.001 at R = 658, beam 1.032: both peak near R = 165)")
+@pytest.mark.xfail(strict=True, reason="the deflection error grows again between R = 41 and 165, as the beam "
+                                        "model's does; figures and why: docs/validation.md#energy-ratio-sweep")
 def test_higher_energy_ratio_moves_sph_towards_theory(tmp_path_factory):
     # sigma0 scaled by 4 and 1/4 with V0 by sqrt(sigma0) keeps W_f / L (and the mass ratio): the
     # energy ratio goes ~10, ~40, ~160. Rigid-plastic theory neglects elastic energy, a share of
@@ -75,8 +71,8 @@ def test_3d_cantilever_lies_between_plane_stress_and_plane_strain(tmp_path_facto
     # A block with b = H and free side faces is neither 2D idealisation: where the section is
     # held (the clamp, the localised root hinge) it cannot contract sideways freely, so it is
     # stiffer than plane stress, and it is softer than plane strain (no sideways strain anywhere).
-    # Measured 35 % of the way from plane stress to plane strain at both H/dx = 5 (9.23 mm between
-    # 9.78 and 8.22) and H/dx = 10 (8.29 between 8.78 and 7.37; an hour in 3D, not run here).
+    # Measured figures at H/dx = 5 and 10 (the finer one an hour in 3D, not run here):
+    # docs/validation.md#3d-cantilever.
     s3 = parkes(tmp_path_factory, dim=3, dx=0.002)
     stress = parkes(tmp_path_factory, dx=0.002)
     strain = parkes(tmp_path_factory, dx=0.002, plane="strain")
