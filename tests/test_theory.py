@@ -67,8 +67,8 @@ def test_energy_dissipated_by_the_hinges_equals_the_input(gamma):
 @pytest.mark.parametrize("gamma", [0.05, 0.5, 3.0])
 def test_final_profile_reaches_the_final_tip_deflection(gamma):
     b = beam(gamma)
-    assert b.final_profile(b.L)[0] == pytest.approx(b.final_tip_deflection, rel=1e-6)
-    assert b.final_profile(0.0)[0] == 0.0
+    assert b.final_profile(b.L) == pytest.approx(b.final_tip_deflection, rel=1e-6)
+    assert b.final_profile(0.0) == 0.0
     assert np.all(np.diff(b.final_profile(np.linspace(0, b.L, 20))) > 0)
 
 
@@ -85,3 +85,19 @@ def test_default_aluminium_case_energy_ratio_about_40():
 def test_bad_input():
     with pytest.raises(ValueError, match="tip_mass"):
         ParkesCantilever(0.1, 0.27, 8.75, -1.0, 6.0)
+
+
+@pytest.mark.parametrize("method", ["hinge_position", "hinge_time", "tip_deflection", "curvature",
+                                    "final_profile"])
+def test_scalar_in_float_out_array_in_array_out(method):
+    b = beam(0.5)
+    f = getattr(b, method)
+    arg = 0.3 * (b.L if method in ("hinge_time", "curvature", "final_profile") else b.hinge_arrival_time)
+    scalar = f(arg)
+    assert type(scalar) is float
+    for a in (np.float64(arg), np.array(arg)):  # numpy scalars and 0-d arrays count as scalars
+        assert type(f(a)) is float and f(a) == scalar
+    values = f(np.array([arg, 2 * arg]))
+    assert isinstance(values, np.ndarray) and values.shape == (2,) and values[0] == scalar
+    assert f(np.array([[arg]])).shape == (1, 1)
+    assert f([arg]).shape == (1,)  # a list is an array

@@ -26,9 +26,28 @@ def plane_stress_wave_speed(E: float, nu: float, rho: float) -> float:
     return math.sqrt(E / (rho * (1.0 - nu**2)))
 
 
+def rectangular_plastic_moment(yield_stress: float, width: float, depth: float,
+                               plane_strain: bool = False) -> float:
+    """Fully plastic moment M0 (N m) of a b x H rectangular section: sigma0 b H^2 / 4 with uniaxial
+    fibres (plane stress, a free 3D beam); in plane strain a von Mises section yields at
+    2 sigma0 / sqrt 3."""
+    factor = 2.0 / math.sqrt(3.0) if plane_strain else 1.0
+    return factor * yield_stress * width * depth**2 / 4.0
+
+
+def rectangular_second_moment(width: float, depth: float) -> float:
+    """I = b H^3 / 12 (m^4) of a b x H rectangular section about its centroidal axis."""
+    return width * depth**3 / 12.0
+
+
 def longitudinal_wave_speed(E: float, nu: float, rho: float) -> float:
     """Dilatational wave speed in 3D / plane strain, sqrt(E (1 - nu) / ((1 + nu)(1 - 2 nu) rho)), m/s."""
     return math.sqrt(E * (1.0 - nu) / ((1.0 + nu) * (1.0 - 2.0 * nu) * rho))
+
+
+def _like(arg, value):
+    """value as a Python float when arg is a scalar, else as an array (numpy's convention)."""
+    return float(np.asarray(value).reshape(-1)[0]) if np.ndim(arg) == 0 else np.asarray(value, dtype=float)
 
 
 class ParkesCantilever:
@@ -40,6 +59,9 @@ class ParkesCantilever:
     t(xi) = m G V0 xi^2 / (3 M0 (2 G + m xi)), tip speed G V0 / (G + m xi / 2). Phase 2
     (t1 <= t <= T): rigid rotation about the root hinge until T = G V0 L / M0. See
     shared reference parkes-theory.md for the derivation.
+
+    The functions of time or position follow numpy: a Python float for a scalar argument, an
+    array of the argument's shape for an array.
     """
 
     def __init__(self, length: float, mass_per_length: float, plastic_moment: float, tip_mass: float,
@@ -87,35 +109,35 @@ class ParkesCantilever:
         # W(xi) = 2 G^2 V0^2 / (3 M0 m) [ln(s / 2G) + 2 G^2 / s^2 - 1/2], s = 2 G + m xi:
         # the integral of the tip speed over the hinge's travel.
         s = 2.0 * self.G + self.m * np.asarray(xi, dtype=float)
-        return 2.0 * self.G**2 * self.V0**2 / (3.0 * self.M0 * self.m) * (
-            np.log(s / (2.0 * self.G)) + 2.0 * self.G**2 / s**2 - 0.5)
+        return _like(xi, 2.0 * self.G**2 * self.V0**2 / (3.0 * self.M0 * self.m) * (
+            np.log(s / (2.0 * self.G)) + 2.0 * self.G**2 / s**2 - 0.5))
 
-    def hinge_position(self, t):
+    def hinge_position(self, t_in):
         """Distance xi (m) of the travelling hinge from the tip at time t (s); L once it has
         reached the root (t >= t1). Vectorised."""
-        t = np.asarray(t, dtype=float)
+        t = np.asarray(t_in, dtype=float)
         tt = np.maximum(t, 1e-300)
         xi = 1.5 * self.M0 * tt / (self.G * self.V0) * (
             1.0 + np.sqrt(1.0 + 8.0 * self.G**2 * self.V0 / (3.0 * self.M0 * self.m * tt)))
-        return np.where(t <= 0, 0.0, np.minimum(xi, self.L))
+        return _like(t_in, np.where(t <= 0, 0.0, np.minimum(xi, self.L)))
 
     def hinge_time(self, xi):
         """Time (s) at which the travelling hinge is at distance xi (m) from the tip,
         t(xi) = m G V0 xi^2 / (3 M0 (2 G + m xi)); t(L) = t1. Vectorised; the inverse of
         ``hinge_position`` on [0, L]."""
-        xi = np.asarray(xi, dtype=float)
-        return self.m * self.G * self.V0 * xi ** 2 / (3 * self.M0 * (2 * self.G + self.m * xi))
+        x = np.asarray(xi, dtype=float)
+        return _like(xi, self.m * self.G * self.V0 * x ** 2 / (3 * self.M0 * (2 * self.G + self.m * x)))
 
-    def tip_deflection(self, t):
+    def tip_deflection(self, t_in):
         """Tip deflection W (m) at time t (s), constant after T. Vectorised."""
-        t = np.asarray(t, dtype=float)
+        t = np.asarray(t_in, dtype=float)
         W1 = self._phase1_deflection(self.L)
         J = self.G * self.L**2 + self.m * self.L**3 / 3.0  # moment of inertia about the root
         omega1 = 2.0 * self.mass_ratio * self.V0 / ((1.0 + 2.0 * self.mass_ratio) * self.L)
         tau = np.clip(t - self.hinge_arrival_time, 0.0, self.response_time - self.hinge_arrival_time)
         phase2 = W1 + self.L * (omega1 * tau - 0.5 * self.M0 * tau**2 / J)
         phase1 = self._phase1_deflection(self.hinge_position(np.maximum(t, 0.0)))
-        return np.where(t <= self.hinge_arrival_time, phase1, phase2)
+        return _like(t_in, np.where(t <= self.hinge_arrival_time, phase1, phase2))
 
     @property
     def final_tip_deflection(self) -> float:
@@ -127,20 +149,20 @@ class ParkesCantilever:
     def curvature(self, xi):
         """Permanent curvature (1/m) left by the travelling hinge at distance xi from the tip:
         G^2 V0^2 m (4 G + m xi) / (12 M0 (G + m xi / 2)^3)."""
-        xi = np.asarray(xi, dtype=float)
+        x = np.asarray(xi, dtype=float)
         G, m = self.G, self.m
-        return G**2 * self.V0**2 * m * (4.0 * G + m * xi) / (12.0 * self.M0 * (G + 0.5 * m * xi)**3)
+        return _like(xi, G**2 * self.V0**2 * m * (4.0 * G + m * x) / (12.0 * self.M0 * (G + 0.5 * m * x)**3))
 
-    def final_profile(self, y, points: int = 4001):
+    def final_profile(self, y_in, points: int = 4001):
         """Permanent deflection (m) at distance y (m) from the root:
         theta_r y + integral_0^y (y - s) kappa(L - s) ds (trapezoidal quadrature). Vectorised."""
-        y = np.atleast_1d(np.asarray(y, dtype=float))
+        y = np.asarray(y_in, dtype=float)
         s = np.linspace(0.0, self.L, points)
         k = self.curvature(self.L - s)
         # slope(s) = integral_0^s kappa; w(y) = integral_0^y slope  (both cumulative trapezoids)
         slope = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(s))])
         w = np.concatenate([[0.0], np.cumsum(0.5 * (slope[1:] + slope[:-1]) * np.diff(s))])
-        return self.root_rotation * y + np.interp(y, s, w)
+        return _like(y_in, self.root_rotation * y + np.interp(y, s, w))
 
 
 def parkes_energy_ratio(input_energy: float, plastic_moment: float, length: float, youngs_modulus: float,
