@@ -89,15 +89,23 @@ def test_bad_case_parameters_are_one_line_parameter_errors(key, value, needle, t
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and key in r.stderr
 
 
-def test_parameters_are_those_of_the_sph_cases_with_presets():
+def test_parameters_are_those_of_the_sph_cases_it_uses_with_presets():
     beam_case, sph = get_case("parkes-beam"), get_case("parkes")
-    assert {q.name for q in sph.parameters} <= {q.name for q in beam_case.parameters}
+    own = {q.name for q in parkes_beam.BEAM_PARAMETERS}
+    names = {q.name for q in beam_case.parameters}
+    assert names - own <= {q.name for q in sph.parameters}
+    # The SPH-only keys are not parameters of the beam case (it would ignore them).
+    for key in ("dx", "kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "hourglass_alpha",
+                "hourglass_yield", "formulation", "threads", "striker", "striker_length", "dim"):
+        assert key not in names
+    with pytest.raises(ParameterError, match="kernel: unknown parameter"):
+        beam_case.resolve({"kernel": "quintic"})
     p = beam_case.resolve()
-    assert all(p[q.name] == q.default for q in sph.parameters)
+    assert all(p[q.name] == q.default for q in sph.parameters if q.name in names)
     assert p["elements"] == 100
     s = beam_case.resolve({"preset": "parkes-steel"})
     steel = get_case("parkes-steel")
-    assert all(s[q.name] == q.default for q in steel.parameters)
+    assert all(s[q.name] == q.default for q in steel.parameters if q.name in names)
     assert s["elements"] == 200
     assert beam_case.resolve({"preset": "parkes-steel", "G": "2", "elements": "50"})["G"] == 2.0
     assert beam_case.resolve({"preset": "parkes-steel", "elements": "50"})["elements"] == 50
@@ -106,7 +114,8 @@ def test_parameters_are_those_of_the_sph_cases_with_presets():
 @pytest.fixture(scope="module")
 def short_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("parkes-beam")
-    return out, get_case("parkes-beam").run({"elements": 40, "fibres": 10, "series": 400, "frames": 3}, str(out))
+    over = {"elements": 40, "fibres": 10, "series": 400, "frames": 3}
+    return out, get_case("parkes-beam").run(over, str(out))["results"]
 
 
 def test_short_run_writes_the_sph_summary_keys_results_and_figures(short_run):
@@ -115,7 +124,9 @@ def test_short_run_writes_the_sph_summary_keys_results_and_figures(short_run):
                 "final_tip_deflection", "final_tip_deflection_theory", "max_hinge_travel", "energy_error",
                 "final_tip_deflection_ratio", "hinge_detection_time_ratio", "plastic_work", "wall_seconds"):
         assert key in s
-    assert json.loads((out / "summary.json").read_text())["case"] == "parkes-beam"
+    written = json.loads((out / "summary.json").read_text())
+    assert written["case"] == "parkes-beam" and written["results"] == pytest.approx(s, nan_ok=True)
+    assert set(written["parameters"]) == {q.name for q in get_case("parkes-beam").parameters}
     for name in beam_plots.FIGURES:
         assert (out / name).stat().st_size > 1000
     import h5py

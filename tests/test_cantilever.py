@@ -6,20 +6,20 @@ import numpy as np
 import pytest
 
 from sphimpact.cases import ParameterError, get_case
-from sphimpact.cases import cantilever, cantilever_plots
+from sphimpact.cases import cantilever, cantilever_model, cantilever_plots
 
 
 def resolved(name="parkes", **over):
-    return cantilever.resolve_defaults(get_case(name).resolve(over))
+    return cantilever_model.resolve_defaults(get_case(name).resolve(over))
 
 
 def test_default_regimes_match_the_issue():
     p = resolved()
-    assert cantilever.energy_ratio(p) == pytest.approx(41.1, rel=0.01)      # ~40: rigid-plastic regime
-    th = cantilever.parkes_theory(p)
+    assert cantilever_model.energy_ratio(p) == pytest.approx(41.1, rel=0.01)      # ~40: rigid-plastic regime
+    th = cantilever_model.parkes_theory(p)
     assert th.final_tip_deflection / p["L"] == pytest.approx(0.088, rel=0.02)  # W_f / L ~ 0.09
     s = resolved("parkes-steel")
-    assert cantilever.energy_ratio(s) == pytest.approx(17.0, rel=0.05)      # ~17: elastic-plastic regime
+    assert cantilever_model.energy_ratio(s) == pytest.approx(17.0, rel=0.05)      # ~17: elastic-plastic regime
     # Both are total-Lagrangian (the updated-Lagrangian root hinge zig-zags and localises; parkes.py).
     assert (s["formulation"], s["hourglass_alpha"]) == ("total", 0.1)
     assert (p["formulation"], p["hourglass_alpha"]) == ("total", 0.1)
@@ -27,8 +27,8 @@ def test_default_regimes_match_the_issue():
 
 def test_plane_strain_uses_the_von_mises_plastic_moment():
     ps, pe = resolved(), resolved(plane="strain")
-    assert cantilever.plastic_moment(ps) == pytest.approx(35e6 * 0.01 * 0.01 ** 2 / 4)
-    assert cantilever.plastic_moment(pe) / cantilever.plastic_moment(ps) == pytest.approx(2 / math.sqrt(3))
+    assert cantilever_model.plastic_moment(ps) == pytest.approx(35e6 * 0.01 * 0.01 ** 2 / 4)
+    assert cantilever_model.plastic_moment(pe) / cantilever_model.plastic_moment(ps) == pytest.approx(2 / math.sqrt(3))
 
 
 def test_set_up_carries_the_striker_momentum_and_clamps_a_support_depth():
@@ -52,18 +52,19 @@ def test_3d_set_up_carries_the_whole_striker_momentum():
     # 3D masses and momenta are the whole beam's: no division by b.
     assert sim.get("added_mass").sum() == pytest.approx(p["G"], rel=1e-12)
     assert sim.linear_momentum()[1] == pytest.approx(-p["G"] * p["V0"], rel=1e-12)
-    assert cantilever.plastic_moment(p) == pytest.approx(35e6 * 0.01 * 0.01 ** 2 / 4)  # free side faces
+    assert cantilever_model.plastic_moment(p) == pytest.approx(35e6 * 0.01 * 0.01 ** 2 / 4)  # free side faces
     with pytest.raises(ParameterError, match="b: must be a whole number"):
         resolved(dx=0.0025, dim=3, b=0.011)
 
 
 def test_3d_short_run_follows_theory_early_and_keeps_the_balance(tmp_path):
     p = resolved(dim=3, dx=0.0025)
-    T = cantilever.parkes_theory(p).response_time
-    s = get_case("parkes").run({"dim": 3, "dx": 0.0025, "t_end": 0.25 * T, "frames": 2, "series": 100}, str(tmp_path))
+    T = cantilever_model.parkes_theory(p).response_time
+    over = {"dim": 3, "dx": 0.0025, "t_end": 0.25 * T, "frames": 2, "series": 100}
+    s = get_case("parkes").run(over, str(tmp_path))["results"]
     from sphimpact import results
     series = results.read_timeseries(tmp_path / "results.h5")
-    th = cantilever.parkes_theory(p)
+    th = cantilever_model.parkes_theory(p)
     t = series["time"]
     k = np.argmin(np.abs(t - 0.2 * T))
     assert series["tip_deflection"][k] == pytest.approx(float(th.tip_deflection(t[k])), rel=0.2)
@@ -90,9 +91,9 @@ def test_bad_parameters_name_themselves(key, value, needle, tmp_path):
 def short_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("parkes")
     p = resolved()
-    T = cantilever.parkes_theory(p).response_time
+    T = cantilever_model.parkes_theory(p).response_time
     summary = get_case("parkes").run({"dx": 0.0025, "t_end": 0.25 * T, "frames": 2}, str(out))
-    return out, summary, T
+    return out, summary["results"], T
 
 
 def test_short_run_writes_figures_and_summary_keys(short_run):
@@ -103,7 +104,11 @@ def test_short_run_writes_figures_and_summary_keys(short_run):
         assert key in s
     for name in cantilever_plots.FIGURES:
         assert (out / name).stat().st_size > 1000
-    assert json.loads((out / "summary.json").read_text())["case"] == "parkes"
+    written = json.loads((out / "summary.json").read_text())
+    assert written["case"] == "parkes" and written["results"] == pytest.approx(s, nan_ok=True)
+    # every parameter of the run, the derived ones resolved
+    assert {q.name for q in get_case("parkes").parameters} == set(written["parameters"])
+    assert written["parameters"]["striker_length"] > 0 and written["parameters"]["hinge_root_band"] > 0
 
 
 def test_short_run_carries_the_beam_model_of_the_same_cantilever(short_run):
@@ -125,7 +130,7 @@ def test_early_tip_deflection_and_hinge_follow_theory(short_run):
     from sphimpact import results
     series = results.read_timeseries(out / "results.h5")
     p = resolved()
-    th = cantilever.parkes_theory(p)
+    th = cantilever_model.parkes_theory(p)
     t = series["time"]
     k = np.argmin(np.abs(t - 0.2 * T))
     # Phase 1 is momentum-dominated: the tip deflection follows rigid-plastic theory closely early on.
@@ -175,8 +180,9 @@ def test_striker_body_in_contact_pushes_the_tip_and_keeps_the_balance(tmp_path):
     m = sim.get("mass")[striker.begin:striker.end].sum()
     assert m == pytest.approx(p["G"] / p["b"], rel=1e-12)           # the block's mass is G
     assert sim.linear_momentum()[1] == pytest.approx(-p["G"] * p["V0"] / p["b"], rel=1e-12)
-    T = cantilever.parkes_theory(p).response_time
-    s = get_case("parkes").run({"striker": "body", "dx": 0.0025, "t_end": 0.1 * T, "frames": 2}, str(tmp_path))
+    T = cantilever_model.parkes_theory(p).response_time
+    over = {"striker": "body", "dx": 0.0025, "t_end": 0.1 * T, "frames": 2}
+    s = get_case("parkes").run(over, str(tmp_path))["results"]
     assert s["energy_error"] < 0.02
     assert s["plastic_work"] > 0.05 * s["input_energy"]              # the impact did bend the beam
     from sphimpact import results
@@ -190,15 +196,15 @@ def test_plastic_shear_zone_is_the_run_from_the_tip():
     g = np.zeros(100)
     g[-6:] = -3e-3           # the six sections nearest the tip beyond gamma_y (7.7e-4)
     g[:40:2] = 2e-3          # zig-zag noise near the root does not count
-    assert cantilever.plastic_shear_zone(g, p, c) == pytest.approx(6 * p["dx"])
-    assert cantilever.plastic_shear_zone(np.zeros(100), p, c) == 0.0
+    assert cantilever_model.plastic_shear_zone(g, p, c) == pytest.approx(6 * p["dx"])
+    assert cantilever_model.plastic_shear_zone(np.zeros(100), p, c) == 0.0
 
 
 def parkes_motion_series(p, n_samples=4000):
     # Parkes' exact rigid-plastic motion as the recorded series: the travelling hinge leaves the
     # permanent curvature kappa(xi) behind it as it passes a section (plastic strain ~ kappa H / 4,
     # section-averaged), then the root section rotates until T.
-    th = cantilever.parkes_theory(p)
+    th = cantilever_model.parkes_theory(p)
     c = (np.arange(100) + 0.5) * p["L"] / 100          # section centres from the root
     t = np.linspace(0.0, 1.2 * th.response_time, n_samples)
     xi = np.minimum(th.hinge_position(t), p["L"])
@@ -221,7 +227,7 @@ def test_hinge_arrival_on_parkes_exact_motion_is_early_by_the_band(depths):
     # summary.json gives as hinge_detection_time; the travel is read up to the band.
     p = resolved(hinge_rate_threshold=1e-3, hinge_root_band=depths * 0.01)
     series, c, th = parkes_motion_series(p)
-    a = cantilever.analyse(series, p, c)
+    a = cantilever_model.analyse(series, p, c)
     t_band = th.hinge_time(p["L"] - p["hinge_root_band"])
     dt = series["time"][1] - series["time"][0]
     assert a["hinge_arrival_time"] == pytest.approx(t_band, abs=0.02 * th.hinge_arrival_time + dt)

@@ -25,10 +25,14 @@ def test_short_plate_run_writes_summary_and_results(tmp_path):
             "--out", str(out), "--quiet")
     assert r.returncode == 0, r.stderr
     s = json.loads((out / "summary.json").read_text())
+    assert set(s) == {"case", "parameters", "results"} and s["case"] == "oscillating-plate"
     for key in ("period", "period_theory", "energy_error", "n_particles", "n_steps", "wall_seconds",
-                "particle_steps_per_second", "E", "nu", "rho", "L", "H", "dx", "Vf"):
-        assert key in s, key
-    assert s["dx"] == 0.004 and s["n_steps"] > 0
+                "particle_steps_per_second"):
+        assert key in s["results"], key
+    # every parameter of the case, set or default
+    from sphimpact.cases import get_case
+    assert set(s["parameters"]) == {q.name for q in get_case("oscillating-plate").parameters}
+    assert s["parameters"]["dx"] == 0.004 and s["parameters"]["Vf"] == 0.01 and s["results"]["n_steps"] > 0
     with h5py.File(out / "results.h5", "r") as f:
         assert len(f["frames/times"]) >= 3
         assert f["parameters"].attrs["dx"] == 0.004

@@ -17,7 +17,8 @@ def plate_ratio(h_over_dx, tmp_path_factory):
         # Enough time for two zero crossings of the tip even when the period is 30 % long; the
         # finest run is the costly one and is shortened to what its 6 % error needs.
         t_end = (1.25 if h_over_dx >= 20 else 2.2) * T
-        s = get_case("oscillating-plate").run({"dx": 0.02 / h_over_dx, "t_end": t_end, "frames": 2}, str(out))
+        over = {"dx": 0.02 / h_over_dx, "t_end": t_end, "frames": 2}
+        s = get_case("oscillating-plate").run(over, str(out))["results"]
         _results[h_over_dx] = s
         print(f"H/dx = {h_over_dx}: period ratio {s['period_ratio']:.4f}, energy error {s['energy_error']:.2e}")
     return _results[h_over_dx]["period_ratio"]

@@ -13,7 +13,7 @@ def beam(tmp_path_factory, **over):
     key = tuple(sorted(over.items()))
     if key not in _runs:
         out = tmp_path_factory.mktemp("parkes-beam")
-        s = get_case("parkes-beam").run({"frames": 2, **over}, str(out))
+        s = get_case("parkes-beam").run({"frames": 2, **over}, str(out))["results"]
         _runs[key] = s
         print(f"parkes-beam {over}: W_f/theory {s['final_tip_deflection_ratio']:.4f}, t1/theory "
               f"{s['hinge_arrival_time_ratio']:.4f}, like for like {s['hinge_detection_time_ratio']:.4f}, max travel "

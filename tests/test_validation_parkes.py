@@ -15,7 +15,7 @@ def parkes(tmp_path_factory, **over):
     key = tuple(sorted(over.items()))
     if key not in _runs:
         out = tmp_path_factory.mktemp("parkes")
-        s = get_case("parkes").run({"frames": 2, **over}, str(out))
+        s = get_case("parkes").run({"frames": 2, **over}, str(out))["results"]
         _runs[key] = s
         print(f"parkes {over}: W_f/theory {s['final_tip_deflection_ratio']:.3f}, t1/theory "
               f"{s['hinge_arrival_time_ratio']:.3f}, max travel {s['max_hinge_travel']:.3f}, "
@@ -29,10 +29,9 @@ def test_default_case_against_parkes_theory(tmp_path_factory):
     assert s["final_tip_deflection"] == pytest.approx(s["final_tip_deflection_theory"], rel=0.2)
 
 
-@pytest.mark.xfail(strict=True, reason="measured t1 / theory 0.794 at H/dx = 10 and 0.773 at H/dx = 20 (total-"
-                                        "Lagrangian); the hinge is detected within H of the root (hinge_root_"
-                                        "band), which Parkes' hinge passes at 0.83 t1 (hinge_detection_time_"
-                                        "ratio 0.96); the fibre beam model gives 0.773")
+@pytest.mark.xfail(strict=True, reason="the hinge is detected within hinge_root_band of the root, which Parkes' "
+                                        "hinge passes before t1, so the arrival reads early (the beam model "
+                                        "too); see docs/validation.md, section Parkes cantilever")
 def test_default_case_hinge_arrival_within_20_percent_of_parkes(tmp_path_factory):
     s = parkes(tmp_path_factory)
     assert s["hinge_arrival_time"] == pytest.approx(s["hinge_arrival_time_theory"], rel=0.2)
@@ -44,10 +43,9 @@ def test_default_case_is_converged_in_tip_deflection(tmp_path_factory):
     assert abs(w20 - w10) / w20 < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="measured at H/dx = 10 (total-Lagrangian, hourglass_yield): W_f / "
-                                        "theory 0.926, 1.001, 1.014 at R = 10, 41, 165 (beam model 0.985, "
-                                        "1.038, 1.050): |W_f / theory - 1| is 0.1 % at R = 41 and 1.4 % at "
-                                        "R = 165 (1.001 at R = 658, beam 1.032: both peak near R = 165)")
+@pytest.mark.xfail(strict=True, reason="the deflection error does not fall monotonically with the energy ratio "
+                                        "(SPH and the beam model alike); see docs/validation.md, section "
+                                        "Parkes cantilever")
 def test_higher_energy_ratio_moves_sph_towards_theory(tmp_path_factory):
     # sigma0 scaled by 4 and 1/4 with V0 by sqrt(sigma0) keeps W_f / L (and the mass ratio): the
     # energy ratio goes ~10, ~40, ~160. Rigid-plastic theory neglects elastic energy, a share of

@@ -66,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(str(e))
     out = args.out or os.path.join("results", case.name)
     try:
-        case.runner(params, out, args.quiet)
+        case.execute(params, out, args.quiet)
     except ParameterError as e:
         return _fail(str(e))
     except InstabilityError as e:

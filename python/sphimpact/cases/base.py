@@ -1,12 +1,25 @@
-"""The case template: typed, validated parameters -> particles -> solver -> run -> post-process.
+"""The case template: parameters -> particles -> scheme -> run -> post-process.
 
-A case declares its parameters (name, default, unit, allowed range); the CLI and Python callers set
-them by name, and every value is checked once, before anything runs, with a one-line message that
-names the parameter and its allowed range.
+Every case is a ``Case`` made of the same five stages, which ``Case.execute`` runs in this order:
+
+1. parameters: the case's table of ``Parameter`` (name, default, unit, allowed range, doc); the CLI
+   and Python callers set them by name, every value is checked once, before anything runs, with a
+   one-line message that names the parameter and its allowed range; then ``derive`` fills the
+   values whose default is derived from others and checks what needs several of them (geometry);
+2. particles(p) -> ``Setup``: the discretisation (bodies: positions, materials, initial velocities,
+   kinds; per-particle fields; the indices the probes and the analysis need);
+3. scheme(p, setup) -> the solver with its numerical options, the bodies in it;
+4. simulate(p, solver, setup, out) -> the recorded time series (results.h5 written as it goes);
+5. post_process(p, solver, setup, series, out) -> the named result figures (and the plots).
+
+``execute`` then writes summary.json: ``case``, every parameter of the run (derived values
+resolved) under ``parameters``, the figures under ``results``.
 """
 from __future__ import annotations
 
+import json
 import math
+import os
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -133,12 +146,64 @@ SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_ep
 
 
 @dataclass
+class Body:
+    """One body of a Setup, as ``Simulation.add_body`` takes it."""
+    name: str
+    positions: Any
+    material: Any
+    velocities: Any = None
+    kinds: Any = None
+
+
+@dataclass
+class Setup:
+    """What the particles stage hands to the scheme: the bodies (added in order), per-particle
+    fields set once they are all in (e.g. ``added_mass``), and ``info``, the case's own indices and
+    values for its probes and analysis. dim, spacing and plane are the simulation's."""
+    dim: int = 2
+    spacing: float = 0.0
+    plane: str = "stress"
+    bodies: list = field(default_factory=list)
+    fields: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+
+@dataclass
+class Output:
+    """Where and how a run writes: the case's name (stored in results.h5), the directory, quiet;
+    ``stats``: the run statistics (particles, steps, wall time) once the simulate stage is done."""
+    case: str
+    out_dir: str
+    quiet: bool = True
+    stats: dict = field(default_factory=dict)
+
+
+def write_summary(out_dir: str, case: str, params: dict, results: dict) -> dict:
+    """summary.json: the case, every parameter of the run under ``parameters`` and the named result
+    figures under ``results``; returns that dict."""
+    summary = {"case": case, "parameters": dict(params), "results": dict(results)}
+    with open(os.path.join(out_dir, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=2, sort_keys=True, default=float)
+    return summary
+
+
+def _same(p: dict) -> dict:
+    return p
+
+
+@dataclass
 class Case:
-    """A runnable problem: ``run(params, out_dir, quiet)`` returns the summary dict."""
+    """A runnable problem: its parameter table and the stages of the template (module docstring).
+    ``run(overrides, out_dir, quiet)`` resolves the parameters and executes the stages; it returns
+    the summary (the dict written to summary.json)."""
     name: str
     description: str
     parameters: tuple
-    runner: Callable = field(repr=False)
+    particles: Callable = field(repr=False)
+    scheme: Callable = field(repr=False)
+    simulate: Callable = field(repr=False)
+    post_process: Callable = field(repr=False)
+    derive: Callable = field(default=_same, repr=False)
 
     def parameter(self, key: str) -> Parameter:
         for p in self.parameters:
@@ -154,5 +219,19 @@ class Case:
             values[key] = self.parameter(key).parse(raw)
         return values
 
+    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True) -> dict:
+        """The template on resolved parameters: derive -> particles -> scheme -> simulate ->
+        post-process, then summary.json (the run statistics of ``series["_stats"]`` join the
+        results)."""
+        p = self.derive(params)
+        setup = self.particles(p)
+        solver = self.scheme(p, setup)
+        out = Output(self.name, out_dir, quiet)
+        os.makedirs(out_dir, exist_ok=True)
+        series = self.simulate(p, solver, setup, out)
+        out.stats = {k: v for k, v in series.pop("_stats", {}).items() if k != "results"}
+        results = {**self.post_process(p, solver, setup, series, out), **out.stats}
+        return write_summary(out_dir, self.name, p, results)
+
     def run(self, overrides: dict | None = None, out_dir: str = "results", quiet: bool = True) -> dict:
-        return self.runner(self.resolve(overrides), out_dir, quiet)
+        return self.execute(self.resolve(overrides), out_dir, quiet)

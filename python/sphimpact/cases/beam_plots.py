@@ -3,11 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import cantilever_plots as cp
+
 FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png", "energies.png")
 
 
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, centres: np.ndarray) -> list[str]:
-    from . import cantilever_plots as cp
     plt = cp._plt()
     t = series["time"]
     paths = []

@@ -6,6 +6,8 @@ import os
 
 import numpy as np
 
+from .cantilever_model import depth_scale
+
 FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png",
            "shear_strain.png", "energies.png", "plastic_strain_map.png")
 
@@ -91,7 +93,6 @@ def energies(ax, th, series: dict, terms, scale: float = 1.0) -> None:
 
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
              beam: dict | None = None) -> list[str]:
-    from .cantilever import depth_scale  # the case module imports this one
     plt = _plt()
     T, L, M0 = th.response_time, p["L"], th.M0
     t = series["time"]

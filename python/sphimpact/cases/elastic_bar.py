@@ -17,8 +17,10 @@ import numpy as np
 from .. import lattice, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import NUMERICAL_PARAMETERS, Case, Parameter, require_whole_multiples
-from .runner import energy_error, make_simulation, run_case, write_summary
+from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, Setup, require_whole_multiples
+from .runner import energy_error, run_case, sph_scheme
+
+# --- 1. parameters ----------------------------------------------------------------------------------
 
 PARAMETERS = (
     Parameter("E", 70.0e9, "Pa", "Young's modulus", low=0.0, low_open=True),
@@ -42,13 +44,22 @@ def arrival_time(t: np.ndarray, v: np.ndarray, level: float) -> float:
     return float(t[k - 1] + (level - v[k - 1]) * (t[k] - t[k - 1]) / (v[k] - v[k - 1]))
 
 
-def run(p: dict, out_dir: str, quiet: bool) -> dict:
+# --- the template's stages: 1. derive; 2. particles; 3. scheme (runner.sph_scheme); 4. run; 5. post ---
+
+def wave_speed_theory(p: dict) -> float:
+    return (theory.bar_wave_speed(p["E"], p["rho"]) if p["plane"] == "stress"
+            else theory.plane_stress_wave_speed(p["E"], p["nu"], p["rho"]))
+
+
+def derive(p: dict) -> dict:
+    """t_end = 0 means 0.9 L / c (before the front reaches the far end); the lengths fill the lattice."""
+    require_whole_multiples(p, ("L", "H"), p["dx"])
+    return {**p, "t_end": p["t_end"] if p["t_end"] > 0 else 0.9 * p["L"] / wave_speed_theory(p)}
+
+
+def particles(p: dict) -> Setup:
+    """The bar, its driven end (columns at least the kernel support deep) moving at v0 along it."""
     E, nu, rho, L, H, dx = p["E"], p["nu"], p["rho"], p["L"], p["H"], p["dx"]
-    require_whole_multiples(p, ("L", "H"), dx)
-    c_theory = (theory.bar_wave_speed(E, rho) if p["plane"] == "stress"
-                else theory.plane_stress_wave_speed(E, nu, rho))
-    t_end = p["t_end"] if p["t_end"] > 0 else 0.9 * L / c_theory
-    sim = make_simulation(p, dim=2, spacing=dx, plane=p["plane"])
     support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
     n_drive = int(math.ceil(support / dx))
     pos = lattice.rectangle(-n_drive * dx, L, 0.0, H, dx)
@@ -56,25 +67,30 @@ def run(p: dict, out_dir: str, quiet: bool) -> dict:
     vel = np.zeros_like(pos)
     vel[driven, 0] = p["v0"]
     mat = ElasticMaterial(density=rho, youngs_modulus=E, poisson_ratio=nu)
-    sim.add_body("bar", pos, mat, velocities=vel, kinds=np.where(driven, 2, 0))
     x1, x2 = 0.25 * L, 0.75 * L
     st1 = np.nonzero(np.abs(pos[:, 0] - x1) < 0.51 * dx)[0]
     st2 = np.nonzero(np.abs(pos[:, 0] - x2) < 0.51 * dx)[0]
-    x1, x2 = pos[st1, 0].mean(), pos[st2, 0].mean()
+    return Setup(dim=2, spacing=dx, plane=p["plane"], bodies=[Body("bar", pos, mat, vel, np.where(driven, 2, 0))],
+                 info={"stations": (st1, st2), "x": (pos[st1, 0].mean(), pos[st2, 0].mean())})
+
+
+def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
+    st1, st2 = setup.info["stations"]
     probes = {"velocity_station_1": lambda s: s.get("velocity")[st1, 0].mean(),
               "velocity_station_2": lambda s: s.get("velocity")[st2, 0].mean()}
-    series = run_case(sim, "elastic-bar", p, out_dir, t_end, probes, quiet, series=400)
-    stats = series.pop("_stats")
+    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=400)
+
+
+def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
+    c_theory = wave_speed_theory(p)
+    x1, x2 = setup.info["x"]
     t1 = arrival_time(series["time"], series["velocity_station_1"], 0.5 * p["v0"])
     t2 = arrival_time(series["time"], series["velocity_station_2"], 0.5 * p["v0"])
     speed = (x2 - x1) / (t2 - t1) if math.isfinite(t1) and math.isfinite(t2) and t2 > t1 else math.nan
-    figures = {"wave_speed": speed, "wave_speed_theory": c_theory,
-               "wave_speed_ratio": speed / c_theory, "arrival_time_1": t1, "arrival_time_2": t2,
-               "station_1": x1, "station_2": x2, "t_end_used": t_end, "energy_error": energy_error(series),
-               **{k: v for k, v in stats.items() if k != "results"}}
-    summary = write_summary(out_dir, "elastic-bar", p, figures)
-    plot(series, p["v0"], (x1, x2), c_theory, os.path.join(out_dir, "station_velocity.png"))
-    return summary
+    plot(series, p["v0"], (x1, x2), c_theory, os.path.join(out.out_dir, "station_velocity.png"))
+    return {"wave_speed": speed, "wave_speed_theory": c_theory,
+            "wave_speed_ratio": speed / c_theory, "arrival_time_1": t1, "arrival_time_2": t2,
+            "station_1": x1, "station_2": x2, "t_end_used": p["t_end"], "energy_error": energy_error(series)}
 
 
 def plot(series: dict, v0: float, stations, c: float, path: str) -> None:
@@ -94,4 +110,5 @@ def plot(series: dict, v0: float, stations, c: float, path: str) -> None:
     plt.close(fig)
 
 
-CASE = Case("elastic-bar", "longitudinal wave along a driven bar; wave speed against theory", PARAMETERS, run)
+CASE = Case("elastic-bar", "longitudinal wave along a driven bar; wave speed against theory", PARAMETERS,
+            derive=derive, particles=particles, scheme=sph_scheme, simulate=simulate, post_process=post_process)

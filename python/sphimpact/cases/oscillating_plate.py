@@ -17,8 +17,10 @@ import numpy as np
 from .. import lattice, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import Case, Parameter, numerical_parameters, require_whole_multiples
-from .runner import energy_error, make_simulation, run_case, write_summary
+from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
+from .runner import energy_error, run_case, sph_scheme
+
+# --- 1. parameters ----------------------------------------------------------------------------------
 
 PARAMETERS = (
     Parameter("E", 2.0e6, "Pa", "Young's modulus", low=0.0, low_open=True),
@@ -30,14 +32,11 @@ PARAMETERS = (
     Parameter("Vf", 0.01, "", "tip velocity factor (tip speed / c)", low=0.0, low_open=True, high=0.2),
     Parameter("t_end", 0.6, "s", "end time", low=0.0, low_open=True),
 ) + numerical_parameters(formulation="total", gradient_order=2)
-# Total-Lagrangian by default: the plate's strains are small, and the reference-configuration
-# scheme has no tensile instability, so no artificial stress is needed. Measured at H/dx = 10 (t_end
-# 0.6 s): period / theory 1.060 total-Lagrangian (hourglass_alpha 1) against 1.103 updated-Lagrangian
-# (artificial stress 0.3), energy error 3.0e-5 against 1.0e-4, and 1.3x the speed on one thread.
-# Quadratic-consistent reference gradient (gradient_order 2) by default: the linearly corrected one
-# has a first-order error in the bending strain at the free surfaces (the outer row 7 % low at
-# H/dx = 10, h = 1.3 dx), which made the plate soft; with order 2 the period ratio at H/dx = 5, 10,
-# 20 is 1.066, 1.030, 1.016 (order 1: 1.189, 1.060, 1.023) at the same cost per step.
+# Total-Lagrangian by default: the plate's strains are small and the reference-configuration scheme
+# has no tensile instability, so it needs no artificial stress. Quadratic-consistent reference
+# gradient (gradient_order 2) by default: the linearly corrected one has a first-order error in the
+# bending strain at the free surfaces, which makes the plate soft. Measurements: docs/validation.md,
+# section Oscillating plate.
 
 
 def mode_velocity(x: np.ndarray, L: float, Vf: float, c: float) -> np.ndarray:
@@ -60,11 +59,12 @@ def crossing_period(t: np.ndarray, y: np.ndarray, skip: float) -> tuple[float, i
     return 2.0 * (tc[-1] - tc[0]) / (len(tc) - 1), len(tc)
 
 
-def build(p: dict):
-    """The simulation of parameters p and the indices of the tip particles."""
+# --- 2. particles; 3. scheme: runner.sph_scheme; 4. run; 5. post-process ---------------------------
+
+def particles(p: dict) -> Setup:
+    """The plate and its clamp (its own particles behind x = 0), started in the first mode."""
     E, nu, rho, L, H, dx = p["E"], p["nu"], p["rho"], p["L"], p["H"], p["dx"]
     require_whole_multiples(p, ("L", "H"), dx)
-    sim = make_simulation(p, dim=2, spacing=dx, plane="strain")
     support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
     n_clamp = int(math.ceil(support / dx)) + 1
     pos = lattice.rectangle(-n_clamp * dx, L, -H / 2, H / 2, dx)
@@ -74,30 +74,35 @@ def build(p: dict):
     free = pos[:, 0] > 0
     vel[free, 1] = mode_velocity(pos[free, 0], L, p["Vf"], c)
     kinds = np.where(free, 0, 1)
-    sim.add_body("plate", pos, mat, velocities=vel, kinds=kinds)
     tip = np.nonzero(pos[:, 0] > L - dx)[0]
-    return sim, tip
+    return Setup(dim=2, spacing=dx, plane="strain", bodies=[Body("plate", pos, mat, vel, kinds)],
+                 info={"tip": tip})
 
 
-def run(p: dict, out_dir: str, quiet: bool) -> dict:
-    sim, tip = build(p)
+def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
+    tip = setup.info["tip"]
     y0 = sim.get("position")[tip, 1].mean()
     probes = {"tip_deflection": lambda s: s.get("position")[tip, 1].mean() - y0}
-    series = run_case(sim, "oscillating-plate", p, out_dir, p["t_end"], probes, quiet)
-    stats = series.pop("_stats")
+    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet)
+
+
+def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     T_theory = theory.plate_first_mode_period(p["E"], p["nu"], p["rho"], p["L"], p["H"])
     period, n_cross = crossing_period(series["time"], series["tip_deflection"], 0.05 * T_theory)
-    figures = {
+    plot(series, T_theory, os.path.join(out.out_dir, "tip_deflection.png"))
+    return {
         "period": period, "period_theory": T_theory,
         "period_ratio": period / T_theory if math.isfinite(period) else math.nan,
         "zero_crossings": n_cross,
         "energy_error": energy_error(series),
         "tip_amplitude": float(np.max(np.abs(series["tip_deflection"]))),
-        **{k: v for k, v in stats.items() if k != "results"},
     }
-    summary = write_summary(out_dir, "oscillating-plate", p, figures)
-    plot(series, T_theory, os.path.join(out_dir, "tip_deflection.png"))
-    return summary
+
+
+def build(p: dict):
+    """The simulation of parameters p and the indices of the tip particles (particles + scheme)."""
+    setup = particles(p)
+    return sph_scheme(p, setup), setup.info["tip"]
 
 
 def plot(series: dict, T_theory: float, path: str) -> None:
@@ -119,4 +124,4 @@ def plot(series: dict, T_theory: float, path: str) -> None:
 
 
 CASE = Case("oscillating-plate", "clamped plate in its first bending mode; period against thin-plate theory",
-            PARAMETERS, run)
+            PARAMETERS, particles=particles, scheme=sph_scheme, simulate=simulate, post_process=post_process)

@@ -1,41 +1,48 @@
 """``parkes-beam``: the Parkes cantilever with the fibre beam model (``sphimpact.beam``) instead of SPH.
 
-Same parameter keys and defaults as ``parkes`` (``preset=parkes-steel`` switches every default to
-those of ``parkes-steel``; keys set explicitly still win), plus the beam's own: ``elements`` (default
-10 per depth H: 100 for parkes, 200 for parkes-steel), ``fibres``, ``plastic_shear``,
-``kinematics``. The SPH numerical keys (kernel, cfl, ...) are accepted and unused. The striker is always a point mass G at the tip
-node, starting at the common velocity of a perfectly plastic impact with the node's own mass (impulse
-exactly G V0), whatever ``striker`` says. ``plane=strain`` runs the fibres with E / (1 - nu^2) and
-the von Mises plane-strain yield stress 2 sigma0 / sqrt 3 (exact for the fully plastic moment; an
-approximation while the section is partly elastic).
+The keys and defaults of ``parkes`` that the beam uses (material, geometry, striker mass and speed,
+end time, hinge detection, series, frames; ``preset=parkes-steel`` switches every default to those
+of ``parkes-steel``; keys set explicitly still win), plus the beam's own: ``elements`` (default 10
+per depth H: 100 for parkes, 200 for parkes-steel), ``fibres``, ``plastic_shear``, ``kinematics``.
+The SPH keys (dx, kernel, viscosity, hourglass, striker model, dim, ...) are not parameters of this
+case. The striker is a point mass G at the tip node, starting at the common velocity of a perfectly
+plastic impact with the node's own mass (impulse exactly G V0). ``plane=strain`` runs the fibres
+with E / (1 - nu^2) and the von Mises plane-strain yield stress 2 sigma0 / sqrt 3 (exact for the
+fully plastic moment; an approximation while the section is partly elastic).
 
 Shear is plastic by default (``plastic_shear``: each fibre yields under sqrt(sigma^2 + 3 tau^2) = Y,
-the J2 condition of the beam's stress state, as in the SPH material). Measured (parkes, E raised to
-17.9 TPa, energy ratio 10 500): with plastic shear the hinge reaches the root at 1.02 of Parkes'
-time (like for like, within the root band) and W_f is 1.003 of theory; with elastic shear 0.84 and
-1.017 (the unbounded elastic shear force under the striker feeds the root early).
+the J2 condition of the beam's stress state, as in the SPH material): with elastic shear, the
+unbounded elastic shear force under the striker feeds the root early. Measurements:
+docs/validation.md, section Beam model of the cantilever.
 
-The analysis is the SPH case's (``cantilever.analyse``): the hinge is the element of peak
+The analysis is the SPH case's (``cantilever_model.analyse``): the hinge is the element of peak
 section-averaged plastic strain rate above ``hinge_rate_threshold``, elements within H of the tip
 left out; arrival, arrest and permanent deflection defined as there.
+
+The case follows the template (base.py): parameters (``resolve``) -> ``particles`` (the fibre
+discretisation: material, mesh, the tip's velocity) -> ``scheme`` (the Beam) -> ``simulate`` ->
+``post_process``.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
 import os
+import time
 
 import numpy as np
 
 from ..beam import Beam
 from ..materials import ElasticMaterial, J2Material
 from ..results import ResultsWriter
-from . import cantilever, parkes
-from .base import Case, Parameter
-from .runner import energy_error, write_summary
+from . import beam_plots
+from .base import Case, Output, Parameter, Setup
+from .cantilever_model import PRESETS, analyse, analysis_defaults, effective_modulus, figures as model_figures
+from .cantilever_model import parkes_theory, store_analysis
 
-PRESETS = {"parkes": parkes.CASE, "parkes-steel": parkes.STEEL_CASE}
 ELEMENTS_PER_DEPTH = 10   # default mesh: element length H / 10 (the SPH default's dx)
+
+# --- 1. parameters ----------------------------------------------------------------------------------
 
 BEAM_PARAMETERS = (
     Parameter("preset", "parkes", "", "defaults of which SPH case", choices=tuple(PRESETS)),
@@ -45,10 +52,20 @@ BEAM_PARAMETERS = (
     Parameter("kinematics", "corotational", "", "beam kinematics", choices=("corotational", "linear")),
 )
 
+# The keys of the SPH cantilever's table that the beam model uses (the rest are SPH only).
+SHARED_KEYS = ("rho", "E", "nu", "sigma0", "hardening_modulus", "cowper_symonds_d", "cowper_symonds_q", "L", "H",
+               "b", "G", "V0", "plane", "elastic", "t_end", "hinge_rate_threshold", "hinge_root_band", "series",
+               "frames")
+
 UNITS = {"time": "s", "tip_deflection": "m", "root_rotation": "rad", "bending_moment": "N m", "shear_force": "N",
          "axial_force": "N", "section_plastic_strain": "", "centroid_deflection": "m", "kinetic_energy": "J",
          "elastic_energy": "J", "plastic_work": "J", "external_work": "J", "internal_energy_total": "J",
          "total_energy": "J", "position": "m", "velocity": "m/s", "theta": "rad"}
+
+
+def shared_parameters(preset: str) -> tuple:
+    """The preset's parameters that the beam model uses, with the preset's defaults."""
+    return tuple(q for q in PRESETS[preset] if q.name in SHARED_KEYS)
 
 
 @dataclasses.dataclass
@@ -59,7 +76,7 @@ class PresetCase(Case):
         overrides = dict(overrides or {})
         preset = self.parameter("preset").parse(overrides.get("preset", "parkes"))
         values = {q.name: q.default for q in self.parameters}
-        values.update({q.name: q.default for q in PRESETS[preset].parameters})
+        values.update({q.name: q.default for q in shared_parameters(preset)})
         for key, raw in overrides.items():
             values[key] = self.parameter(key).parse(raw)
         if "elements" not in overrides:
@@ -68,20 +85,25 @@ class PresetCase(Case):
 
 
 def resolve(p: dict) -> dict:
-    """The cantilever's derived defaults, then the beam's; ParameterError on bad input."""
-    for par in BEAM_PARAMETERS:   # values given directly (not through resolve) are checked too
+    """The derive stage: the beam's parameters checked (values given directly, not through
+    ``PresetCase.resolve``, too), then the cantilever's derived defaults; ParameterError on bad input."""
+    for par in BEAM_PARAMETERS:
         par.parse(p[par.name])
-    return cantilever.resolve_defaults(p)
+    return analysis_defaults(p)
 
 
 def default_elements(p: dict) -> int:
     return max(1, int(round(ELEMENTS_PER_DEPTH * p["L"] / p["H"])))
 
 
-def build(p: dict) -> Beam:
-    """The beam of the case, the striker's momentum G V0 on its tip node."""
+# --- 2. particles: the fibre discretisation ----------------------------------------------------------
+
+def particles(p: dict) -> Setup:
+    """The fibres' material (plane strain: E / (1 - nu^2), von Mises yield 2 sigma0 / sqrt 3), the
+    shear modulus and the tip node's initial velocity: the striker's momentum G V0 shared with the
+    node's own mass."""
     plane_strain = p["plane"] == "strain"
-    E = cantilever.effective_modulus(p)
+    E = effective_modulus(p)
     factor = 2.0 / math.sqrt(3.0) if plane_strain else 1.0
     if p["elastic"]:
         mat = ElasticMaterial(p["rho"], E, p["nu"])
@@ -89,15 +111,32 @@ def build(p: dict) -> Beam:
         mat = J2Material(p["rho"], E, p["nu"], yield_stress=factor * p["sigma0"],
                          hardening_modulus=factor * p["hardening_modulus"], cowper_symonds_d=p["cowper_symonds_d"],
                          cowper_symonds_q=p["cowper_symonds_q"])
-    G_shear = p["E"] / (2.0 * (1.0 + p["nu"]))
-    beam = Beam(p["L"], p["b"], p["H"], mat, elements=p["elements"], fibres=p["fibres"], shear_modulus=G_shear,
-                plastic_shear=p["plastic_shear"], kinematics=p["kinematics"], tip_mass=p["G"])
     own = 0.5 * p["rho"] * p["b"] * p["H"] * p["L"] / p["elements"]  # the tip node's own mass, kg
+    return Setup(dim=1, spacing=p["L"] / p["elements"], plane=p["plane"],
+                 info={"material": mat, "shear_modulus": p["E"] / (2.0 * (1.0 + p["nu"])),
+                       "tip_velocity": -p["V0"] * p["G"] / (p["G"] + own)})
+
+
+# --- 3. scheme ----------------------------------------------------------------------------------------
+
+def scheme(p: dict, setup: Setup) -> Beam:
+    """The Beam (Timoshenko elements, fibre sections, the striker's mass G on the tip node)."""
+    info = setup.info
+    beam = Beam(p["L"], p["b"], p["H"], info["material"], elements=p["elements"], fibres=p["fibres"],
+                shear_modulus=info["shear_modulus"], plastic_shear=p["plastic_shear"], kinematics=p["kinematics"],
+                tip_mass=p["G"])
     vz = np.zeros(beam.n_nodes)
-    vz[-1] = -p["V0"] * p["G"] / (p["G"] + own)
+    vz[-1] = info["tip_velocity"]
     beam.set_velocities(vz=vz)
     return beam
 
+
+def build(p: dict) -> Beam:
+    """The beam of the case (particles + scheme)."""
+    return scheme(p, particles(p))
+
+
+# --- 4. run ------------------------------------------------------------------------------------------
 
 def sample(beam: Beam, p: dict, root_element: int) -> dict:
     """One row of the time series, the same names (and signs) as the SPH case's probes."""
@@ -117,9 +156,8 @@ def sample(beam: Beam, p: dict, root_element: int) -> dict:
     }
 
 
-def simulate(p: dict, writer: ResultsWriter | None = None, frames: int = 0) -> tuple[dict, Beam]:
-    """Run the resolved parameters to t_end; the recorded series (numpy arrays) and the beam."""
-    beam = build(p)
+def advance(beam: Beam, p: dict, writer: ResultsWriter | None = None, frames: int = 0) -> dict:
+    """Run the beam to t_end; the recorded series (numpy arrays), written to ``writer`` when given."""
     root_element = int(np.argmin(np.abs(beam.element_centres - 2.0 * p["H"])))
     n = int(p["series"])
     frame_every = max(1, int(round(n / frames))) if frames else 0
@@ -137,26 +175,41 @@ def simulate(p: dict, writer: ResultsWriter | None = None, frames: int = 0) -> t
                 writer.write_frame(beam.time, {"position": pos, "velocity": np.column_stack([beam.get("vx"),
                                                                                            beam.get("vz")]),
                                                "theta": beam.get("theta")})
-    return {key: np.asarray(v) for key, v in record.items()}, beam
+    return {key: np.asarray(v) for key, v in record.items()}
 
+
+def simulate(p: dict, beam: Beam, setup: Setup, out: Output) -> dict:
+    """``advance`` with results.h5 written as it goes; the run's wall time in ``_stats``."""
+    start = time.perf_counter()
+    writer = ResultsWriter(os.path.join(out.out_dir, "results.h5"), dim=2, parameters=p, units=UNITS, case=out.case)
+    try:
+        series = advance(beam, p, writer, frames=int(p["frames"]))
+    finally:
+        writer.close()
+    series["_stats"] = {"wall_seconds": time.perf_counter() - start}
+    return series
+
+
+# --- 5. post-process ---------------------------------------------------------------------------------
 
 def figures(p: dict, series: dict, beam: Beam) -> tuple[dict, dict]:
-    """The analysis (cantilever.analyse) and the named result figures of a beam run."""
-    th = cantilever.parkes_theory(p)
-    a = cantilever.analyse(series, p, beam.element_centres)
-    out = {
-        "mass_ratio": th.mass_ratio, "energy_ratio": cantilever.energy_ratio(p),
-        "plastic_moment": cantilever.plastic_moment(p), "response_time_theory": th.response_time,
-        "elastic_period": cantilever.elastic_period(p),
-        "hinge_arrival_time": a["hinge_arrival_time"], "hinge_arrival_time_theory": th.hinge_arrival_time,
-        "final_tip_deflection": a["final_tip_deflection"], "final_tip_deflection_theory": th.final_tip_deflection,
-        "max_hinge_travel": a["max_hinge_travel"], "rest_time": a["rest_time"], "rest_span": a["rest_span"],
-        "plastic_work": float(series["plastic_work"][-1]), "input_energy": th.input_energy,
-        "energy_error": energy_error(series), "n_steps": beam.step_count, "time_step": beam.stable_dt,
-    }
-    out["final_tip_deflection_ratio"] = out["final_tip_deflection"] / th.final_tip_deflection
-    out.update(cantilever.arrival_ratios(out["hinge_arrival_time"], th, p))
+    """The analysis (cantilever_model.analyse) and the named result figures of a beam run."""
+    a = analyse(series, p, beam.element_centres)
+    out = model_figures(p, a, series)
+    out.update(n_steps=beam.step_count, time_step=beam.stable_dt)
     return a, out
+
+
+def post_process(p: dict, beam: Beam, setup: Setup, series: dict, out: Output) -> dict:
+    a, fig = figures(p, series, beam)
+    store_analysis(os.path.join(out.out_dir, "results.h5"), a, beam.element_centres)
+    beam_plots.plot_all(out.out_dir, series, a, p, parkes_theory(p), beam.element_centres)
+    if not out.quiet:
+        print(f"parkes-beam: W_f / Parkes {fig['final_tip_deflection_ratio']:.3f}, t1 / Parkes "
+              f"{fig['hinge_arrival_time_ratio']:.3f}, max hinge travel {fig['max_hinge_travel']:.3f} L, "
+              f"energy error {fig['energy_error']:.1e}, {beam.step_count} steps, "
+              f"{out.stats.get('wall_seconds', math.nan):.1f} s")
+    return fig
 
 
 def reference(p: dict) -> dict:
@@ -166,36 +219,13 @@ def reference(p: dict) -> dict:
     q.update(p)
     q["elements"] = default_elements(q)
     q = resolve(q)
-    series, beam = simulate(q)
+    beam = build(q)
+    series = advance(beam, q)
     a, fig = figures(q, series, beam)
     return {"series": series, "analysis": a, "figures": fig, "centres": beam.element_centres, "params": q}
 
 
-def run(p: dict, out_dir: str, quiet: bool) -> dict:
-    import time
-    p = resolve(p)
-    os.makedirs(out_dir, exist_ok=True)
-    start = time.perf_counter()
-    writer = ResultsWriter(os.path.join(out_dir, "results.h5"), dim=2, parameters=p, units=UNITS, case=CASE.name)
-    try:
-        series, beam = simulate(p, writer, frames=int(p["frames"]))
-    finally:
-        writer.close()
-    wall = time.perf_counter() - start
-    a, fig = figures(p, series, beam)
-    fig["wall_seconds"] = wall
-    summary = write_summary(out_dir, CASE.name, p, fig)
-    cantilever.store_analysis(os.path.join(out_dir, "results.h5"), a, beam.element_centres)
-    from . import beam_plots
-    beam_plots.plot_all(out_dir, series, a, p, cantilever.parkes_theory(p), beam.element_centres)
-    if not quiet:
-        print(f"parkes-beam: W_f / Parkes {fig['final_tip_deflection_ratio']:.3f}, t1 / Parkes "
-              f"{fig['hinge_arrival_time_ratio']:.3f}, max hinge travel {fig['max_hinge_travel']:.3f} L, "
-              f"energy error {fig['energy_error']:.1e}, {beam.step_count} steps, {wall:.1f} s")
-    return summary
-
-
 CASE = PresetCase("parkes-beam",
                   "the Parkes cantilever with the fibre beam model (Timoshenko elements, fibre sections)",
-                  PRESETS["parkes"].parameters + BEAM_PARAMETERS,
-                  lambda p, out, quiet: run(p, out, quiet))
+                  shared_parameters("parkes") + BEAM_PARAMETERS, derive=resolve, particles=particles,
+                  scheme=scheme, simulate=simulate, post_process=post_process)

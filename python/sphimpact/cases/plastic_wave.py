@@ -24,8 +24,10 @@ from .. import lattice
 from ..diagnostics import first_crossing
 from ..kernels import kernel as _kernel
 from ..materials import J2Material
-from .base import NUMERICAL_PARAMETERS, Case, Parameter, require_whole_multiples
-from .runner import energy_error, make_simulation, run_case, write_summary
+from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, ParameterError, Setup, require_whole_multiples
+from .runner import energy_error, run_case, sph_scheme
+
+# --- 1. parameters ----------------------------------------------------------------------------------
 
 PARAMETERS = (
     Parameter("rho", 2700.0, "kg/m^3", "density", low=0.0, low_open=True),
@@ -48,11 +50,14 @@ def theory(p: dict) -> dict:
             "plastic_speed": math.sqrt(K / rho)}
 
 
-def run(p: dict, out_dir: str, quiet: bool) -> dict:
+# --- the template's stages: 2. particles; 3. scheme (runner.sph_scheme); 4. run; 5. post-process ---
+
+def particles(p: dict) -> Setup:
+    """The slab, its driven face (columns at least the kernel support deep) moving at v0 into it;
+    the centreline stations and the end time, before release waves spoil the uniaxial strain."""
     dx = p["dx"]
     require_whole_multiples(p, ("L", "W"), dx)
     th = theory(p)
-    sim = make_simulation(p, dim=2, spacing=dx, plane="strain")
     support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
     n_drive = int(math.ceil(support / dx)) + 1
     pos = lattice.rectangle(-n_drive * dx, p["L"], -p["W"] / 2, p["W"] / 2, dx)
@@ -60,7 +65,6 @@ def run(p: dict, out_dir: str, quiet: bool) -> dict:
     vel = np.zeros_like(pos)
     vel[driven, 0] = p["v0"]
     mat = J2Material(p["rho"], p["E"], p["nu"], yield_stress=p["sigma0"])
-    sim.add_body("slab", pos, mat, velocities=vel, kinds=np.where(driven, 2, 0))
     # Stations: the centreline particles nearest x1, x2 (two rows straddle y = 0).
     centre = np.abs(pos[:, 1]) < dx
     st = {name: np.nonzero(centre & (np.abs(pos[:, 0] - p[name]) < 0.5 * dx + 1e-12))[0] for name in ("x1", "x2")}
@@ -69,17 +73,25 @@ def run(p: dict, out_dir: str, quiet: bool) -> dict:
     t_end = min(0.9 * p["L"] / th["plastic_speed"] + 0.0, 0.5 * p["W"] / th["elastic_speed"])
     t_needed = x_st["x2"] / th["plastic_speed"] * 1.15
     if t_end < t_needed:
-        from .base import ParameterError
         raise ParameterError(f"W: the slab is too narrow (release waves reach the centreline before the plastic "
                              f"front passes x2); need W >= {2 * t_needed * th['elastic_speed']:.4g} m")
+    return Setup(dim=2, spacing=dx, plane="strain", bodies=[Body("slab", pos, mat, vel, np.where(driven, 2, 0))],
+                 info={"stations": st, "x": x_st, "t_end": t_end})
+
+
+def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
+    st = setup.info["stations"]
 
     def sxx(k):
         return lambda s: float((s.get("deviatoric_stress")[st[k], 0] - s.get("pressure")[st[k]]).mean())
 
     probes = {f"sigma_xx_{k}": sxx(k) for k in st}
-    series = run_case(sim, "plastic-wave", p, out_dir, t_end, probes, quiet, series=600,
-                      units={f"sigma_xx_{k}": "Pa" for k in st})
-    stats = series.pop("_stats")
+    return run_case(sim, out.case, p, out.out_dir, setup.info["t_end"], probes, out.quiet, series=600,
+                    units={f"sigma_xx_{k}": "Pa" for k in st})
+
+
+def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
+    th, x_st = theory(p), setup.info["x"]
     t = series["time"]
     # Compression is negative sigma_xx; work with the magnitude.
     s1, s2 = -series["sigma_xx_x1"], -series["sigma_xx_x2"]
@@ -97,16 +109,13 @@ def run(p: dict, out_dir: str, quiet: bool) -> dict:
     window = np.nonzero((t >= te2) & (t <= tp2))[0]
     knee = float(s2[window[np.argmin(d[window])]]) if len(window) else math.nan
     midway = float(np.interp(0.5 * (te2 + tp2), t, s2))
-    figures = {
+    _plot(out.out_dir, t, s1, s2, hel, x_st)
+    return {
         "hel": knee, "hel_theory": hel, "hel_ratio": knee / hel, "precursor_midway": midway,
         "elastic_speed": c_el, "elastic_speed_theory": th["elastic_speed"],
         "plastic_speed": c_pl, "plastic_speed_theory": th["plastic_speed"],
-        "final_stress": final, "energy_error": energy_error(series), "t_end": t_end,
-        **{k: v for k, v in stats.items() if k != "results"},
+        "final_stress": final, "energy_error": energy_error(series), "t_end": setup.info["t_end"],
     }
-    summary = write_summary(out_dir, "plastic-wave", p, figures)
-    _plot(out_dir, t, s1, s2, hel, x_st)
-    return summary
 
 
 def _plot(out_dir, t, s1, s2, hel, x_st):
@@ -127,4 +136,4 @@ def _plot(out_dir, t, s1, s2, hel, x_st):
 
 
 CASE = Case("plastic-wave", "elastic precursor (HEL) and plastic wave in uniaxial strain; speeds against theory",
-            PARAMETERS, run)
+            PARAMETERS, particles=particles, scheme=sph_scheme, simulate=simulate, post_process=post_process)

@@ -1,4 +1,5 @@
-"""Shared run loop of the cases: solver from parameters, results.h5 + XDMF, summary.json, timing.
+"""Shared pieces of the SPH cases: the scheme stage (the solver from the parameters, the bodies in it)
+and the run loop (results.h5 + XDMF, timing).
 
 Frames (particle fields) go to results.h5 at ``frames`` evenly spaced times; the time series
 (energies and the case's probes) at ``series`` evenly spaced times. Each is flushed as written, so a
@@ -6,7 +7,6 @@ run that is killed or goes unstable leaves a readable file with everything up to
 """
 from __future__ import annotations
 
-import json
 import math
 import os
 import time as _time
@@ -16,7 +16,7 @@ import numpy as np
 
 from .. import solver as _solver
 from ..results import ResultsWriter
-from .base import SOLVER_OPTION_KEYS
+from .base import SOLVER_OPTION_KEYS, Setup, write_summary  # noqa: F401 - write_summary: its old home
 
 FRAME_FIELDS = ("velocity", "density", "pressure", "deviatoric_stress", "internal_energy", "plastic_strain",
                 "kind", "body")
@@ -35,6 +35,17 @@ def make_simulation(params: dict, dim: int, spacing: float, plane: str) -> _solv
         _solver.set_num_threads(int(params["threads"]))
     opts = {k: params[k] for k in SOLVER_OPTION_KEYS if k in params}
     return _solver.Simulation(dim=dim, spacing=spacing, plane=plane, **opts)
+
+
+def sph_scheme(p: dict, setup: Setup) -> _solver.Simulation:
+    """The scheme stage of an SPH case: the Simulation with the case's numerical options, the
+    setup's bodies added in order, then its per-particle fields set."""
+    sim = make_simulation(p, dim=setup.dim, spacing=setup.spacing, plane=setup.plane)
+    for body in setup.bodies:
+        sim.add_body(body.name, body.positions, body.material, velocities=body.velocities, kinds=body.kinds)
+    for name, values in setup.fields.items():
+        sim.set(name, values)
+    return sim
 
 
 def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_end: float,
@@ -93,11 +104,3 @@ def energy_error(series: dict) -> float:
     held = np.max(np.abs(series["kinetic_energy"] + series["internal_energy_total"]))
     scale = max(abs(e[0]), held)
     return float(np.max(np.abs(e - e[0])) / scale) if scale > 0 else math.nan
-
-
-def write_summary(out_dir: str, case: str, params: dict, figures: dict) -> dict:
-    """summary.json: the case, every parameter and the named result figures."""
-    summary = {"case": case, **params, **figures}
-    with open(os.path.join(out_dir, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2, sort_keys=True, default=float)
-    return summary

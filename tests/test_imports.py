@@ -1,0 +1,82 @@
+"""The package python/sphimpact has no import cycle, counting the imports inside functions (which
+only hide a cycle from the interpreter, not from the design)."""
+import ast
+from pathlib import Path
+
+import sphimpact
+
+PACKAGE = Path(sphimpact.__file__).parent
+
+
+def module_name(path: Path) -> str:
+    parts = ("sphimpact",) + path.relative_to(PACKAGE).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Module -> the package's modules it imports, anywhere in its source (ast.walk). ``from X
+    import name`` counts as importing X.name when that is a module, else X. A module's parent
+    packages, which Python runs first, are not counted as edges: the package ``__init__`` importing
+    its submodules would otherwise make every submodule part of a cycle."""
+    files = {module_name(p): p for p in PACKAGE.rglob("*.py")}
+    # Compiled extensions (sphimpact._core) are modules too, with no imports of the package's.
+    extensions = {module_name(p.with_name(p.name.split(".")[0] + ".py")) for p in PACKAGE.rglob("*.so")}
+    graph = {}
+    for name, path in files.items():
+        is_package = path.name == "__init__.py"
+        here = name.split(".") if is_package else name.split(".")[:-1]
+        edges = set()
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = here[:len(here) - node.level + 1] if node.level else []
+                mod = ".".join(base + (node.module.split(".") if node.module else []))
+                targets = [f"{mod}.{a.name}" if f"{mod}.{a.name}" in files.keys() | extensions else mod
+                           for a in node.names]
+            else:
+                continue
+            edges.update(t for t in targets if t in files and t != name)
+        graph[name] = edges
+    return graph
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    state, stack = {}, []
+
+    def visit(u):
+        state[u] = "open"
+        stack.append(u)
+        for v in sorted(graph[u]):
+            if state.get(v) == "open":
+                return stack[stack.index(v):] + [v]
+            if v not in state and (cycle := visit(v)):
+                return cycle
+        state[u] = "done"
+        stack.pop()
+        return None
+
+    for u in sorted(graph):
+        if u not in state and (cycle := visit(u)):
+            return cycle
+    return None
+
+
+def test_graph_sees_function_level_and_relative_imports():
+    g = import_graph()
+    assert "sphimpact.cases.cantilever_model" in g["sphimpact.cases.parkes_beam"]
+    assert "sphimpact.cases" in g["sphimpact.cli"]                  # imported inside main()
+    assert "sphimpact.theory" in g["sphimpact.cases.cantilever_model"]  # from .. import theory
+    assert "sphimpact" not in g["sphimpact.beam"]                    # from . import _core: the extension
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
+
+
+def test_package_import_graph_is_acyclic():
+    cycle = find_cycle(import_graph())
+    assert cycle is None, " -> ".join(cycle)
+
+
+def test_cantilever_model_is_a_leaf_of_the_cases():
+    g = import_graph()
+    cases = {m for m in g if m.startswith("sphimpact.cases.")}
+    assert not g["sphimpact.cases.cantilever_model"] & (cases - {"sphimpact.cases.base", "sphimpact.cases.runner"})
