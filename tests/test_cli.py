@@ -66,3 +66,98 @@ def test_bad_input_exits_2_with_one_line(args, needle, tmp_path):
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
     assert "Traceback" not in r.stderr and needle in lines[0]
+
+
+def test_run_case_help_lists_its_parameters_with_units_ranges_and_docs():
+    r = cli("run", "parkes", "--help")
+    assert r.returncode == 0, r.stderr
+    assert "--config" in r.stdout and "--set" in r.stdout
+    assert "    dx = 0.001 m  (> 0) particle spacing" in r.stdout
+    assert "    kernel = cubic_spline  (one of cubic_spline, wendland_c2, quintic) smoothing kernel" in r.stdout
+    assert "nu = 0.33  (in (-1, 0.5)) Poisson's ratio" in r.stdout
+
+
+def test_parkes_beam_help_lists_only_the_parameters_it_uses():
+    r = cli("run", "parkes-beam", "-h")
+    assert r.returncode == 0, r.stderr
+    names = {line.split("=")[0].strip() for line in r.stdout.splitlines() if line.startswith("    ")}
+    assert {"elements", "fibres", "plastic_shear", "kinematics", "preset", "sigma0", "t_end", "frames"} <= names
+    for key in ("kernel", "h_factor", "av_alpha", "av_beta", "hourglass_alpha", "hourglass_yield", "dx", "striker"):
+        assert key not in names, key
+
+
+def test_run_help_without_a_case_names_the_cases():
+    r = cli("run", "--help")
+    assert r.returncode == 0 and "parkes-beam" in r.stdout
+
+
+def write_toml(path, params):
+    def value(v):
+        if isinstance(v, bool):
+            return "true" if v else "false"
+        return json.dumps(v)  # TOML's basic strings, integers and floats are JSON's
+    path.write_text("".join(f"{k} = {value(v)}\n" for k, v in params.items()))
+
+
+TIMING = ("wall_seconds", "particle_steps_per_second")
+
+
+@pytest.mark.parametrize("case,sets", [
+    ("oscillating-plate", ["dx=0.004", "t_end=0.02", "frames=2"]),
+    ("parkes-beam", ["preset=parkes-steel", "fibres=6", "series=200", "frames=2", "t_end=0.004"]),
+])
+def test_config_round_trip_reproduces_the_results(case, sets, tmp_path):
+    sets = [a for s in sets for a in ("--set", s)]
+    r = cli("run", case, *sets, "--out", str(tmp_path / "a"), "--quiet")
+    assert r.returncode == 0, r.stderr
+    first = json.loads((tmp_path / "a" / "summary.json").read_text())
+    write_toml(tmp_path / "run.toml", first["parameters"])
+    r = cli("run", case, "--config", str(tmp_path / "run.toml"), "--out", str(tmp_path / "b"), "--quiet")
+    assert r.returncode == 0, r.stderr
+    second = json.loads((tmp_path / "b" / "summary.json").read_text())
+    assert second["parameters"] == first["parameters"]
+    drop = lambda d: {k: v for k, v in d.items() if k not in TIMING}  # noqa: E731
+    assert drop(second["results"]) == drop(first["results"])
+
+
+def test_set_wins_over_config(tmp_path):
+    (tmp_path / "c.toml").write_text('dx = 0.004\nt_end = 0.5\nframes = 2\nkernel = "wendland_c2"\n')
+    out = tmp_path / "o"
+    r = cli("run", "oscillating-plate", "--config", str(tmp_path / "c.toml"), "--set", "t_end=0.01",
+            "--out", str(out), "--quiet")
+    assert r.returncode == 0, r.stderr
+    p = json.loads((out / "summary.json").read_text())["parameters"]
+    assert (p["dx"], p["t_end"], p["frames"], p["kernel"]) == (0.004, 0.01, 2, "wendland_c2")
+
+
+def test_a_bad_value_in_the_config_is_overridden_by_set(tmp_path):
+    (tmp_path / "c.toml").write_text("dx = -1.0\n")
+    r = cli("run", "oscillating-plate", "--config", str(tmp_path / "c.toml"), "--set", "dx=0.004",
+            "--set", "t_end=0.002", "--set", "frames=1", "--out", str(tmp_path / "o"), "--quiet")
+    assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("colour = \"red\"\n", "colour: unknown parameter"),
+    ("dx = -0.002\n", "dx: must be > 0"),
+    ("dx = \"abc\"\n", "dx: expected float"),
+    ("frames = 2.5\n", "frames: expected int"),
+    ("xsph = \"maybe\"\n", "xsph"),
+    ("nu = 0.5\n", "nu: must be in (-1, 0.5)"),
+    ("kernel = \"gauss\"\n", "kernel: must be one of"),
+    ("dx = [0.002]\n", "dx: expected a single value"),
+    ("[dx]\nvalue = 1\n", "dx: expected a single value"),
+    ("dx = \n", "not valid TOML"),
+    ("dx 0.002\n", "not valid TOML"),
+    (None, "cannot read"),
+])
+def test_bad_config_exits_2_with_one_line(text, needle, tmp_path):
+    path = tmp_path / "c.toml"
+    if text is not None:
+        path.write_text(text)
+    r = cli("run", "oscillating-plate", "--config", str(path), "--out", str(tmp_path / "x"))
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert "Traceback" not in r.stderr and needle in lines[0]
+    assert not (tmp_path / "x").exists()
