@@ -14,9 +14,9 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, centres: np.ndarr
     paths = []
     save = cp.figure_saver(out_dir, plt, paths)
 
-    fig, ax = plt.subplots(figsize=(6, 4))
-    cp.hinge_travel(ax, th, a, "beam")
-    cp.finish_hinge_travel(ax, t[-1], th.response_time)
+    fig, panels = cp.hinge_travel_figure(plt, th)
+    cp.hinge_travel(panels, th, a, "beam")
+    cp.finish_hinge_travel(panels, t[-1], th, [a["hinge_arrival_time"]])
     save(fig, "hinge_travel.png")
 
     fig, ax = plt.subplots(figsize=(6, 4))

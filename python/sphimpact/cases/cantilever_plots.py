@@ -32,21 +32,46 @@ def figure_saver(out_dir: str, plt, paths: list):
 
 # Figure pieces shared by the SPH cantilever (``plot_all`` here) and the beam model (``beam_plots``):
 # each draws what both show, labelled by the model; the caller adds its overlays and saves.
-def hinge_travel(ax, th, a: dict, model: str) -> None:
-    """Parkes' hinge path and the model's (peak section plastic strain rate), xi/L against t/T."""
-    T, L = th.response_time, th.L
+def hinge_travel_figure(plt, th):
+    """The hinge-travel figure: the whole run against t/T (left) and, readable, the travelling phase
+    against t/t1 (right; it fills only t1/T of the left panel's axis). Returns (fig, panels), a
+    panel being (axes, the time it divides t by)."""
+    fig, (full, travel) = plt.subplots(1, 2, figsize=(11, 4))
+    return fig, ((full, th.response_time), (travel, th.hinge_arrival_time))
+
+
+def hinge_path(panels, t, xi, L: float, *fmt, **kw) -> None:
+    """Plot the hinge distance from the tip xi/L at times t on every panel, in its time unit."""
+    for ax, scale in panels:
+        ax.plot(np.asarray(t) / scale, np.asarray(xi) / L, *fmt, **kw)
+
+
+def hinge_travel(panels, th, a: dict, model: str) -> None:
+    """Parkes' hinge path and the model's (peak section plastic strain rate), xi/L on every panel."""
     ts = np.linspace(0, th.hinge_arrival_time, 400)
-    ax.plot(ts / T, th.hinge_position(ts) / L, "k-", label="Parkes (rigid-plastic)")
-    ax.plot(a["hinge_time"] / T, a["hinge_xi"] / L, ".", ms=3, label=f"{model}: peak plastic strain rate")
+    hinge_path(panels, ts, th.hinge_position(ts), th.L, "k-", label="Parkes (rigid-plastic)")
+    hinge_path(panels, a["hinge_time"], a["hinge_xi"], th.L, ".", ms=3, label=f"{model}: peak plastic strain rate")
 
 
-def finish_hinge_travel(ax, t_end: float, T: float) -> None:
-    ax.axhline(1.0, color="0.6", lw=0.8)
-    ax.set_xlim(0, min(1.2, t_end / T))
-    ax.set_ylim(0, 1.05)
-    ax.set_xlabel("t / T")
-    ax.set_ylabel("hinge distance from tip  xi / L")
-    ax.legend(loc="lower right")
+def finish_hinge_travel(panels, t_end: float, th, arrivals=()) -> None:
+    """Axes, limits and legend. The travelling-phase panel spans 2 t1, or past the latest of the
+    models' measured hinge arrivals (``arrivals``, s; NaN: none) when that is later (an arrested or
+    late hinge), never past t_end."""
+    (full, T), (travel, t1) = panels
+    late = max([t for t in arrivals if np.isfinite(t)], default=0.0)
+    full.set_xlim(0, min(1.2, t_end / T))
+    full.set_xlabel("t / T   (T = G V0 L / M0: Parkes' response time)")
+    full.axvline(t1 / T, color="0.6", lw=0.8, ls=":")
+    full.set_title("whole run (dotted: t1)", fontsize=10)
+    travel.set_xlim(0, min(max(2.0, 1.25 * late / t1), t_end / t1))
+    travel.set_xlabel("t / t1   (t1: Parkes' hinge reaches the root)")
+    travel.axvline(1.0, color="0.6", lw=0.8, ls=":")
+    travel.set_title("travelling phase", fontsize=10)
+    for ax, _ in panels:
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("hinge distance from tip  xi / L")
+    travel.legend(loc="lower right", fontsize=8)
 
 
 def tip_deflection(ax, th, t, w, w_final: float, model: str) -> None:
@@ -99,14 +124,15 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
     paths = []
     save = figure_saver(out_dir, plt, paths)
 
-    # Hinge travel xi/L against t/T.
-    fig, ax = plt.subplots(figsize=(6, 4))
-    hinge_travel(ax, th, a, "SPH")
-    ax.plot(a["moment_time"] / T, a["moment_xi"] / L, "x", ms=3, alpha=0.5, label="SPH: |M| max, >= 0.9 M0")
+    # Hinge travel xi/L against t/T (whole run) and t/t1 (travelling phase).
+    fig, panels = hinge_travel_figure(plt, th)
+    hinge_travel(panels, th, a, "SPH")
+    hinge_path(panels, a["moment_time"], a["moment_xi"], L, "x", ms=3, alpha=0.5, label="SPH: |M| max, >= 0.9 M0")
     if beam is not None:
         ab = beam["analysis"]
-        ax.plot(ab["hinge_time"] / T, ab["hinge_xi"] / L, "+", ms=4, color="C3", label="beam model: peak rate")
-    finish_hinge_travel(ax, t[-1], T)
+        hinge_path(panels, ab["hinge_time"], ab["hinge_xi"], L, "+", ms=4, color="C3", label="beam model: peak rate")
+    finish_hinge_travel(panels, t[-1], th, [a["hinge_arrival_time"]]
+                        + ([beam["analysis"]["hinge_arrival_time"]] if beam is not None else []))
     save(fig, "hinge_travel.png")
 
     # Tip deflection with theory.
