@@ -44,18 +44,20 @@ def arrival_time(t: np.ndarray, v: np.ndarray, level: float) -> float:
     return float(t[k - 1] + (level - v[k - 1]) * (t[k] - t[k - 1]) / (v[k] - v[k - 1]))
 
 
-# --- the template's stages: 1. derive; 2. particles; 3. scheme (runner.sph_scheme); 4. run; 5. post ---
-
 def wave_speed_theory(p: dict) -> float:
     return (theory.bar_wave_speed(p["E"], p["rho"]) if p["plane"] == "stress"
             else theory.plane_stress_wave_speed(p["E"], p["nu"], p["rho"]))
 
+
+# --- 1. parameters, derived: t_end ----------------------------------------------------------------
 
 def derive(p: dict) -> dict:
     """t_end = 0 means 0.9 L / c (before the front reaches the far end); the lengths fill the lattice."""
     require_whole_multiples(p, ("L", "H"), p["dx"])
     return {**p, "t_end": p["t_end"] if p["t_end"] > 0 else 0.9 * p["L"] / wave_speed_theory(p)}
 
+
+# --- 2. particles ---------------------------------------------------------------------------------
 
 def particles(p: dict) -> Setup:
     """The bar, its driven end (columns at least the kernel support deep) moving at v0 along it."""
@@ -74,12 +76,16 @@ def particles(p: dict) -> Setup:
                  info={"stations": (st1, st2), "x": (pos[st1, 0].mean(), pos[st2, 0].mean())})
 
 
+# --- 3. scheme: runner.sph_scheme; 4. run ---------------------------------------------------------
+
 def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     st1, st2 = setup.info["stations"]
     probes = {"velocity_station_1": lambda s: s.get("velocity")[st1, 0].mean(),
               "velocity_station_2": lambda s: s.get("velocity")[st2, 0].mean()}
     return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=400)
 
+
+# --- 5. post-process ------------------------------------------------------------------------------
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     c_theory = wave_speed_theory(p)

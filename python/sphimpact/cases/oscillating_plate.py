@@ -59,7 +59,7 @@ def crossing_period(t: np.ndarray, y: np.ndarray, skip: float) -> tuple[float, i
     return 2.0 * (tc[-1] - tc[0]) / (len(tc) - 1), len(tc)
 
 
-# --- 2. particles; 3. scheme: runner.sph_scheme; 4. run; 5. post-process ---------------------------
+# --- 2. particles ---------------------------------------------------------------------------------
 
 def particles(p: dict) -> Setup:
     """The plate and its clamp (its own particles behind x = 0), started in the first mode."""
@@ -79,12 +79,16 @@ def particles(p: dict) -> Setup:
                  info={"tip": tip})
 
 
+# --- 3. scheme: runner.sph_scheme; 4. run ---------------------------------------------------------
+
 def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     tip = setup.info["tip"]
     y0 = sim.get("position")[tip, 1].mean()
     probes = {"tip_deflection": lambda s: s.get("position")[tip, 1].mean() - y0}
     return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet)
 
+
+# --- 5. post-process ------------------------------------------------------------------------------
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     T_theory = theory.plate_first_mode_period(p["E"], p["nu"], p["rho"], p["L"], p["H"])

@@ -50,7 +50,7 @@ def theory(p: dict) -> dict:
             "plastic_speed": math.sqrt(K / rho)}
 
 
-# --- the template's stages: 2. particles; 3. scheme (runner.sph_scheme); 4. run; 5. post-process ---
+# --- 2. particles ---------------------------------------------------------------------------------
 
 def particles(p: dict) -> Setup:
     """The slab, its driven face (columns at least the kernel support deep) moving at v0 into it;
@@ -79,6 +79,8 @@ def particles(p: dict) -> Setup:
                  info={"stations": st, "x": x_st, "t_end": t_end})
 
 
+# --- 3. scheme: runner.sph_scheme; 4. run ---------------------------------------------------------
+
 def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     st = setup.info["stations"]
 
@@ -89,6 +91,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     return run_case(sim, out.case, p, out.out_dir, setup.info["t_end"], probes, out.quiet, series=600,
                     units={f"sigma_xx_{k}": "Pa" for k in st})
 
+
+# --- 5. post-process ------------------------------------------------------------------------------
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     th, x_st = theory(p), setup.info["x"]
