@@ -29,3 +29,34 @@ def test_elastic_bar_plane_strain_theory(tmp_path):
     s = get_case("elastic-bar").run({"frames": 2, "plane": "strain"}, str(tmp_path))["results"]
     assert s["wave_speed_theory"] == pytest.approx(theory.plane_stress_wave_speed(70e9, 0.33, 2700.0))
     assert s["wave_speed"] == pytest.approx(s["wave_speed_theory"], rel=0.02)
+
+
+def test_every_case_is_the_five_stage_template():
+    from sphimpact.cases import CASES
+    for case in CASES.values():
+        for stage in (case.derive, case.particles, case.scheme, case.simulate, case.post_process):
+            assert callable(stage), (case.name, stage)
+
+
+def test_execute_runs_the_stages_in_order_and_writes_the_summary(tmp_path):
+    import json
+    from sphimpact.cases.base import Case, Parameter, Setup
+    calls = []
+
+    def stage(name, result):
+        def f(*args):
+            calls.append((name, args))
+            return result(*args)
+        return f
+
+    case = Case("toy", "a toy", (Parameter("n", 2, "", "a count", low=1),),
+                derive=stage("derive", lambda p: {**p, "m": 2 * p["n"]}),
+                particles=stage("particles", lambda p: Setup(info={"k": p["m"]})),
+                scheme=stage("scheme", lambda p, setup: "solver"),
+                simulate=stage("simulate", lambda p, solver, setup, out: {"x": [1.0], "_stats": {"n_steps": 3}}),
+                post_process=stage("post_process", lambda p, solver, setup, series, out: {"y": setup.info["k"]}))
+    s = case.run({"n": "3"}, str(tmp_path))
+    assert [c[0] for c in calls] == ["derive", "particles", "scheme", "simulate", "post_process"]
+    assert calls[-1][1][3] == {"x": [1.0]}          # the run statistics are not part of the series
+    assert s == {"case": "toy", "parameters": {"n": 3, "m": 6}, "results": {"y": 6, "n_steps": 3}}
+    assert json.loads((tmp_path / "summary.json").read_text()) == s

@@ -19,8 +19,8 @@ from .base import Parameter, ParameterError, numerical_parameters, require_whole
 from .runner import energy_error
 
 # Artificial stress is off by default here (numerical_parameters(as_epsilon=0) below): bending keeps
-# half of every section in tension, where the artificial stress acts all the time; it did work of
-# the order of the impact's energy and kept plastic flow going after the beam had come to rest.
+# half of every section in tension, where the artificial stress acts all the time; it did work worth
+# a large share of the impact's energy and kept plastic flow going after the beam had come to rest.
 # Measurements: docs/validation.md, section Parkes cantilever.
 
 # Default end time: REST_FACTOR T (by when the beam has come to rest plastically in the runs measured)
