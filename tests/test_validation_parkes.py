@@ -15,7 +15,7 @@ def parkes(tmp_path_factory, **over):
     key = tuple(sorted(over.items()))
     if key not in _runs:
         out = tmp_path_factory.mktemp("parkes")
-        s = get_case("parkes").run({"frames": 2, **over}, str(out))
+        s = get_case("parkes").run({"frames": 2, **over}, str(out))["results"]
         _runs[key] = s
         print(f"parkes {over}: W_f/theory {s['final_tip_deflection_ratio']:.3f}, t1/theory "
               f"{s['hinge_arrival_time_ratio']:.3f}, max travel {s['max_hinge_travel']:.3f}, "
