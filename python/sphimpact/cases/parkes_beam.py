@@ -13,7 +13,7 @@ fully plastic moment; an approximation while the section is partly elastic).
 Shear is plastic by default (``plastic_shear``: each fibre yields under sqrt(sigma^2 + 3 tau^2) = Y,
 the J2 condition of the beam's stress state, as in the SPH material): with elastic shear, the
 unbounded elastic shear force under the striker feeds the root early. Measurements:
-docs/validation.md, section Beam model of the cantilever.
+docs/validation.md, section Fibre beam model.
 
 The analysis is the SPH case's (``cantilever_model.analyse``): the hinge is the element of peak
 section-averaged plastic strain rate above ``hinge_rate_threshold``, elements within H of the tip
