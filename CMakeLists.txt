@@ -24,7 +24,13 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/kernels/Kernels.cpp
   cpp/sphimpact/neighbours/CellList.cpp
   cpp/sphimpact/solver/Simulation.cpp
+  cpp/sphimpact/solver/Contact.cpp
+  cpp/sphimpact/solver/UpdatedLagrangian.cpp
+  cpp/sphimpact/solver/PairStore.cpp
   cpp/sphimpact/solver/TotalLagrangian.cpp
+  cpp/sphimpact/solver/QuadraticWeights.cpp
+  cpp/sphimpact/solver/TLForcePass.cpp
+  cpp/sphimpact/solver/TLFusedStep.cpp
   cpp/sphimpact/beam/FibreBeam.cpp)
 target_include_directories(sphimpact_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sphimpact_core PUBLIC Eigen3::Eigen)

@@ -1,14 +1,14 @@
 #pragma once
-// The per-particle pass shared by both formulations (internal to the solver; included by
-// Simulation.cpp and TotalLagrangian.cpp): the formulation's velocity gradient of particle i, then
-// its constitutive update, in one loop. One body (one material) at a time, so the EOS type is fixed
-// inside the loop. Fusing the gather with the update saves a pass over memory and, more so on two
-// threads, a parallel region per step (each costs a fork/join that is not negligible against a
-// step of ~1e3 particles).
+// The per-particle pass shared by both formulations (internal to the solver; included by the
+// schemes' files): the formulation's velocity gradient of particle i, then its constitutive
+// update, in one loop. One body (one material) at a time, so the EOS type is fixed inside the
+// loop. Fusing the gather with the update saves a pass over memory and a parallel region (a
+// fork/join) per step.
 #include <Eigen/Dense>
 
 #include "sphimpact/solver/FieldAccess.h"
-#include "sphimpact/solver/Simulation.h"
+#include "sphimpact/materials/MaterialUpdate.h"
+#include "sphimpact/solver/SolverContext.h"
 #include "sphimpact/solver/ThreadRange.h"
 
 namespace sphimpact {
@@ -22,39 +22,42 @@ namespace sphimpact {
 // returns gradient's fallback count) to sweep(body, point), which runs point over the body's
 // particles and returns the fallbacks it counted: update_materials' parallel loop below, or the
 // fused total-Lagrangian step's schedule (Wavefront.h).
-template <int Dim>
-template <class Gradient, class Sweep>
-std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, const Sweep& sweep) {
+template <int Dim, class Gradient, class Sweep>
+std::size_t material_pass(SolverContext<Dim>& c, double dt, const Gradient& gradient, const Sweep& sweep) {
   using detail::load_mat;
   using detail::load_sym;
   using detail::store_mat;
   using detail::store_sym;
   using M = Eigen::Matrix<double, Dim, Dim>;
-  const std::size_t N = p_.n;
+  ParticleStore<Dim>& p = c.p;
+  const SolverOptions& opt = c.opt;
+  std::vector<double>& tau_B = c.tau_B;
+  std::vector<double>& art_stress = c.art_stress;
+  const std::size_t N = p.n;
   const int dim = Dim;
-  const bool tl = total_lagrangian();
-  const bool identity_correction = tl_identity_correction();
+  const bool tl = c.total_lagrangian();
+  const bool identity_correction = c.identity_correction();
   std::size_t fallbacks = 0;
-  for (const Body& body : bodies_) {
+  for (const Body& body : c.bodies) {
     with_eos(body.material, [&](const auto& eos) {
       auto update = [&](std::size_t i) {
         Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
-        L.template topLeftCorner<Dim, Dim>() = load_mat<Dim>(p_.velocity_gradient, N, i);
+        L.template topLeftCorner<Dim, Dim>() = load_mat<Dim>(p.velocity_gradient, N, i);
         MaterialPoint mp;
-        mp.S = load_sym<Dim>(p_.deviatoric_stress, N, i);
-        mp.density = p_.density[i];
-        mp.thickness_ratio = p_.thickness_ratio[i];
-        mp.internal_energy = p_.internal_energy[i];
-        mp.plastic_strain = p_.plastic_strain[i];
-        mp.plastic_work = p_.plastic_work[i];
+        mp.S = load_sym<Dim>(p.deviatoric_stress, N, i);
+        mp.density = p.density[i];
+        mp.thickness_ratio = p.thickness_ratio[i];
+        mp.internal_energy = p.internal_energy[i];
+        mp.plastic_strain = p.plastic_strain[i];
+        mp.plastic_work = p.plastic_work[i];
         const double rho_old = mp.density;
         // tau at the start of the step, from the stored state by the very expression that gave it
         // at the end of the last update (or of refresh's dt = 0 one, after any change of state):
         // no array of it to stream and carry (2 Dim^2 doubles per particle-step). Rounding alone
         // can differ from a stored copy, where -ffp-contract fuses the sum below otherwise.
-        const M tau_old = mp.thickness_ratio * M(mp.S.template topLeftCorner<Dim, Dim>() - p_.pressure[i] * M::Identity());
+        const M tau_old = mp.thickness_ratio * M(mp.S.template topLeftCorner<Dim, Dim>() - p.pressure[i] * M::Identity());
         MaterialResponse r = dt > 0.0
-            ? material_update(body.material, eos, dim, opt_.plane, L, dt, mp)
+            ? material_update(body.material, eos, dim, opt.plane, L, dt, mp)
             : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
         // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
         const M sigma = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * M::Identity();
@@ -64,45 +67,45 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
           const M Lp = L.template topLeftCorner<Dim, Dim>();
           const M D = 0.5 * (Lp + Lp.transpose());
           const double rho_mid = 0.5 * (rho_old + mp.density);
-          p_.internal_energy[i] += dt * (0.5 * (tau_old + tau)).cwiseProduct(D).sum() / rho_mid;
+          p.internal_energy[i] += dt * (0.5 * (tau_old + tau)).cwiseProduct(D).sum() / rho_mid;
         }
-        store_sym<Dim>(p_.deviatoric_stress, N, i, mp.S);
-        p_.density[i] = mp.density;
-        p_.thickness_ratio[i] = mp.thickness_ratio;
-        p_.pressure[i] = r.pressure;
-        p_.sound_speed[i] = r.sound_speed;
-        p_.flow_stress[i] = r.flow_stress;
+        store_sym<Dim>(p.deviatoric_stress, N, i, mp.S);
+        p.density[i] = mp.density;
+        p.thickness_ratio[i] = mp.thickness_ratio;
+        p.pressure[i] = r.pressure;
+        p.sound_speed[i] = r.sound_speed;
+        p.flow_stress[i] = r.flow_stress;
         if (dt > 0.0) {
-          p_.plastic_strain[i] = mp.plastic_strain;
-          p_.plastic_work[i] = mp.plastic_work;
-          p_.plastic_strain_rate[i] = mp.plastic_strain_rate;
+          p.plastic_strain[i] = mp.plastic_strain;
+          p.plastic_work[i] = mp.plastic_work;
+          p.plastic_strain_rate[i] = mp.plastic_strain_rate;
         }
         if (tl) {
           // First Piola-Kirchhoff stress times the reference correction: J tau F^-T B0. An inverted
           // or collapsed neighbourhood carries none (the finite-state check reports a blow-up).
-          const M F = load_mat<Dim>(p_.deformation_gradient, N, i);
+          const M F = load_mat<Dim>(p.deformation_gradient, N, i);
           const double J = F.determinant();
           const bool ok = std::isfinite(J) && J > 1e-12;
           if (identity_correction)
-            store_mat<Dim>(tau_B_, N, i, ok ? M(J * tau * F.inverse().transpose()) : M(M::Zero()));
+            store_mat<Dim>(tau_B, N, i, ok ? M(J * tau * F.inverse().transpose()) : M(M::Zero()));
           else
-            store_mat<Dim>(tau_B_, N, i, ok ? M(J * tau * F.inverse().transpose() * load_mat<Dim>(p_.correction, N, i))
+            store_mat<Dim>(tau_B, N, i, ok ? M(J * tau * F.inverse().transpose() * load_mat<Dim>(p.correction, N, i))
                                             : M(M::Zero()));
         } else {
-          const M B = load_mat<Dim>(p_.correction, N, i);
-          store_mat<Dim>(tau_B_, N, i, tau * B);
+          const M B = load_mat<Dim>(p.correction, N, i);
+          store_mat<Dim>(tau_B, N, i, tau * B);
           // Artificial stress (Gray, Monaghan & Swift 2001): R = -eps sum_a max(sigma_a, 0)/rho^2 n_a n_a^T.
           M R = M::Zero();
-          if (opt_.as_epsilon > 0.0) {
+          if (opt.as_epsilon > 0.0) {
             Eigen::SelfAdjointEigenSolver<M> es;
             es.computeDirect(sigma);
             const double inv_rho2 = 1.0 / (mp.density * mp.density);
             for (int a = 0; a < Dim; ++a) {
               const double s = es.eigenvalues()(a);
-              if (s > 0.0) R -= (opt_.as_epsilon * s * inv_rho2) * es.eigenvectors().col(a) * es.eigenvectors().col(a).transpose();
+              if (s > 0.0) R -= (opt.as_epsilon * s * inv_rho2) * es.eigenvectors().col(a) * es.eigenvectors().col(a).transpose();
             }
           }
-          store_mat<Dim>(art_stress_, N, i, R);
+          store_mat<Dim>(art_stress, N, i, R);
         }
       };
       auto point = [&](std::size_t i) SPHIMPACT_INLINE {
@@ -116,24 +119,21 @@ std::size_t Simulation<Dim>::material_pass(double dt, const Gradient& gradient, 
   return fallbacks;
 }
 
-template <int Dim>
-template <class Gradient>
-std::size_t Simulation<Dim>::update_materials(double dt, const Gradient& gradient) {
-  detail::StealingLoop& loop = particle_loop_;
-  return material_pass(dt, gradient, [&loop](const Body& body, const auto& point) {
+// material_pass with every body's particles shared out in one parallel loop each.
+template <int Dim, class Gradient>
+std::size_t update_materials(SolverContext<Dim>& c, double dt, const Gradient& gradient) {
+  detail::StealingLoop& loop = c.particle_loop;
+  return material_pass(c, dt, gradient, [&loop](const Body& body, const auto& point) {
     std::size_t fallbacks = 0;
     // Each particle's update is independent, so the schedule cannot change the results. Shared
     // out with stealing (ThreadRange.h): each thread keeps mostly its particles (and their cache
     // lines) step after step, and takes over the rest of another's share when it finishes first:
     // plastic particles (a hinge, the zone under a striker) cost several times an elastic one
-    // (return mapping, plane-stress iteration) and cluster in space, hence in storage (the parkes
-    // case on 2 threads ran 1.5x static, 1.75x with dynamic chunks), and on a shared machine one
-    // core is often slower than the other for a while. The parkes case on 2 threads, best of 12
-    // stretches in 3 interleaved runs: 203-219 ns per particle-step against 216-229 with dynamic
-    // chunks of 64.
+    // (return mapping, plane-stress iteration) and cluster in space, hence in storage, and on a
+    // shared machine one core is often slower than the other for a while.
     loop.reset(body.begin, body.end, detail::max_threads());
 #pragma omp parallel reduction(+ : fallbacks)
-    loop.run(kStealChunk, [&](std::size_t i0, std::size_t i1) {
+    loop.run(SolverContext<Dim>::kStealChunk, [&](std::size_t i0, std::size_t i1) {
       for (std::size_t i = i0; i < i1; ++i) fallbacks += point(i);
     });
     return fallbacks;

@@ -1,0 +1,72 @@
+#include "sphimpact/solver/Contact.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "sphimpact/solver/FieldAccess.h"
+
+namespace sphimpact {
+using namespace detail;
+
+template <int Dim>
+void BodyContact<Dim>::build(const SolverContext<Dim>& c, double skin) {
+  if (c.bodies.size() > 1)
+    build_neighbour_list<Dim>(c.p.position.data(), c.p.n, law(c).distance + skin, c.p.body.data(), GroupMode::Different,
+                              list_);
+  else
+    list_ = NeighbourList{std::vector<std::size_t>(c.p.n + 1, 0), {}};
+}
+
+template <int Dim>
+PenaltyContact BodyContact<Dim>::law(const SolverContext<Dim>& c) const {
+  PenaltyContact pc;
+  pc.modulus = c.opt.contact_modulus;
+  if (pc.modulus == 0.0)
+    for (const Body& b : c.bodies) pc.modulus = std::max(pc.modulus, b.material.youngs_modulus);
+  pc.area = std::pow(c.opt.spacing, Dim - 1);
+  pc.distance = c.opt.contact_distance_factor * c.opt.spacing;
+  return pc;
+}
+
+// Gathered per particle over its contact candidates.
+template <int Dim>
+void BodyContact<Dim>::apply(SolverContext<Dim>& c) {
+  ParticleStore<Dim>& p = c.p;
+  energy_ = 0.0;
+  if (list_.size() == 0) return;
+  PhaseTimer timer(c.times.forces);
+  const PenaltyContact law = this->law(c);
+  const std::size_t N = p.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+  std::vector<double>& pot = pot_;
+  pot.assign(N, 0.0);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
+    Vec<Dim> F = Vec<Dim>::Zero();
+    double u = 0.0;
+    for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
+      const std::size_t j = list_.index[q];
+      const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
+      const double r = xij.norm();
+      if (r >= law.distance || r == 0.0) continue;
+      F += (law.force(r) / r) * xij;
+      u += 0.5 * law.potential(r);  // half: the pair is met again from j
+    }
+    if (u == 0.0) continue;
+    const double inertia = p.mass[i] + p.added_mass[i];
+    for (int a = 0; a < Dim; ++a) {
+      p.force[a * N + i] += F(a);
+      p.acceleration[a * N + i] += F(a) / inertia;
+    }
+    pot[i] = u;
+  }
+  for (std::size_t i = 0; i < N; ++i) energy_ += pot[i];  // serial: thread-independent sum
+}
+
+template class BodyContact<2>;
+template class BodyContact<3>;
+
+}  // namespace sphimpact

@@ -1,0 +1,93 @@
+#pragma once
+// The total-Lagrangian scheme (internal to the solver; the formulas are in TotalLagrangian.cpp):
+// its reference-pair store, the per-particle reference volumes, the hourglass bookkeeping and the
+// force pass's pair buffers. Simulation owns one and hands it the shared SolverContext.
+//
+// Where things are:
+//   TotalLagrangian.cpp  set-up (reference records, B0), evaluation, hourglass work
+//   QuadraticWeights.cpp gradient_order 2's weights omega
+//   TLGradient.h         per particle F, Fdot and L (the rates pass's gather)
+//   PairForce.h          the pair physics (stress, viscosity, hourglass) and each particle's gather
+//   TLForcePass.cpp      the force pass's loop policies: two sweeps, blocked with rings or a buffer
+//   TLFusedStep.cpp      the whole step as one wavefront (Wavefront.h)
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/solver/Integrator.h"
+#include "sphimpact/solver/PairStore.h"
+#include "sphimpact/solver/SolverContext.h"
+
+namespace sphimpact {
+
+template <int Dim>
+class TotalLagrangian {
+ public:
+  // The per-step pair output, kPairRecord doubles per pair: the force on the owner (Dim), the
+  // hourglass coefficient at kHg, the viscous heat at kF.
+  static constexpr int kPairRecord = Dim + 2, kHg = Dim, kF = Dim + 1;
+  // Above this size of the pair output the force pass is blocked for cache reuse (about a core's L2).
+  static constexpr std::size_t kPairCacheBytes = std::size_t{2} << 20;
+  // Blocked, and when every gather's records lie within a window of pair numbers that fits this,
+  // each thread keeps its pairs' records in its own ring (pair u in slot u mod ring_size_) instead
+  // of pair_out_: a record then lives only until both its ends have gathered it, and never goes
+  // to memory and back.
+  static constexpr std::size_t kRingBytes = std::size_t{1} << 20;
+  static constexpr std::size_t kForceBlock = 256;  // particles per block of the blocked force pass
+  // Whether that many pairs' records exceed kPairCacheBytes: the force pass is then blocked, and
+  // order 1 keeps the scalar reference records.
+  static bool pairs_beyond_cache(std::size_t pairs) { return pairs * kPairRecord * sizeof(double) > kPairCacheBytes; }
+
+  /// Reference list, records, B0 (and order 2's weights) of the current particles; returns the
+  /// kernel-correction fallbacks of the quadratic fit.
+  std::size_t setup(SolverContext<Dim>& c, const PairFactors& factors);
+  bool ready() const { return ready_; }
+  void invalidate() { ready_ = false; }  // particles were added: set up again before the next pass
+  /// Rates (F, L, material update), forces and the hourglass work of one evaluation.
+  void evaluate(SolverContext<Dim>& c, double dt);
+  /// Whether the whole step may run as fused_advance: ring mode and an elastic body (a plastic
+  /// body's hourglass slips need the separate passes' barrier between reads and writes).
+  bool fusable(const SolverContext<Dim>& c) const {
+    return c.opt.fused_step && ready_ && ring_size_ > 0 && !c.bodies.front().material.strength.plastic();
+  }
+  /// One kick-drift-kick step of a single body as one wavefront (TLFusedStep.cpp).
+  detail::MotionStats fused_advance(SolverContext<Dim>& c, double dt);
+  /// f_ij of every reference pair from the id-keyed store.
+  void set_factors(const SolverContext<Dim>& c, const PairFactors& factors) { pairs_.set_factors(factors, c.p.id.data()); }
+
+  const PairStore<Dim>& pairs() const { return pairs_; }
+  PairStore<Dim>& pairs() { return pairs_; }
+  double hourglass_work() const { return hg_work_; }
+  std::size_t fused_step_count() const { return n_fused_steps_; }
+
+ private:
+  std::size_t quadratic_weights(SolverContext<Dim>& c);  // gradient_order 2: omega; returns the linear fallbacks
+  void ring_setup(std::size_t pairs);  // the force pass's pair storage: pair_out_ or rings
+  void reserve_rings();                // ring mode: ring_size_ records per thread, once per thread count
+  void rates(SolverContext<Dim>& c, double dt);
+  void forces(SolverContext<Dim>& c, double dt);  // TLForcePass.cpp
+  void hourglass_work(double dt);  // hg_power_ summed into hg_work_
+  // then(gradient): gradient(i) stores particle i's F and L (TLGradient.h).
+  template <class Then> void with_gradient(SolverContext<Dim>& c, const Then& then) const;
+  // The force pass's loop policies (TLForcePass.cpp), given the pair evaluator (PairForce.h).
+  template <class Eval> void force_sweeps(SolverContext<Dim>& c, const Eval& eval);
+  template <int, class> friend struct PairForce;
+
+  PairStore<Dim> pairs_;
+  std::vector<double> ref_volume_;  // per particle V_0
+  // Ring mode (kRingBytes): the ring size in records (a power of two; 0: no ring, pair_out_
+  // instead), the farthest back a particle's lower neighbour lies (in index), and the rings,
+  // ring_size_ records per thread.
+  std::size_t ring_size_ = 0, ref_reach_ = 0;
+  std::vector<double> pair_out_, pair_ring_;
+  // Per particle: the hourglass force of the last evaluation (Dim), and v . (f_hg^n + f_hg^{n+1})
+  // with the half-step v, the integrand of the step's trapezoidal hourglass work, both written by
+  // the force pass's gather (which reads the old force just before replacing it).
+  std::vector<double> hg_force_, hg_power_;
+  double hg_work_ = 0.0;
+  bool ready_ = false;
+  std::size_t n_fused_steps_ = 0;
+};
+
+}  // namespace sphimpact
