@@ -48,8 +48,7 @@ if(SPHIMPACT_ARCH_NATIVE)
 endif()
 # Eigen's small fixed-size operations always inlined: left to g++'s inliner they go out of line
 # wherever a translation unit's inlining budget runs out, and which hot loop that hits shifts
-# with unrelated edits (the force pass 162 -> 273 ns per particle-step from a prefetch added to
-# another stage).
+# with unrelated edits.
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_definitions(sphimpact_core PUBLIC "EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
 endif()
@@ -81,6 +80,7 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_strength.cpp
     tests/cpp/test_contact.cpp
     tests/cpp/test_solver.cpp
+    tests/cpp/test_pair_store.cpp
     tests/cpp/test_thread_range.cpp
     tests/cpp/test_wavefront.cpp
     tests/cpp/test_beam.cpp)

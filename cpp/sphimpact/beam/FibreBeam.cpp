@@ -172,8 +172,7 @@ void FibreBeam::advance(double t_target) {
   const double c = p_.damping;
   // Fixed steps, the last one ending within dt / 2 of t_target: shortening a step to land on t
   // would change dt every call, and a product of leapfrog maps of different steps near the
-  // stability limit can grow (measured: the struck cantilever sampled every 877.5 steps with
-  // safety 0.8 gained 13 % energy in 11 ms; fixed steps: 3e-7).
+  // stability limit can grow (the energy then drifts where fixed steps conserve it).
   const double dt = dt_, h = 0.5 * dt;
   while (time_ + 0.5 * dt <= t_target) {
     double ext = 0.0;

@@ -16,7 +16,7 @@ namespace sphimpact {
 constexpr double kPi = 3.14159265358979323846;
 
 /// x^N for a small non-negative integer N by repeated multiplication: std::pow(double, int) calls
-/// the general libm pow, which cost 13 % of a total-Lagrangian step when the kernels used it.
+/// the general libm pow, far dearer in the pair loops.
 template <int N>
 constexpr double ipow(double x) {
   static_assert(N >= 0, "non-negative powers only");

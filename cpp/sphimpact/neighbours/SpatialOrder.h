@@ -1,9 +1,8 @@
 #pragma once
 // A cache-friendly order of particles: sorted by the Morton (Z-order) index of their cell in a grid
 // of the given cell size, so particles that are neighbours in space are mostly neighbours in memory
-// in every direction (a row-major lattice is local along its rows only: on a 64 000-particle plate the
-// total-Lagrangian step ran 3.4x slower from a shuffled input, and row-major order was ~20 % slower
-// than at 1 000 particles). Groups (bodies) stay contiguous and in their original order; ties keep
+// in every direction (a row-major lattice is local along its rows only, and a shuffled input is
+// local nowhere). Groups (bodies) stay contiguous and in their original order; ties keep
 // the input order, so the result is deterministic.
 #include <algorithm>
 #include <cmath>

@@ -6,14 +6,13 @@
 #include <cstddef>
 #include <vector>
 
-// For a per-neighbour lambda called from two loops of a gather: g++ 12 may then keep it out of
-// line, and the accumulators it updates (F and Fdot, 3x3 in 3D) go through memory at every
-// neighbour (measured: the 3D block's gather of F 1.3x slower). The same for the stages of the
-// total-Lagrangian force pass, which several schedules call (TotalLagrangian.cpp).
-// SPHIMPACT_NOINLINE the other way: a stage loop of the fused step, kept out of line so that g++
-// inlines the per-particle work into it as into a pass's own loop (inlined into the one parallel
-// region of the whole step, the budget ran out and Eigen's small products went out of line: the
-// step 1.8x slower).
+// For a per-neighbour lambda called from two loops of a gather: g++ may then keep it out of line,
+// and the accumulators it updates (F and Fdot, 3x3 in 3D) go through memory at every neighbour.
+// The same for the stages of the total-Lagrangian force pass, which several loop policies call
+// (PairForce.h). SPHIMPACT_NOINLINE the other way: a stage loop of the fused step, kept out of
+// line so that g++ inlines the per-particle work into it as into a pass's own loop (inlined into
+// the one parallel region of the whole step, the inlining budget runs out and Eigen's small
+// products go out of line).
 #if defined(__GNUC__)
 #define SPHIMPACT_INLINE __attribute__((always_inline))
 #define SPHIMPACT_NOINLINE __attribute__((noinline))

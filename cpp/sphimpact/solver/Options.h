@@ -31,7 +31,7 @@ struct SolverOptions {
   bool kernel_correction = true; // Randles-Libersky / Bonet-Lok gradient correction
   // Total-Lagrangian reference gradient: 1 = the corrected kernel gradient above (exact for linear
   // fields); 2 = quadratic moving-least-squares weights (exact for quadratic fields, so for the
-  // bending field at a free surface, where the linear correction is first order; TotalLagrangian.cpp).
+  // bending field at a free surface, where the linear correction is first order; QuadraticWeights.cpp).
   int gradient_order = 1;
   // Guard of the correction: where det(K)^(1/Dim) of the moment matrix K (1 in the bulk, ~0.5 at a
   // corner) falls below this, the particle keeps the uncorrected gradient (isolated particles, lines).

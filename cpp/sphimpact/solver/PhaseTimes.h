@@ -1,7 +1,7 @@
 #pragma once
 // Wall time spent in each phase of the time step, accumulated over the run, so that a benchmark can
-// say where the time goes (in particular the neighbour-search share) without a profiler. A clock read
-// costs ~20 ns and there are about ten per step: negligible against a step of ~1e3 particles.
+// say where the time goes (in particular the neighbour-search share) without a profiler. About ten
+// clock reads per step: negligible against the step.
 #include <chrono>
 
 namespace sphimpact {

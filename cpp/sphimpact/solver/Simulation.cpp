@@ -90,9 +90,8 @@ void Simulation<Dim>::reorder_particles() {
   if (!c_.opt.reorder || c_.p.pins > 0 || c_.p.n < 2) return;
   // Total-Lagrangian: the order is fixed for the run. A long body gets the sweep order, in which
   // every neighbour of a particle lies within `reach` places in storage, so a pass finds them all
-  // in cache; Morton order has seams where neighbours lie up to a quarter of the body apart (on the
-  // plate at H/dx = 100: reach 12 800 against 200). A compact body (a block in 3D: any order's
-  // reach grows like its cross-section) keeps the Morton order.
+  // in cache; Morton order has seams where neighbours lie up to a quarter of the body apart. A
+  // compact body (a block in 3D: any order's reach grows like its cross-section) keeps Morton.
   std::vector<std::uint32_t> order;
   if (total_lagrangian()) {
     SweepOrder sweep = sweep_order<Dim>(c_.p.position.data(), c_.p.n, 0.5 * c_.opt.spacing, c_.support_radius(), c_.p.body.data());
@@ -118,7 +117,7 @@ void Simulation<Dim>::rebuild_neighbours() {
   const double radius = c_.support_radius();
   // Updated-Lagrangian: re-sort as the particles move, then build the SPH list. Total-Lagrangian:
   // the reference list holds indices for the whole run (the order was fixed once, in refresh()
-  // before tl_setup), and its sums need no current-configuration list: only the contact list below.
+  // before TotalLagrangian::setup), and its sums need no current-configuration list: only the contact list below.
   if (!total_lagrangian()) {
     reorder_particles();
     ul_.build_list(c_, radius * (1.0 + c_.opt.skin_factor));

@@ -1,12 +1,12 @@
 #pragma once
-// The schedule of the fused total-Lagrangian step (Simulation::tl_fused_advance): one parallel
+// The schedule of the fused total-Lagrangian step (TotalLagrangian::fused_advance): one parallel
 // region runs the whole kick-drift-kick step as a wavefront over each thread's contiguous range,
 // so that a stretch of particles is opened (kick + drift), rated (F, L, material update), forced
-// (pair forces, gathered) and closed (kick) while its data are still in cache. Step by step it
-// replaces four sweeps over memory by one: at 1e5 particles every sweep streamed ~100 MB from L3.
+// (pair forces, gathered) and closed (kick) while its data are still in cache: one sweep over
+// memory per step instead of four.
 //
 // It applies where every pair's two indices lie within `reach` of each other (a long body in sweep
-// order, TotalLagrangian.cpp's ring mode). The stages, each called by one thread for a range of
+// order, TLForcePass.cpp's ring mode). The stages, each called by one thread for a range of
 // its own particles, and what each reads of other particles (j within reach of i):
 //   open(i0, i1)      kick and drift of [i0, i1): reads only its own particles;
 //   rate(i0, i1)      F, L, material update: x_j and v_j of opened, not yet closed j;
