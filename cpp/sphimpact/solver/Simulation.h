@@ -16,6 +16,10 @@
 //   v^{n+1/2} = v^n + dt/2 a^n;  x^{n+1} = x^n + dt (v^{n+1/2} + xsph);  rebuild neighbours if needed;
 //   pass 1 at x^{n+1}, v^{n+1/2}: B, L -> rho, S, e advanced by dt (stress power trapezoidal);
 //   pass 2 at x^{n+1}: forces, viscous heat -> a^{n+1};  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
+//
+// Simulation is the driver (this file and Simulation.cpp). The updated-Lagrangian passes are in
+// UpdatedLagrangian.cpp, the total-Lagrangian scheme's files are listed in TotalLagrangian.h (the
+// pair force: PairForce.h), the contact pass in Contact.cpp.
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
