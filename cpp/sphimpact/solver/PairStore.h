@@ -113,7 +113,8 @@ class PairStore {
   // --- Per-pair state ---
   /// The array of state s (one double per pair), or nullptr if it is not allocated.
   double* state(PairState s) { return state_[index(s)].empty() ? nullptr : state_[index(s)].data(); }
-  /// Bulk read and write of state s by pair number (write: pairs() values).
+  /// Bulk read and write of state s by pair number (write: pairs() values; it allocates the
+  /// array if it was not, which switches on what the passes do with it).
   void read_state(PairState s, std::vector<double>& out) const { out = state_[index(s)]; }
   void write_state(PairState s, const double* values) {
     std::vector<double>& a = state_[index(s)];
