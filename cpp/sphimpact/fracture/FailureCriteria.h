@@ -1,0 +1,157 @@
+#pragma once
+// Failure criteria of pair damage, as pure laws of one material point or one bond.
+//
+// A criterion gives a failure indicator psi >= 0 that reaches 1 at the onset of failure:
+//   plastic_strain     psi = eps_p / eps_f
+//   johnson_cook       psi = D = sum d eps_p / eps_f(eta, epsdot_p, T*)   (a state, accumulated)
+//                      eps_f = (D1 + D2 exp(D3 eta)) (1 + D4 ln max(epsdot_p / epsdot_0, 1)) (1 + D5 T*)
+//                      eta = sigma_m / sigma_eq, positive in tension (sigma_m = -p)
+//   principal_stress   psi = sigma_1 / sigma_f       (largest principal Cauchy stress)
+//   principal_strain   psi = eps_1 / eps_f           (largest principal engineering strain, stretch - 1)
+//   stretch            psi = s / s_c, s = r / r0 - 1 (a bond's own stretch; brittle)
+// After onset a bond softens from f = 1 to f = 0: at once, or, with a fracture energy G_c, linearly
+// over a crack opening w = 2 G_c / t_onset (t_onset the traction at onset), so that the work per unit
+// crack area of a linear cohesive law is G_c whatever the particle spacing.
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "sphimpact/materials/ParameterChecks.h"
+
+namespace sphimpact {
+
+enum class FailureKind { None, PlasticStrain, JohnsonCook, PrincipalStress, PrincipalStrain, Stretch };
+
+inline const char* failure_kind_name(FailureKind k) {
+  switch (k) {
+    case FailureKind::PlasticStrain: return "plastic_strain";
+    case FailureKind::JohnsonCook: return "johnson_cook";
+    case FailureKind::PrincipalStress: return "principal_stress";
+    case FailureKind::PrincipalStrain: return "principal_strain";
+    case FailureKind::Stretch: return "stretch";
+    case FailureKind::None: break;
+  }
+  return "none";
+}
+
+/// The criterion named `name` ("none" for no failure); a one-line error listing the names otherwise.
+inline FailureKind failure_kind_from_name(const std::string& name) {
+  for (FailureKind k : {FailureKind::None, FailureKind::PlasticStrain, FailureKind::JohnsonCook,
+                        FailureKind::PrincipalStress, FailureKind::PrincipalStrain, FailureKind::Stretch})
+    if (name == failure_kind_name(k)) return k;
+  throw std::invalid_argument("failure_criterion must be one of none, plastic_strain, johnson_cook, "
+                              "principal_stress, principal_strain, stretch, got '" + name + "'");
+}
+
+/// Parameters of a body's failure criterion (SI). Validated once at set-up: errors name the parameter.
+struct FailureParameters {
+  FailureKind kind = FailureKind::None;
+  double failure_strain = 0.0;     // -, eps_f of plastic_strain and principal_strain
+  double failure_stress = 0.0;     // Pa, sigma_f of principal_stress
+  double critical_stretch = 0.0;   // -, s_c of stretch
+  double jc_d1 = 0.0, jc_d2 = 0.0, jc_d3 = 0.0, jc_d4 = 0.0, jc_d5 = 0.0;  // -, Johnson-Cook D1..D5
+  double jc_reference_rate = 1.0;  // 1/s, epsdot_0 of Johnson-Cook failure
+  double fracture_energy = 0.0;    // J/m^2, G_c: 0 breaks a bond at once at onset
+
+  bool active() const { return kind != FailureKind::None; }
+
+  void validate() const {
+    switch (kind) {
+      case FailureKind::None: return;
+      case FailureKind::PlasticStrain:
+      case FailureKind::PrincipalStrain: require_positive(failure_strain, "failure_strain", "(dimensionless)"); break;
+      case FailureKind::PrincipalStress: require_positive(failure_stress, "failure_stress", "Pa"); break;
+      case FailureKind::Stretch: require_positive(critical_stretch, "critical_stretch", "(dimensionless)"); break;
+      case FailureKind::JohnsonCook:
+        for (double d : {jc_d1, jc_d2, jc_d3, jc_d4, jc_d5})
+          if (!std::isfinite(d)) throw std::invalid_argument("jc_d1..jc_d5 must be finite");
+        if (!(jc_d1 + jc_d2 > 0.0))
+          throw std::invalid_argument("jc_d1 + jc_d2 (the failure strain at zero triaxiality) must be > 0, got " +
+                                      std::to_string(jc_d1 + jc_d2));
+        require_positive(jc_reference_rate, "jc_failure_reference_rate", "1/s");
+        break;
+    }
+    require_nonnegative(fracture_energy, "fracture_energy", "J/m^2");
+  }
+};
+
+/// Largest eigenvalue of a symmetric 3x3 tensor (a principal stress or strain).
+inline double largest_principal(const Eigen::Matrix3d& symmetric) {
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
+  es.computeDirect(symmetric, Eigen::EigenvaluesOnly);
+  return es.eigenvalues()(2);
+}
+
+/// Cauchy stress from the deviator S and the pressure p (positive in compression).
+inline Eigen::Matrix3d cauchy_stress(const Eigen::Matrix3d& S, double p) {
+  return S - p * Eigen::Matrix3d::Identity();
+}
+
+/// Stress triaxiality eta = sigma_m / sigma_eq, positive in tension; 0 where sigma_eq = 0 (no
+/// plastic flow there, so Johnson-Cook damage does not grow whatever eta would be).
+inline double triaxiality(const Eigen::Matrix3d& S, double p) {
+  const double q = std::sqrt(1.5 * S.cwiseProduct(S).sum());
+  return q > 0.0 ? -p / q : 0.0;
+}
+
+/// Largest principal engineering strain of a deformation gradient F: sqrt(largest eig(F^T F)) - 1.
+inline double largest_principal_strain(const Eigen::Matrix3d& F) {
+  return std::sqrt(std::max(largest_principal(F.transpose() * F), 0.0)) - 1.0;
+}
+
+/// A bond's stretch (r - r0) / r0 from its current and reference lengths.
+inline double bond_stretch(double r, double r0) { return r / r0 - 1.0; }
+
+/// Johnson-Cook failure strain at triaxiality eta, plastic strain rate (1/s) and homologous
+/// temperature T* in [0, 1]; the rate term is floored at the reference rate as in the strength law.
+inline double johnson_cook_failure_strain(const FailureParameters& f, double eta, double plastic_rate,
+                                          double homologous_temperature) {
+  const double rate_term = 1.0 + f.jc_d4 * std::log(std::max(plastic_rate / f.jc_reference_rate, 1.0));
+  return (f.jc_d1 + f.jc_d2 * std::exp(f.jc_d3 * eta)) * rate_term * (1.0 + f.jc_d5 * homologous_temperature);
+}
+
+/// Johnson-Cook damage increment d eps_p / eps_f; a non-positive eps_f (outside the fit) fails at once.
+inline double johnson_cook_damage_increment(const FailureParameters& f, double plastic_increment, double eta,
+                                            double plastic_rate, double homologous_temperature) {
+  if (!(plastic_increment > 0.0)) return 0.0;
+  const double eps_f = johnson_cook_failure_strain(f, eta, plastic_rate, homologous_temperature);
+  return eps_f > 0.0 ? plastic_increment / eps_f : 1.0;
+}
+
+/// The state of one material point that the particle criteria read.
+struct FailurePoint {
+  double plastic_strain = 0.0;          // eps_p
+  double johnson_cook_damage = 0.0;     // D accumulated so far
+  double largest_principal_stress = 0.0;  // Pa
+  double largest_principal_strain = 0.0;  // -
+};
+
+/// Failure indicator psi of a material point (1 at onset); 0 for the bond-level stretch criterion.
+inline double failure_indicator(const FailureParameters& f, const FailurePoint& s) {
+  switch (f.kind) {
+    case FailureKind::PlasticStrain: return s.plastic_strain / f.failure_strain;
+    case FailureKind::JohnsonCook: return s.johnson_cook_damage;
+    case FailureKind::PrincipalStress: return s.largest_principal_stress / f.failure_stress;
+    case FailureKind::PrincipalStrain: return s.largest_principal_strain / f.failure_strain;
+    case FailureKind::Stretch:
+    case FailureKind::None: break;
+  }
+  return 0.0;
+}
+
+/// Crack opening (m) over which a bond softens linearly to full damage so that the work per unit
+/// crack area is G_c, from the traction at onset (Pa); 0 (break at once) without G_c.
+inline double softening_opening(double fracture_energy, double onset_traction) {
+  return fracture_energy > 0.0 && onset_traction > 0.0 ? 2.0 * fracture_energy / onset_traction : 0.0;
+}
+
+/// A softening bond's damage after opening by `opening` (m) beyond its length at onset, never below
+/// its previous damage: D never decreases, and a bond never heals.
+inline double softened_damage(double previous, double opening, double softening_width) {
+  const double d = softening_width > 0.0 ? std::clamp(opening / softening_width, 0.0, 1.0) : 1.0;
+  return std::max(previous, d);
+}
+
+}  // namespace sphimpact

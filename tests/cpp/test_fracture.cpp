@@ -1,0 +1,178 @@
+// The failure criteria and the bond softening law at a single material point or bond.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sphimpact/fracture/FailureCriteria.h"
+
+using namespace sphimpact;
+
+namespace {
+Eigen::Matrix3d random_rotation(std::mt19937& rng) {
+  std::normal_distribution<double> nd(0.0, 1.0);
+  Eigen::Quaterniond q(nd(rng), nd(rng), nd(rng), nd(rng));
+  return q.normalized().toRotationMatrix();
+}
+
+FailureParameters weldox_failure() {  // Borvik's Weldox 460 E fit (D1..D5, reference rate 5e-4 1/s)
+  FailureParameters f;
+  f.kind = FailureKind::JohnsonCook;
+  f.jc_d1 = 0.0705;
+  f.jc_d2 = 1.732;
+  f.jc_d3 = -0.54;
+  f.jc_d4 = -0.015;
+  f.jc_d5 = 0.0;
+  f.jc_reference_rate = 5e-4;
+  return f;
+}
+}  // namespace
+
+TEST(Fracture, CriterionNamesRoundTripAndAnUnknownNameListsTheAllowedOnes) {
+  for (FailureKind k : {FailureKind::None, FailureKind::PlasticStrain, FailureKind::JohnsonCook,
+                        FailureKind::PrincipalStress, FailureKind::PrincipalStrain, FailureKind::Stretch})
+    EXPECT_EQ(failure_kind_from_name(failure_kind_name(k)), k);
+  try {
+    failure_kind_from_name("von_mises");
+    FAIL() << "an unknown criterion was accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("failure_criterion"), std::string::npos);
+    EXPECT_NE(m.find("principal_stress"), std::string::npos);
+    EXPECT_NE(m.find("'von_mises'"), std::string::npos);
+    EXPECT_EQ(m.find('\n'), std::string::npos);
+  }
+}
+
+TEST(Fracture, ValidationNamesTheMissingParameter) {
+  auto message = [](const FailureParameters& f) {
+    try {
+      f.validate();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  FailureParameters f;
+  EXPECT_EQ(message(f), "");  // no criterion: nothing to check
+  f.kind = FailureKind::PlasticStrain;
+  EXPECT_NE(message(f).find("failure_strain"), std::string::npos);
+  f.failure_strain = 0.3;
+  EXPECT_EQ(message(f), "");
+  f.fracture_energy = -1.0;
+  EXPECT_NE(message(f).find("fracture_energy"), std::string::npos);
+  f = FailureParameters{};
+  f.kind = FailureKind::PrincipalStress;
+  EXPECT_NE(message(f).find("failure_stress"), std::string::npos);
+  f.kind = FailureKind::Stretch;
+  EXPECT_NE(message(f).find("critical_stretch"), std::string::npos);
+  f = weldox_failure();
+  EXPECT_EQ(message(f), "");
+  f.jc_reference_rate = 0.0;
+  EXPECT_NE(message(f).find("jc_failure_reference_rate"), std::string::npos);
+  f = weldox_failure();
+  f.jc_d1 = f.jc_d2 = 0.0;
+  EXPECT_NE(message(f).find("jc_d1 + jc_d2"), std::string::npos);
+}
+
+TEST(Fracture, TriaxialityOfTheTextbookStatesIsPositiveInTension) {
+  const double s = 300e6;
+  // Uniaxial tension sigma_xx = s: deviator diag(2, -1, -1) s / 3, pressure -s / 3.
+  Eigen::Matrix3d S = Eigen::Vector3d(2.0, -1.0, -1.0).asDiagonal();
+  S *= s / 3.0;
+  EXPECT_NEAR(triaxiality(S, -s / 3.0), 1.0 / 3.0, 1e-15);
+  EXPECT_NEAR(triaxiality(-S, s / 3.0), -1.0 / 3.0, 1e-15);  // uniaxial compression
+  Eigen::Matrix3d shear = Eigen::Matrix3d::Zero();
+  shear(0, 1) = shear(1, 0) = s;
+  EXPECT_EQ(triaxiality(shear, 0.0), 0.0);
+  // Equibiaxial tension: eta = 2/3.
+  Eigen::Matrix3d B = Eigen::Vector3d(1.0, 1.0, -2.0).asDiagonal();
+  B *= s / 3.0;
+  EXPECT_NEAR(triaxiality(B, -2.0 * s / 3.0), 2.0 / 3.0, 1e-15);
+  EXPECT_EQ(triaxiality(Eigen::Matrix3d::Zero(), -1e8), 0.0);  // no deviator: no flow, eta unused
+}
+
+TEST(Fracture, LargestPrincipalStressAndStrainAreFrameIndependent) {
+  std::mt19937 rng(11);
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Matrix3d R = random_rotation(rng);
+    std::uniform_real_distribution<double> u(-500e6, 500e6);
+    const Eigen::Vector3d principal(u(rng), u(rng), u(rng));
+    const Eigen::Matrix3d sigma = R * principal.asDiagonal() * R.transpose();
+    EXPECT_NEAR(largest_principal(sigma), principal.maxCoeff(), 1e-6 * 500e6);
+    // F = R U with stretches lambda: the largest principal engineering strain is max(lambda) - 1,
+    // whatever the rotation R and the frame of U.
+    std::uniform_real_distribution<double> l(0.7, 1.4);
+    const Eigen::Vector3d lambda(l(rng), l(rng), l(rng));
+    const Eigen::Matrix3d Q = random_rotation(rng);
+    const Eigen::Matrix3d F = R * Q * lambda.asDiagonal() * Q.transpose();
+    EXPECT_NEAR(largest_principal_strain(F), lambda.maxCoeff() - 1.0, 1e-12);
+  }
+  EXPECT_NEAR(largest_principal(cauchy_stress(Eigen::Matrix3d::Zero(), -2e8)), 2e8, 1e-6);
+}
+
+TEST(Fracture, JohnsonCookFailureStrainFollowsItsFormula) {
+  const FailureParameters f = weldox_failure();
+  // At the reference rate and room temperature: D1 + D2 exp(D3 eta).
+  EXPECT_NEAR(johnson_cook_failure_strain(f, 1.0 / 3.0, 5e-4, 0.0), 0.0705 + 1.732 * std::exp(-0.18), 1e-14);
+  EXPECT_NEAR(johnson_cook_failure_strain(f, 0.0, 1e-6, 0.0), 0.0705 + 1.732, 1e-14);  // rate floored
+  // At 1000 1/s the rate factor is 1 + D4 ln(1000 / 5e-4).
+  const double rate_factor = 1.0 - 0.015 * std::log(1000.0 / 5e-4);
+  EXPECT_NEAR(johnson_cook_failure_strain(f, 2.0 / 3.0, 1000.0, 0.0),
+              (0.0705 + 1.732 * std::exp(-0.36)) * rate_factor, 1e-14);
+  FailureParameters hot = f;
+  hot.jc_d5 = 0.5;
+  EXPECT_NEAR(johnson_cook_failure_strain(hot, 0.0, 5e-4, 0.4), (0.0705 + 1.732) * 1.2, 1e-14);
+  // Higher triaxiality fails sooner (D3 < 0): the damage increment of the same plastic strain grows.
+  const double d_low = johnson_cook_damage_increment(f, 0.01, 0.0, 5e-4, 0.0);
+  const double d_high = johnson_cook_damage_increment(f, 0.01, 1.0, 5e-4, 0.0);
+  EXPECT_NEAR(d_low, 0.01 / (0.0705 + 1.732), 1e-15);
+  EXPECT_GT(d_high, d_low);
+  EXPECT_EQ(johnson_cook_damage_increment(f, 0.0, 1.0, 5e-4, 0.0), 0.0);  // no flow, no damage
+}
+
+TEST(Fracture, IndicatorReachesOneAtEachCriterionsThreshold) {
+  FailureParameters f;
+  FailurePoint s;
+  f.kind = FailureKind::PlasticStrain;
+  f.failure_strain = 0.25;
+  s.plastic_strain = 0.25;
+  EXPECT_DOUBLE_EQ(failure_indicator(f, s), 1.0);
+  f.kind = FailureKind::PrincipalStress;
+  f.failure_stress = 1.2e9;
+  s.largest_principal_stress = 0.6e9;
+  EXPECT_DOUBLE_EQ(failure_indicator(f, s), 0.5);
+  f.kind = FailureKind::PrincipalStrain;
+  f.failure_strain = 0.02;
+  s.largest_principal_strain = 0.03;
+  EXPECT_DOUBLE_EQ(failure_indicator(f, s), 1.5);
+  f.kind = FailureKind::JohnsonCook;
+  s.johnson_cook_damage = 0.7;
+  EXPECT_DOUBLE_EQ(failure_indicator(f, s), 0.7);
+  f.kind = FailureKind::Stretch;  // a bond criterion: the material point says nothing
+  EXPECT_EQ(failure_indicator(f, s), 0.0);
+  EXPECT_NEAR(bond_stretch(1.05e-3, 1.0e-3), 0.05, 1e-15);
+}
+
+TEST(Fracture, SofteningDissipatesTheFractureEnergyAndNeverHeals) {
+  const double Gc = 2.0e4, t0 = 4.0e8;  // J/m^2, Pa
+  const double w = softening_opening(Gc, t0);
+  EXPECT_DOUBLE_EQ(w, 2.0 * Gc / t0);
+  // The linear cohesive law t = t0 (1 - D(opening)) dissipates G_c per unit area over [0, w].
+  const int n = 10000;
+  double work = 0.0, d = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double a = w * k / n, b = w * (k + 1) / n;
+    const double da = softened_damage(d, a, w);
+    d = softened_damage(da, b, w);
+    work += 0.5 * (t0 * (1.0 - da) + t0 * (1.0 - d)) * (b - a);
+  }
+  EXPECT_NEAR(work, Gc, 1e-9 * Gc);
+  EXPECT_EQ(d, 1.0);
+  // Closing the crack again does not heal the bond.
+  EXPECT_EQ(softened_damage(0.6, 0.1 * w, w), 0.6);
+  EXPECT_EQ(softened_damage(0.6, -w, w), 0.6);
+  // Without G_c a bond past onset breaks at once.
+  EXPECT_EQ(softening_opening(0.0, t0), 0.0);
+  EXPECT_EQ(softened_damage(0.0, 0.0, 0.0), 1.0);
+}
