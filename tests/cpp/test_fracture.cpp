@@ -1,10 +1,12 @@
-// The failure criteria and the bond softening law at a single material point or bond.
+// The failure criteria and the bond softening law at a single material point or bond; fragments.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <queue>
 #include <random>
 
 #include "sphimpact/fracture/FailureCriteria.h"
+#include "sphimpact/fracture/Fragments.h"
 
 using namespace sphimpact;
 
@@ -175,4 +177,84 @@ TEST(Fracture, SofteningDissipatesTheFractureEnergyAndNeverHeals) {
   // Without G_c a bond past onset breaks at once.
   EXPECT_EQ(softening_opening(0.0, t0), 0.0);
   EXPECT_EQ(softened_damage(0.0, 0.0, 0.0), 1.0);
+}
+
+TEST(Fragments, LabelsAreTheComponentsOfABreadthFirstSearchOverIntactBonds) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 200;
+    std::vector<int> pi, pj;
+    std::vector<double> d;
+    std::uniform_int_distribution<int> pick(0, n - 1);
+    std::uniform_real_distribution<double> u(0.0, 1.3);
+    for (int b = 0; b < 220; ++b) {
+      pi.push_back(pick(rng));
+      pj.push_back(pick(rng));
+      d.push_back(std::min(u(rng), 1.0));  // about a quarter of the bonds fully broken
+    }
+    const std::vector<int> label = fragment_labels(n, pi, pj, d);
+    // Reference: breadth-first search over the bonds with damage < 1, components in order of
+    // their lowest particle.
+    std::vector<std::vector<int>> adj(n);
+    for (std::size_t b = 0; b < pi.size(); ++b)
+      if (d[b] < 1.0) {
+        adj[pi[b]].push_back(pj[b]);
+        adj[pj[b]].push_back(pi[b]);
+      }
+    std::vector<int> ref(n, -1);
+    int next = 0;
+    for (int s = 0; s < n; ++s) {
+      if (ref[s] >= 0) continue;
+      std::queue<int> q;
+      q.push(s);
+      ref[s] = next;
+      while (!q.empty()) {
+        const int a = q.front();
+        q.pop();
+        for (int b : adj[a])
+          if (ref[b] < 0) {
+            ref[b] = next;
+            q.push(b);
+          }
+      }
+      ++next;
+    }
+    EXPECT_EQ(label, ref);
+  }
+}
+
+TEST(Fragments, TotalsAddUpToTheBodysAndIsolatedParticlesAreFragmentsOfOne) {
+  // A chain of 6 particles whose bond 2-3 is broken, and particle 5 cut loose: 3 fragments.
+  const std::vector<int> pi{0, 1, 2, 3, 4}, pj{1, 2, 3, 4, 5};
+  const std::vector<double> d{0.0, 0.5, 1.0, 0.9, 1.0};
+  const std::vector<int> label = fragment_labels(6, pi, pj, d);
+  EXPECT_EQ(label, (std::vector<int>{0, 0, 0, 1, 1, 2}));
+  const std::vector<double> m{1, 2, 3, 4, 5, 6};
+  std::vector<double> x(12), v(12);
+  for (int a = 0; a < 6; ++a) {
+    x[a] = a;           // x
+    x[6 + a] = 0.5 * a; // y
+    v[a] = 1.0;
+    v[6 + a] = -a;
+  }
+  const auto f = fragment_totals<2>(label, m, x, v);
+  ASSERT_EQ(f.size(), 3u);
+  EXPECT_EQ(f[0].particles, 3);
+  EXPECT_EQ(f[2].particles, 1);
+  EXPECT_DOUBLE_EQ(f[0].mass, 6.0);
+  EXPECT_DOUBLE_EQ(f[1].momentum(1), -(4.0 * 3 + 5.0 * 4));
+  EXPECT_DOUBLE_EQ(f[1].centre_of_mass(0), (4.0 * 3 + 5.0 * 4) / 9.0);
+  EXPECT_DOUBLE_EQ(f[2].kinetic_energy, 0.5 * 6.0 * (1.0 + 25.0));
+  double mass = 0, px = 0, ke = 0;
+  for (const auto& g : f) {
+    mass += g.mass;
+    px += g.momentum(0);
+    ke += g.kinetic_energy;
+  }
+  double ke_ref = 0;
+  for (int a = 0; a < 6; ++a) ke_ref += 0.5 * m[a] * (v[a] * v[a] + v[6 + a] * v[6 + a]);
+  EXPECT_DOUBLE_EQ(mass, 21.0);
+  EXPECT_DOUBLE_EQ(px, 21.0);
+  EXPECT_DOUBLE_EQ(ke, ke_ref);
+  EXPECT_THROW(fragment_labels(3, {0}, {3}, {0.0}), std::invalid_argument);
 }
