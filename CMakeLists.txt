@@ -57,7 +57,8 @@ if(SPHIMPACT_BUILD_PYTHON)
     cpp/bindings/neighbours.cpp
     cpp/bindings/materials.cpp
     cpp/bindings/solver.cpp
-    cpp/bindings/beam.cpp)
+    cpp/bindings/beam.cpp
+    cpp/bindings/fracture.cpp)
   target_link_libraries(_core PRIVATE sphimpact_core)
   install(TARGETS _core LIBRARY DESTINATION sphimpact)
 endif()

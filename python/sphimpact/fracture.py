@@ -1,0 +1,58 @@
+"""Failure criteria of pair damage, the bond softening law and fragments. SI units.
+
+A criterion is chosen by name and checked once, at construction, with a one-line error naming the
+parameter and its allowed range:
+
+- ``plastic_strain``: fails where the equivalent plastic strain reaches ``failure_strain`` (-).
+- ``johnson_cook``: damage D = sum d eps_p / eps_f, failing at D = 1, with
+  eps_f = (D1 + D2 exp(D3 eta)) (1 + D4 ln max(epsdot_p / epsdot_0, 1)) (1 + D5 T*),
+  eta = sigma_m / sigma_eq (positive in tension), ``jc_reference_rate`` epsdot_0 in 1/s
+  (Johnson & Cook, Eng. Fract. Mech. 21, 1985).
+- ``principal_stress``: fails where the largest principal stress reaches ``failure_stress`` (Pa).
+- ``principal_strain``: fails where the largest principal engineering strain reaches ``failure_strain``.
+- ``stretch``: a bond fails where its stretch (r - r0) / r0 reaches ``critical_stretch`` (brittle).
+
+After onset a bond softens from intact to broken at once, or with ``fracture_energy`` G_c (J/m^2)
+linearly over the crack opening w = 2 G_c / t_onset, so that the work per unit crack area is G_c
+whatever the particle spacing.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _core
+
+CRITERIA = ("none", "plastic_strain", "johnson_cook", "principal_stress", "principal_strain", "stretch")
+
+
+def FailureCriterion(criterion: str = "none", *, failure_strain: float = 0.0, failure_stress: float = 0.0,
+                     critical_stretch: float = 0.0, jc_d1: float = 0.0, jc_d2: float = 0.0, jc_d3: float = 0.0,
+                     jc_d4: float = 0.0, jc_d5: float = 0.0, jc_reference_rate: float = 1.0,
+                     fracture_energy: float = 0.0):
+    """The failure criterion named ``criterion`` (one of ``CRITERIA``) with its parameters (SI)."""
+    values = dict(failure_strain=failure_strain, failure_stress=failure_stress, critical_stretch=critical_stretch,
+                  jc_d1=jc_d1, jc_d2=jc_d2, jc_d3=jc_d3, jc_d4=jc_d4, jc_d5=jc_d5,
+                  jc_reference_rate=jc_reference_rate, fracture_energy=fracture_energy)
+    for name, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if criterion not in CRITERIA:
+        raise ValueError(f"failure_criterion must be one of {', '.join(CRITERIA)}, got {criterion!r}")
+    return _core.FailureParameters(criterion, **{k: float(v) for k, v in values.items()})
+
+
+triaxiality = _core.triaxiality
+largest_principal = _core.largest_principal
+largest_principal_strain = _core.largest_principal_strain
+softening_opening = _core.softening_opening
+softened_damage = _core.softened_damage
+
+
+def fragment_labels(n: int, pair_i, pair_j, damage) -> np.ndarray:
+    """Fragment label (0, 1, ... in order of each fragment's lowest particle) of each of n particles:
+    the connected components over the bonds (pair_i[b], pair_j[b]) whose damage is below 1."""
+    return _core.fragment_labels(int(n), np.asarray(pair_i, dtype=np.int32).tolist(),
+                                 np.asarray(pair_j, dtype=np.int32).tolist(),
+                                 np.asarray(damage, dtype=float).tolist())
