@@ -62,7 +62,8 @@ if(SPHIMPACT_BUILD_PYTHON)
     cpp/bindings/neighbours.cpp
     cpp/bindings/materials.cpp
     cpp/bindings/solver.cpp
-    cpp/bindings/beam.cpp)
+    cpp/bindings/beam.cpp
+    cpp/bindings/fracture.cpp)
   target_link_libraries(_core PRIVATE sphimpact_core)
   install(TARGETS _core LIBRARY DESTINATION sphimpact)
 endif()
@@ -83,7 +84,8 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_pair_store.cpp
     tests/cpp/test_thread_range.cpp
     tests/cpp/test_wavefront.cpp
-    tests/cpp/test_beam.cpp)
+    tests/cpp/test_beam.cpp
+    tests/cpp/test_fracture.cpp)
   target_link_libraries(sphimpact_cpp_tests PRIVATE sphimpact_core GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(sphimpact_cpp_tests)
