@@ -12,8 +12,12 @@ Layout of the HDF5 file (everything in SI units: m, s, kg, Pa, J, ...):
     /summary                attrs: scalar end-of-run results
 
 The file is meant to survive a run killed at any moment between two writes: the writer flushes after
-every frame and every time-series row, and rewrites the XDMF atomically (temp file + os.replace), so a
-reader never sees an XDMF that points at data that is not on disk yet. Only the default (oldest) HDF5
+every frame, and rewrites the XDMF atomically (temp file + os.replace), so a reader never sees an XDMF
+that points at data that is not on disk yet. Time-series rows are flushed one by one by default; with
+``buffer_rows`` > 1 they are held in memory and written as one block per dataset (a resize and one
+slice write each) once that many are pending, once ``flush_seconds`` of wall time have passed since
+the last write, at every frame, at ``flush()`` and at ``close()``. A killed run then keeps every row
+up to the last of those writes. Only the default (oldest) HDF5
 file format is used on purpose: the newer one marks a file "open for writing" in its superblock, and a
 killed writer would then leave a file that plain h5py refuses to open without `h5clear`.
 
@@ -25,6 +29,7 @@ import datetime
 import math
 import os
 import re
+import time as _time
 from pathlib import Path
 import xml.etree.ElementTree as ET
 
@@ -69,14 +74,27 @@ class ResultsWriter:
     the `units` dict only labels them so that a reader does not have to guess.
     """
 
-    def __init__(self, path, dim: int, parameters: dict, units: dict | None = None, case: str = ""):
+    def __init__(self, path, dim: int, parameters: dict, units: dict | None = None, case: str = "",
+                 buffer_rows: int = 1, flush_seconds: float = math.inf):
         """Create (truncate) the HDF5 file at `path`.
 
         dim: spatial dimension, 2 or 3. parameters: flat dict of run parameters (str/int/float/bool/None
         values), stored as attributes of "/parameters". units: optional field name -> unit string
         (e.g. {"position": "m", "time": "s"}), used for frame fields and time-series keys alike.
-        case: name of the test case, stored as a root attribute.
+        case: name of the test case, stored as a root attribute. buffer_rows: time-series rows held in
+        memory before they are written as one block (1: every row written and flushed at once);
+        flush_seconds: pending rows are also written once this much wall time (s) has passed since
+        the last write (see the module docstring).
         """
+        if int(buffer_rows) < 1:
+            raise ValueError(f"buffer_rows must be >= 1, got {buffer_rows!r}")
+        if not flush_seconds > 0:
+            raise ValueError(f"flush_seconds must be > 0 s, got {flush_seconds!r}")
+        self._buffer_rows = int(buffer_rows)
+        self._flush_seconds = float(flush_seconds)
+        self._pending = []  # validated rows not yet in the file: [{key: float or 1-D array}, ...]
+        self._ts_shapes = {}  # key -> shape of one row's value, fixed by the first row
+        self._last_write = _time.monotonic()
         if dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         self._path = Path(path)
@@ -154,6 +172,7 @@ class ResultsWriter:
             if array.ndim == 0 or array.shape[0] != n:
                 raise ValueError(f"field {name!r} must have first axis N={n} like 'position', got shape {array.shape}")
 
+        self._write_pending()  # the frame's flush carries the rows recorded so far
         index = len(self._frames)
         group = self._file["frames"].create_group(f"{index:06d}")
         group.attrs["time"] = time
@@ -176,6 +195,7 @@ class ResultsWriter:
         Each key is a float64 dataset "/timeseries/<key>": shape (rows,) for a scalar, (rows, k) for a
         1-D array of k values (e.g. a bending moment at k beam sections). "time" (s) is required and
         scalar; the first call fixes the set of keys and their lengths, every later call must match.
+        The row is validated at once; it reaches the file as described in the module docstring.
         """
         self._check_open()
         if "time" not in values:
@@ -189,21 +209,21 @@ class ResultsWriter:
             raise ValueError(f"time-series row has {' and '.join(parts)}; the first row fixed the keys")
         row = {}
         for key, value in values.items():
-            if not isinstance(key, str) or not key or "/" in key or key in (".", ".."):
+            if self._ts_keys is None and (not isinstance(key, str) or not key or "/" in key or key in (".", "..")):
                 raise ValueError(f"time-series key {key!r} must be a non-empty string without '/'")
             arr = np.asarray(value, dtype=float)
             if arr.ndim > 1 or (key == "time" and arr.ndim != 0):
                 raise ValueError(f"time-series key {key!r} must be a scalar{'' if key == 'time' else ' or a 1-D array'}")
-            if self._ts_keys is not None and arr.shape != self._file["timeseries"][key].shape[1:]:
+            if self._ts_keys is not None and arr.shape != self._ts_shapes[key]:
                 raise ValueError(f"time-series key {key!r} has shape {arr.shape}; the first row fixed "
-                                 f"{self._file['timeseries'][key].shape[1:]}")
+                                 f"{self._ts_shapes[key]}")
             row[key] = arr
         row["time"] = float(row["time"])
         if not math.isfinite(row["time"]):
             raise ValueError(f"time-series key 'time' must be finite, got {row['time']!r}")
 
-        group = self._file["timeseries"]
         if self._ts_keys is None:
+            group = self._file["timeseries"]
             for key in row:
                 shape = np.shape(row[key])
                 dset = group.create_dataset(key, shape=(0,) + shape, maxshape=(None,) + shape, dtype="f8",
@@ -211,13 +231,39 @@ class ResultsWriter:
                 unit = self._units.get(key, "s" if key == "time" else None)  # time is always in s
                 if unit is not None:
                     dset.attrs["unit"] = unit
+                self._ts_shapes[key] = shape
             self._ts_keys = keys
-        for key, value in row.items():
-            dset = group[key]
-            dset.resize((self._ts_rows + 1,) + dset.shape[1:])
-            dset[self._ts_rows] = value
-        self._ts_rows += 1
+        self._pending.append(row)
+        if (len(self._pending) >= self._buffer_rows
+                or _time.monotonic() - self._last_write >= self._flush_seconds):
+            self._write_pending()
+            self._file.flush()
+
+    @property
+    def n_timeseries_rows(self) -> int:
+        """Rows appended so far (written or still pending)."""
+        return self._ts_rows + len(self._pending)
+
+    def flush(self) -> None:
+        """Write the pending time-series rows and flush the file to disk."""
+        self._check_open()
+        self._write_pending()
         self._file.flush()
+
+    def _write_pending(self) -> None:
+        """The pending rows as one block per dataset (no flush: the caller's)."""
+        self._last_write = _time.monotonic()
+        if not self._pending:
+            return
+        group = self._file["timeseries"]
+        start, count = self._ts_rows, len(self._pending)
+        for key in self._ts_keys:
+            block = np.array([r[key] for r in self._pending], dtype=float)
+            dset = group[key]
+            dset.resize((start + count,) + dset.shape[1:])
+            dset[start:start + count] = block
+        self._ts_rows += count
+        self._pending = []
 
     def set_summary(self, summary: dict) -> None:
         """Store scalar results of the run (numbers, strings, bools; SI units) as attributes of "/summary".
@@ -229,11 +275,16 @@ class ResultsWriter:
         self._file.flush()
 
     def close(self) -> None:
-        """Flush and close the HDF5 file; calling it again does nothing."""
+        """Write the pending time-series rows, flush and close the HDF5 file; calling it again does
+        nothing."""
         if self._file is not None:
-            self._file.flush()
-            self._file.close()
-            self._file = None
+            f = self._file
+            try:
+                self._write_pending()
+            finally:
+                self._file = None
+                f.flush()
+                f.close()
 
     def __enter__(self):
         return self
