@@ -120,9 +120,9 @@ class BeamSections:
         field's units; ``volume`` (n,) in m^2."""
         v = _field(values, self.n, "values")[self._index]
         V = _field(volume, self.n, "volume")[self._index]
-        total = np.zeros((self.count,) + v.shape[1:])
-        np.add.at(total, self._section, V.reshape((-1,) + (1,) * (v.ndim - 1)) * v)
-        return total / self._sum(V).reshape((-1,) + (1,) * (v.ndim - 1))
+        weighted = (V.reshape((-1,) + (1,) * (v.ndim - 1)) * v).reshape(v.shape[0], -1)
+        total = np.column_stack([self._sum(weighted[:, c]) for c in range(weighted.shape[1])])
+        return total.reshape((self.count,) + v.shape[1:]) / self._sum(V).reshape((-1,) + (1,) * (v.ndim - 1))
 
     def profile(self, section_index: int, position, values, volume=None):
         """Through-thickness profile of a field on one section: (eta, values) sorted by eta.
@@ -131,13 +131,24 @@ class BeamSections:
         The centroid is volume-weighted when ``volume`` (n,) is given, an unweighted mean otherwise
         (the same on a uniform lattice).
         """
-        if not -self.count <= section_index < self.count:
-            raise IndexError(f"section_index {section_index} out of range for {self.count} sections")
+        return self.profiles([section_index], position, values, volume)[0]
+
+    def profiles(self, section_indices, position, values, volume=None) -> list:
+        """``profile`` of several sections of one state, [(eta, values), ...] in the order given;
+        the sections' geometry is computed once for all of them."""
+        for k in section_indices:
+            if not -self.count <= k < self.count:
+                raise IndexError(f"section_index {k} out of range for {self.count} sections")
         c, _, n, _ = self._geometry(position, volume)
-        m = self.members[section_index]
-        eta = (np.asarray(position, dtype=float)[m] - c[section_index]) @ n[section_index]
-        order = np.argsort(eta, kind="stable")
-        return eta[order], _field(values, self.n, "values")[m][order]
+        x = np.asarray(position, dtype=float)
+        v = _field(values, self.n, "values")
+        out = []
+        for k in section_indices:
+            m = self.members[k]
+            eta = (x[m] - c[k]) @ n[k]
+            order = np.argsort(eta, kind="stable")
+            out.append((eta[order], v[m][order]))
+        return out
 
 
 class ReferenceGradient:
@@ -170,26 +181,40 @@ class ReferenceGradient:
         # grad_i W_ij = dW/dr (X_i - X_j)/r; grad_j W_ji is its negative and (x_i - x_j) flips too, so
         # the pair adds the same tensor g to both ends, weighted by the other particle's volume.
         self._g = (-ker.dW(r, h) / r)[:, None] * D  # grad_i W_ij with the sign folded in, 1/m^3
+        # The two ends of every pair as one list of (particle, pair) entries, weighted by the other
+        # end's volume: every per-particle pair sum is then one bincount over the entries.
+        m, dd = len(self._i), self.dim * self.dim
+        self._end = np.concatenate([self._i, self._j])
+        self._pair = np.concatenate([np.arange(m), np.arange(m)])
+        self._w = np.concatenate([V0[self._j], V0[self._i]])
+        # Flat index of entry e's component (a, b) in an (n, d, d) array, for the bincounts.
+        self._flat = (self._end[:, None, None] * dd + np.arange(dd).reshape(self.dim, self.dim)).ravel()
         K = self._pair_sum(D)
         # Identity where the correction is singular (plain gradient).
         ok = np.linalg.det(K) >= _DET_MIN
         B = np.broadcast_to(np.eye(self.dim), K.shape).copy()
         B[ok] = np.linalg.inv(K[ok])
         self._B = B
+        # F_i = sum_e d_e (x) (V0_other g_e B0_i): the correction folded into a per-entry vector, so
+        # a state costs one gather of pair differences and one bincount.
+        self._gB = self._w[:, None] * np.einsum("eb,ebc->ec", self._g[self._pair], B[self._end])
+
+    def _entry_sum(self, d, c) -> np.ndarray:
+        """sum over the entries e of particle i of d_e (x) c_e, (n, d, d); d (pairs, d) is taken at
+        each entry's pair, c (entries, d) per entry."""
+        vals = d[self._pair][:, :, None] * c[:, None, :]
+        return np.bincount(self._flat, weights=vals.ravel(),
+                           minlength=self.n * self.dim * self.dim).reshape(self.n, self.dim, self.dim)
 
     def _pair_sum(self, d) -> np.ndarray:
         """sum_j V0_j d_ij (x) g_ij per particle, for pair differences d (pairs, d)."""
-        outer = d[:, :, None] * self._g[:, None, :]
-        out = np.zeros((self.n, self.dim, self.dim))
-        for a, b in ((self._i, self._j), (self._j, self._i)):  # two ends of each pair, not a loop over particles
-            np.add.at(out, a, self._V0[b, None, None] * outer)
-        return out
+        return self._entry_sum(d, self._w[:, None] * self._g[self._pair])
 
     def deformation_gradient(self, position) -> np.ndarray:
         x = _field(position, self.n, "position")
         if x.shape != (self.n, self.dim):
             raise ValueError(f"position must have shape {(self.n, self.dim)}, got {x.shape}")
-        return self._pair_sum(x[self._j] - x[self._i]) @ self._B
+        return self._entry_sum(x[self._j] - x[self._i], self._gB)
 
 
 def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,

@@ -289,8 +289,10 @@ class CantileverProbes:
             # Mid-thickness rows only: zero weight elsewhere (every section has its mid rows).
             "shear_strain_mid": self.sections.average(gamma, self.mid * self.V0),
         }
-        for name, k in self.station_index.items():
-            v[f"shear_strain_{name}"] = self.plane_sections.profile(k, x[self.plane, :2], gamma[self.plane])[1]
+        profiles = self.plane_sections.profiles(list(self.station_index.values()), x[self.plane, :2],
+                                                gamma[self.plane])
+        for name, (_, values) in zip(self.station_index, profiles):
+            v[f"shear_strain_{name}"] = values
         self._key, self._values = key, v
         return v
 
