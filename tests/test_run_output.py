@@ -1,5 +1,6 @@
 """Output of a run: time-series rows buffered in memory and written in blocks (flushed at frames,
-periodically and at the end, so a killed run keeps everything up to the last flush)."""
+periodically and at the end, so a killed run keeps everything up to the last flush), the last state
+of a run that goes unstable, and the run statistics of ``run_case``."""
 import os
 import select
 import signal
@@ -10,7 +11,9 @@ import time
 import numpy as np
 import pytest
 
+import sphimpact as si
 from sphimpact import results
+from sphimpact.cases import runner
 
 RESULTS_PY = os.path.join(os.path.dirname(results.__file__), "results.py")
 
@@ -79,3 +82,44 @@ def test_killed_buffered_writer_keeps_rows_up_to_the_last_flush(tmp_path):
     s = results.read_timeseries(path)
     np.testing.assert_array_equal(s["time"], np.arange(5.0))
     np.testing.assert_array_equal(s["e"], 2.0 * np.arange(5.0))
+
+
+def _block(rubber, n=5, **options):
+    si.set_num_threads(1)
+    sim = si.Simulation(dim=2, spacing=0.01, **options)
+    rng = np.random.default_rng(2)
+    x = si.lattice.rectangle(0, n * 0.01, 0, n * 0.01, 0.01)
+    sim.add_body("block", x, rubber, velocities=0.3 * rng.standard_normal(x.shape))
+    return sim
+
+
+def test_run_case_statistics_say_what_they_measure(tmp_path, rubber):
+    sim = runner.make_simulation({"threads": 1}, dim=2, spacing=0.01, plane="strain")
+    x = si.lattice.rectangle(0, 0.05, 0, 0.05, 0.01)
+    sim.add_body("block", x, rubber, velocities=0.3 * np.random.default_rng(2).standard_normal(x.shape))
+    tip = lambda s: s.get("position")[0, 1]  # noqa: E731
+    out = runner.run_case(sim, "block", {"frames": 4}, str(tmp_path), 0.01, {"y0": tip}, quiet=True, series=20)
+    st = out.pop("_stats")
+    assert len(out["time"]) == 21 and out["y0"].shape == (21,)
+    assert st["n_particles"] == 25 and st["n_steps"] == sim.step_count > 0
+    assert 0 < st["stepping_seconds"] < st["run_loop_seconds"] <= st["wall_seconds"]
+    assert 0 < st["sampling_seconds"] < st["run_loop_seconds"]
+    work = st["n_particles"] * st["n_steps"]
+    assert st["particle_steps_per_second"] == pytest.approx(work / st["run_loop_seconds"])
+    assert st["stepping_particle_steps_per_second"] == pytest.approx(work / st["stepping_seconds"])
+    s = results.read_timeseries(tmp_path / "results.h5")
+    np.testing.assert_array_equal(s["time"], out["time"])
+    np.testing.assert_array_equal(s["y0"], out["y0"])
+    assert len(results.read_frames(tmp_path / "results.h5")) == 5  # every 5th sample and the end
+
+
+def test_an_unstable_run_leaves_its_series_and_last_state(tmp_path, rubber):
+    sim = _block(rubber, n=6, fixed_dt=2e-4)  # unstable after a few samples
+    with pytest.raises(si.InstabilityError):
+        runner.run_case(sim, "block", {"frames": 2}, str(tmp_path), 0.012, {}, quiet=True, series=20)
+    s = results.read_timeseries(tmp_path / "results.h5")
+    assert len(s["time"]) >= 2 and np.all(np.diff(s["time"]) > 0)
+    frames = results.read_frames(tmp_path / "results.h5")
+    assert frames[0][0] == 0.0
+    # The state the solver stopped at (between two samples), not only the frame before it.
+    assert len(frames) == 2 and frames[-1][0] == sim.time > s["time"][-1]

@@ -1,8 +1,10 @@
 """Shared run loop of the cases: solver from parameters, results.h5 + XDMF, summary.json, timing.
 
 Frames (particle fields) go to results.h5 at ``frames`` evenly spaced times; the time series
-(energies and the case's probes) at ``series`` evenly spaced times. Each is flushed as written, so a
-run that is killed or goes unstable leaves a readable file with everything up to that point.
+(energies and the case's probes) at ``series`` evenly spaced times. The series are held in memory
+and written in blocks: at every frame, every ``FLUSH_SECONDS`` of wall time and at the end, so a run
+that is killed leaves a readable file with everything up to the last flush; one that goes unstable
+(InstabilityError) also gets its last state as a final frame before the error is passed on.
 """
 from __future__ import annotations
 
@@ -15,8 +17,12 @@ from typing import Callable
 import numpy as np
 
 from .. import solver as _solver
+from .._core import InstabilityError
 from ..results import ResultsWriter
 from .base import SOLVER_OPTION_KEYS
+
+# Longest wall time (s) the recorded time-series rows stay in memory only (see the module docstring).
+FLUSH_SECONDS = 10.0
 
 FRAME_FIELDS = ("velocity", "density", "pressure", "deviatoric_stress", "internal_energy", "plastic_strain",
                 "kind", "body")
@@ -34,22 +40,51 @@ def make_simulation(params: dict, dim: int, spacing: float, plane: str) -> _solv
     if params.get("threads", 0):
         _solver.set_num_threads(int(params["threads"]))
     opts = {k: params[k] for k in SOLVER_OPTION_KEYS if k in params}
-    return _solver.Simulation(dim=dim, spacing=spacing, plane=plane, **opts)
+    started = _time.perf_counter()
+    sim = _solver.Simulation(dim=dim, spacing=spacing, plane=plane, **opts)
+    sim._setup_started = started  # run_case's wall_seconds counts from here
+    return sim
 
 
 def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_end: float,
              probes: dict[str, Callable], quiet: bool, series: int = 1000, units: dict | None = None) -> dict:
     """Run ``sim`` to ``t_end`` writing results; returns the recorded series as numpy arrays plus
     run statistics. ``probes`` maps a time-series name to f(sim) -> a float or a fixed-length 1-D
-    array (e.g. a value per beam section); ``units`` names the probes' units."""
+    array (e.g. a value per beam section); ``units`` names the probes' units.
+
+    The statistics (``_stats``; wall times in s, measured with time.perf_counter):
+    - ``n_particles``, ``n_steps``: particles, and time steps taken by this run;
+    - ``stepping_seconds``: wall time inside the solver's time stepping (``advance_to``) only;
+    - ``sampling_seconds``: wall time of the in-run diagnostics and output: probes, energies,
+      time-series rows, frames and their writes to results.h5;
+    - ``run_loop_seconds``: wall time of the whole run loop, from opening results.h5 to closing it
+      (stepping + sampling + the rest of the loop);
+    - ``wall_seconds``: wall time from the simulation's set-up (``make_simulation``) to the end of
+      the run loop; the case's analysis and figures come after it and are not included;
+    - ``particle_steps_per_second``: n_particles * n_steps / run_loop_seconds, the rate of the run
+      as a user gets it (output included);
+    - ``stepping_particle_steps_per_second``: n_particles * n_steps / stepping_seconds, the
+      solver's own rate;
+    - ``results``: the path of results.h5.
+    """
+    loop_start = _time.perf_counter()
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "results.h5")
     frames = int(params.get("frames", 40))
     frame_every = max(1, int(round(series / frames)))
-    record: dict[str, list] = {}
-    writer = ResultsWriter(path, dim=sim.dim, parameters=params, units={**UNITS, **(units or {})}, case=case)
+    rows: list[dict] = []
+    writer = ResultsWriter(path, dim=sim.dim, parameters=params, units={**UNITS, **(units or {})}, case=case,
+                           buffer_rows=max(1, series + 2), flush_seconds=FLUSH_SECONDS)
     x0 = sim.get("reference_position")
     count = {"samples": 0}
+    last_frame = {"step": None}
+
+    def frame(s: _solver.Simulation) -> None:
+        pos = s.get("position")
+        fields = {"position": pos, "displacement": pos - x0}
+        fields.update({f: s.get(f) for f in FRAME_FIELDS})
+        writer.write_frame(s.time, fields)
+        last_frame["step"] = s.step_count
 
     def sample(s: _solver.Simulation) -> None:
         e = s.energies()
@@ -62,26 +97,55 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
             value = f(s)
             row[name] = float(value) if np.ndim(value) == 0 else np.asarray(value, dtype=float)
         writer.append_timeseries(row)
-        for k, v in row.items():
-            record.setdefault(k, []).append(v)
+        rows.append(row)
         if count["samples"] % frame_every == 0 or s.time >= t_end:
-            pos = s.get("position")
-            fields = {"position": pos, "displacement": pos - x0}
-            fields.update({f: s.get(f) for f in FRAME_FIELDS})
-            writer.write_frame(s.time, fields)
+            frame(s)
         count["samples"] += 1
 
-    start = _time.perf_counter()
+    # The loop of Simulation.run (the same sample times), timed in its two parts.
+    every = t_end / series
+    times = list(np.arange(sim.time + every, t_end, every)) + [t_end]
+    bar = None
+    if not quiet:
+        from tqdm import tqdm
+        bar = tqdm(total=len(times), unit="output", leave=False)
+    stepping = sampling = 0.0
     steps0 = sim.step_count
     try:
-        sim.run(t_end, every=t_end / series, callback=sample, progress=not quiet)
+        t0 = _time.perf_counter()
+        sample(sim)
+        sampling += _time.perf_counter() - t0
+        for t in times:
+            if t - sim.time <= 1e-12 * max(abs(t), 1.0):
+                continue
+            t0 = _time.perf_counter()
+            try:
+                sim.advance_to(t)
+            finally:
+                t1 = _time.perf_counter()
+                stepping += t1 - t0
+            sample(sim)
+            sampling += _time.perf_counter() - t1
+            if bar is not None:
+                bar.update(1)
+    except InstabilityError:
+        if last_frame["step"] != sim.step_count:
+            frame(sim)  # the state the solver stopped at, for the diagnosis
+        raise
     finally:
-        wall = _time.perf_counter() - start
+        if bar is not None:
+            bar.close()
         writer.close()
+        end = _time.perf_counter()
     n_steps = sim.step_count - steps0
-    out = {k: np.asarray(v) for k, v in record.items()}
-    out["_stats"] = {"n_particles": sim.n_particles, "n_steps": n_steps, "wall_seconds": wall,
-                     "particle_steps_per_second": sim.n_particles * n_steps / wall if wall > 0 else math.nan,
+    loop = end - loop_start
+    work = sim.n_particles * n_steps
+    out = {k: np.asarray([r[k] for r in rows]) for k in (rows[0] if rows else {})}
+    out["_stats"] = {"n_particles": sim.n_particles, "n_steps": n_steps,
+                     "wall_seconds": end - getattr(sim, "_setup_started", loop_start),
+                     "run_loop_seconds": loop, "stepping_seconds": stepping, "sampling_seconds": sampling,
+                     "particle_steps_per_second": work / loop if loop > 0 else math.nan,
+                     "stepping_particle_steps_per_second": work / stepping if stepping > 0 else math.nan,
                      "results": path}
     return out
 
