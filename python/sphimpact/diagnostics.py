@@ -175,46 +175,49 @@ class ReferenceGradient:
             raise ValueError(f"h must be a finite value > 0 m, got {h!r}")
         ker = kernel(kernel_name, self.dim)
         pairs = neighbour_pairs(X, ker.support * h)
-        self.n, self._i, self._j, self._V0 = n, pairs[:, 0], pairs[:, 1], V0
+        self.n, self._V0 = n, V0
+        self._i, self._j = np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1])
         D = X[self._j] - X[self._i]
         r = np.linalg.norm(D, axis=1)
         # grad_i W_ij = dW/dr (X_i - X_j)/r; grad_j W_ji is its negative and (x_i - x_j) flips too, so
         # the pair adds the same tensor g to both ends, weighted by the other particle's volume.
         self._g = (-ker.dW(r, h) / r)[:, None] * D  # grad_i W_ij with the sign folded in, 1/m^3
-        # The two ends of every pair as one list of (particle, pair) entries, weighted by the other
-        # end's volume: every per-particle pair sum is then one bincount over the entries.
-        m, dd = len(self._i), self.dim * self.dim
-        self._end = np.concatenate([self._i, self._j])
-        self._pair = np.concatenate([np.arange(m), np.arange(m)])
-        self._w = np.concatenate([V0[self._j], V0[self._i]])
-        # Flat index of entry e's component (a, b) in an (n, d, d) array, for the bincounts.
-        self._flat = (self._end[:, None, None] * dd + np.arange(dd).reshape(self.dim, self.dim)).ravel()
+        # Each pair adds to both of its ends, weighted by the other end's volume: a per-particle
+        # pair sum is then one bincount per component and end, over contiguous per-pair arrays.
+        self._w_i, self._w_j = V0[self._j], V0[self._i]  # weight at end i (other: j) and at end j
         K = self._pair_sum(D)
         # Identity where the correction is singular (plain gradient).
         ok = np.linalg.det(K) >= _DET_MIN
         B = np.broadcast_to(np.eye(self.dim), K.shape).copy()
         B[ok] = np.linalg.inv(K[ok])
         self._B = B
-        # F_i = sum_e d_e (x) (V0_other g_e B0_i): the correction folded into a per-entry vector, so
-        # a state costs one gather of pair differences and one bincount.
-        self._gB = self._w[:, None] * np.einsum("eb,ebc->ec", self._g[self._pair], B[self._end])
+        # F_i = sum over the pairs of i of d (x) (V0_other g B0_i): the correction folded into one
+        # vector per pair end at set-up, so a state costs a gather of pair differences and bincounts.
+        self._c_i = np.ascontiguousarray((self._w_i[:, None] * np.einsum("pb,pbc->pc", self._g, B[self._i])).T)
+        self._c_j = np.ascontiguousarray((self._w_j[:, None] * np.einsum("pb,pbc->pc", self._g, B[self._j])).T)
 
-    def _entry_sum(self, d, c) -> np.ndarray:
-        """sum over the entries e of particle i of d_e (x) c_e, (n, d, d); d (pairs, d) is taken at
-        each entry's pair, c (entries, d) per entry."""
-        vals = d[self._pair][:, :, None] * c[:, None, :]
-        return np.bincount(self._flat, weights=vals.ravel(),
-                           minlength=self.n * self.dim * self.dim).reshape(self.n, self.dim, self.dim)
+    def _end_sum(self, dT, c_i, c_j) -> np.ndarray:
+        """out_a = sum over the pairs p with end a of d_p (x) c_p,a, (n, d, d); dT (d, pairs) one
+        difference per pair, c_i and c_j (d, pairs) the vectors at ends i and j."""
+        n, dim = self.n, self.dim
+        out = np.empty((n, dim, dim))
+        for a in range(dim):
+            for b in range(dim):
+                out[:, a, b] = (np.bincount(self._i, weights=dT[a] * c_i[b], minlength=n)
+                                + np.bincount(self._j, weights=dT[a] * c_j[b], minlength=n))
+        return out
 
     def _pair_sum(self, d) -> np.ndarray:
         """sum_j V0_j d_ij (x) g_ij per particle, for pair differences d (pairs, d)."""
-        return self._entry_sum(d, self._w[:, None] * self._g[self._pair])
+        gT = self._g.T
+        return self._end_sum(np.ascontiguousarray(d.T), self._w_i * gT, self._w_j * gT)
 
     def deformation_gradient(self, position) -> np.ndarray:
         x = _field(position, self.n, "position")
         if x.shape != (self.n, self.dim):
             raise ValueError(f"position must have shape {(self.n, self.dim)}, got {x.shape}")
-        return self._entry_sum(x[self._j] - x[self._i], self._gB)
+        xT = np.ascontiguousarray(x.T)
+        return self._end_sum(xT[:, self._j] - xT[:, self._i], self._c_i, self._c_j)
 
 
 def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,
@@ -231,8 +234,9 @@ def green_lagrange_strain(F) -> np.ndarray:
 
 
 def engineering_shear_strain(F) -> np.ndarray:
-    """Engineering shear strain 2 E_xy (reference axes), dimensionless, shape (n,)."""
-    return 2.0 * green_lagrange_strain(F)[..., 0, 1]
+    """Engineering shear strain 2 E_xy = (F^T F)_xy (reference axes), dimensionless, shape (n,)."""
+    F = np.asarray(F, dtype=float)
+    return np.einsum("...k,...k->...", F[..., :, 0], F[..., :, 1])
 
 
 def hinge_location(centres, rate, x_tip: float, threshold: float):
