@@ -1,4 +1,4 @@
-"""Output of a run: time-series rows buffered in memory and written in blocks (flushed at frames,
+"""Output of a run: time-series rows buffered in memory and written in blocks (flushed
 periodically and at the end, so a killed run keeps everything up to the last flush), the last state
 of a run that goes unstable, and the run statistics of ``run_case``."""
 import os
@@ -30,7 +30,9 @@ def test_buffered_rows_reach_the_file_in_blocks(tmp_path):
             w.append_timeseries({"time": 0.1 * i, "m": np.arange(3.0) * i})
             assert w.n_timeseries_rows == i + 1
         assert written(w) == 4  # one block of four written, two pending
-        w.write_frame(0.5, {"position": np.zeros((2, 2))})  # a frame carries the pending rows
+        w.write_frame(0.5, {"position": np.zeros((2, 2))})  # a frame does not wait for the rows
+        assert written(w) == 4
+        w.flush()
         assert written(w) == 6
         w.append_timeseries({"time": 0.6, "m": np.ones(3)})
         with pytest.raises(ValueError, match="'m'"):

@@ -16,8 +16,8 @@ every frame, and rewrites the XDMF atomically (temp file + os.replace), so a rea
 that points at data that is not on disk yet. Time-series rows are flushed one by one by default; with
 ``buffer_rows`` > 1 they are held in memory and written as one block per dataset (a resize and one
 slice write each) once that many are pending, once ``flush_seconds`` of wall time have passed since
-the last write, at every frame, at ``flush()`` and at ``close()``. A killed run then keeps every row
-up to the last of those writes. Only the default (oldest) HDF5
+the last write, at ``flush()`` and at ``close()`` (a frame does not wait for them). A killed run then
+keeps every row up to the last of those writes. Only the default (oldest) HDF5
 file format is used on purpose: the newer one marks a file "open for writing" in its superblock, and a
 killed writer would then leave a file that plain h5py refuses to open without `h5clear`.
 
@@ -105,6 +105,7 @@ class ResultsWriter:
         self._frames = []  # per frame: (time, N, [(name, shape, dtype), ...]), for the XDMF
         self._ts_keys = None  # set of keys fixed by the first append_timeseries call
         self._ts_rows = 0
+        self._frame_xml_cache = []  # serialised XDMF Grid of each frame written
 
         self._file = h5py.File(self._path, "w")  # default libver: see module docstring
         f = self._file
@@ -172,7 +173,6 @@ class ResultsWriter:
             if array.ndim == 0 or array.shape[0] != n:
                 raise ValueError(f"field {name!r} must have first axis N={n} like 'position', got shape {array.shape}")
 
-        self._write_pending()  # the frame's flush carries the rows recorded so far
         index = len(self._frames)
         group = self._file["frames"].create_group(f"{index:06d}")
         group.attrs["time"] = time
@@ -292,32 +292,40 @@ class ResultsWriter:
     def __exit__(self, exc_type, exc, tb):
         self.close()
 
-    def _write_xdmf(self):
-        """Rewrite the whole XDMF file from the in-memory frame list, atomically."""
+    def _frame_xml(self, index: int) -> str:
+        """The XDMF Grid element of frame ``index``, serialised and indented for its depth."""
+        time, n, fields = self._frames[index]
         h5_name = self._path.name  # the XDMF sits next to the HDF5 file, so a bare name is relative
-        root = ET.Element("Xdmf", Version="3.0")
-        domain = ET.SubElement(root, "Domain")
-        series = ET.SubElement(domain, "Grid", Name="particles", GridType="Collection", CollectionType="Temporal")
-        for index, (time, n, fields) in enumerate(self._frames):
-            grid = ET.SubElement(series, "Grid", Name=f"frame_{index:06d}", GridType="Uniform")
-            ET.SubElement(grid, "Time", Value=repr(time))
-            ET.SubElement(grid, "Topology", TopologyType="Polyvertex", NumberOfElements=str(n), NodesPerElement="1")
-            for name, shape, dtype in fields:
-                if name == "position":
-                    parent = ET.SubElement(grid, "Geometry", GeometryType="XY" if self._dim == 2 else "XYZ")
-                else:
-                    parent = ET.SubElement(grid, "Attribute", Name=name, Center="Node",
-                                           AttributeType=_attribute_type(shape))
-                item = ET.SubElement(parent, "DataItem", Dimensions=" ".join(map(str, shape)),
-                                     NumberType="Float" if dtype.kind == "f" else "Int",
-                                     Precision=str(dtype.itemsize), Format="HDF")
-                item.text = f"{h5_name}:/frames/{index:06d}/{name}"
-        ET.indent(root)
+        grid = ET.Element("Grid", Name=f"frame_{index:06d}", GridType="Uniform")
+        ET.SubElement(grid, "Time", Value=repr(time))
+        ET.SubElement(grid, "Topology", TopologyType="Polyvertex", NumberOfElements=str(n), NodesPerElement="1")
+        for name, shape, dtype in fields:
+            if name == "position":
+                parent = ET.SubElement(grid, "Geometry", GeometryType="XY" if self._dim == 2 else "XYZ")
+            else:
+                parent = ET.SubElement(grid, "Attribute", Name=name, Center="Node",
+                                       AttributeType=_attribute_type(shape))
+            item = ET.SubElement(parent, "DataItem", Dimensions=" ".join(map(str, shape)),
+                                 NumberType="Float" if dtype.kind == "f" else "Int",
+                                 Precision=str(dtype.itemsize), Format="HDF")
+            item.text = f"{h5_name}:/frames/{index:06d}/{name}"
+        ET.indent(grid, level=3)
+        return "      " + ET.tostring(grid, encoding="unicode").rstrip() + "\n"
+
+    def _write_xdmf(self):
+        """Rewrite the whole XDMF file from the in-memory frame list, atomically. Each frame's
+        element is serialised once (frames do not change) and the file assembled from those."""
+        while len(self._frame_xml_cache) < len(self._frames):
+            self._frame_xml_cache.append(self._frame_xml(len(self._frame_xml_cache)))
+        head = ('<?xml version="1.0" encoding="utf-8"?>\n<Xdmf Version="3.0">\n  <Domain>\n'
+                '    <Grid Name="particles" GridType="Collection" CollectionType="Temporal"')
+        if self._frames:
+            text = head + ">\n" + "".join(self._frame_xml_cache) + "    </Grid>\n  </Domain>\n</Xdmf>\n"
+        else:
+            text = head + " />\n  </Domain>\n</Xdmf>\n"
         tmp = self.xdmf_path + ".tmp"
         with open(tmp, "w", encoding="utf-8") as out:
-            out.write('<?xml version="1.0" encoding="utf-8"?>\n')
-            out.write(ET.tostring(root, encoding="unicode"))
-            out.write("\n")
+            out.write(text)
         os.replace(tmp, self.xdmf_path)  # readers see either the old or the new file, never half of one
 
 

@@ -1,10 +1,11 @@
 """Shared run loop of the cases: solver from parameters, results.h5 + XDMF, summary.json, timing.
 
 Frames (particle fields) go to results.h5 at ``frames`` evenly spaced times; the time series
-(energies and the case's probes) at ``series`` evenly spaced times. The series are held in memory
-and written in blocks: at every frame, every ``FLUSH_SECONDS`` of wall time and at the end, so a run
-that is killed leaves a readable file with everything up to the last flush; one that goes unstable
-(InstabilityError) also gets its last state as a final frame before the error is passed on.
+(energies and the case's probes) at ``series`` evenly spaced times. Frames are flushed as written;
+the series are held in memory and written in blocks, every ``FLUSH_SECONDS`` of wall time and at
+the end (also when the run stops on an exception), so a run that is killed leaves a readable file
+with every frame and the series up to the last flush; one that goes unstable (InstabilityError)
+also gets its last state as a final frame before the error is passed on.
 """
 from __future__ import annotations
 
