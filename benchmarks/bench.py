@@ -20,6 +20,12 @@ identical case (same particles, kernel, h; PySPH's scheme and time step) for the
 The cost per particle-step of the plates (and of plate-10's cross-section at 1e5 particles) is
 also timed round-robin in one process, one thread, and its spread taken round by round.
 
+Beside those in-process figures, the command line as a user runs it (``python -m sphimpact run
+oscillating-plate --set t_end=0.01 --set threads=1 --quiet``, results.h5, summary.json and the
+figure included): a fresh process each time, timed wall to wall, particle-steps per wall second;
+at the case's default dx and at a finer one (0.5 mm), round by round, so the ratio of their costs
+per particle-step shows what the run's fixed overheads (start-up, set-up, output, figure) add.
+
 Writes bench.json (every figure, the machine, the commit) and prints a table. Units: seconds, bytes.
 Run it alone on the machine: two multi-threaded jobs at once distort every figure.
 """
@@ -202,6 +208,63 @@ def run_self(args: list[str], threads: int, what: str):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+# ------------------------------------------------------------------------------ command line
+CLI_CASE = "oscillating-plate"
+CLI_ARGS = ("--set", "threads=1", "--quiet")
+CLI_T_END = 0.01
+CLI_DX = ("default", "0.0005")  # the case's own dx, and 0.5 mm
+
+
+def cli_run(out_dir: str, t_end: float = CLI_T_END, dx: str = "default") -> dict:
+    """One run of the command line in a fresh process, timed wall to wall (interpreter start to exit);
+    the particle and step counts, and the run's own timings, from its summary.json."""
+    cmd = [sys.executable, "-m", "sphimpact", "run", CLI_CASE, "--set", f"t_end={t_end:g}", *CLI_ARGS,
+           "--out", out_dir] + ([] if dx == "default" else ["--set", f"dx={dx}"])
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1")
+    t0 = time.perf_counter()
+    r = subprocess.run(cmd, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if r.returncode != 0:
+        raise RuntimeError(f"command line run failed: {' '.join(cmd)}\n{r.stderr.strip()[-2000:]}")
+    with open(os.path.join(out_dir, "summary.json")) as f:
+        summary = json.load(f)
+    stats = summary.get("results", summary)  # flat, or {case, parameters, results}
+    n, steps = int(stats["n_particles"]), int(stats["n_steps"])
+    out = {"wall_s": wall, "particles": n, "steps": steps, "particle_steps_per_s": n * steps / wall}
+    for key in ("stepping_seconds", "wall_seconds", "run_loop_seconds"):
+        if key in stats:
+            out[f"run_{key}"] = stats[key]
+    return out
+
+
+def cli_benchmark(reps: int, t_end: float = CLI_T_END, dx_values=CLI_DX) -> dict:
+    """cli_run at every dx in turn, reps rounds; medians, and per round the cost per particle-step
+    of each dx over that of the first (the case's default)."""
+    runs = {dx: [] for dx in dx_values}
+    with tempfile.TemporaryDirectory() as d:
+        for _ in range(reps):
+            for k, dx in enumerate(dx_values):
+                runs[dx].append(cli_run(os.path.join(d, f"run{k}"), t_end, dx))
+    first = dx_values[0]
+    out = {"command": ["python", "-m", "sphimpact", "run", CLI_CASE, "--set", f"t_end={t_end:g}", *CLI_ARGS],
+           "threads": 1, "t_end": t_end, "runs": {}}
+    for dx in dx_values:
+        rs = runs[dx]
+        entry = {"particles": rs[0]["particles"], "steps": rs[0]["steps"],
+                 "wall_s": statistics.median(r["wall_s"] for r in rs), "wall_s_all": [r["wall_s"] for r in rs],
+                 "particle_steps_per_s": statistics.median(r["particle_steps_per_s"] for r in rs),
+                 "particle_steps_per_s_all": [r["particle_steps_per_s"] for r in rs]}
+        if "run_stepping_seconds" in rs[0]:
+            entry["stepping_s_all"] = [r["run_stepping_seconds"] for r in rs]
+            entry["stepping_share_of_wall"] = statistics.median(r["run_stepping_seconds"] / r["wall_s"] for r in rs)
+        if dx != first:
+            ratios = [a["particle_steps_per_s"] / b["particle_steps_per_s"] for a, b in zip(runs[first], rs)]
+            entry["cost_per_particle_step_over_default_dx_all"] = ratios
+            entry["cost_per_particle_step_over_default_dx"] = statistics.median(ratios)
+        out["runs"][dx] = entry
+    return out
+
+
 # ------------------------------------------------------------------------- machine's ceiling
 CEILING_SOURCE = os.path.join(HERE, "parallel_ceiling.cpp")
 
@@ -356,6 +419,10 @@ def main(argv=None) -> int:
     ap.add_argument("--ceiling", help=argparse.SUPPRESS)  # worker: the built parallel_ceiling program
     ap.add_argument("--no-ceiling", action="store_true", help="skip the machine's two-thread ceiling")
     ap.add_argument("--steps", type=int, help="steps per timed repetition (default: ~%g particle-steps)" % 6e6)
+    ap.add_argument("--no-cli", action="store_true", help="skip the command-line runs")
+    ap.add_argument("--cli-t-end", type=float, default=CLI_T_END, help="t_end (s) of the command-line runs")
+    ap.add_argument("--cli-dx", default=",".join(CLI_DX),
+                    help="dx values of the command-line runs, the first the reference ('default': the case's)")
     args = ap.parse_args(argv)
     if args.spread_worker:
         print(json.dumps(spread_worker(args.spread_worker.split(","), args.reps, args.steps)))
@@ -426,6 +493,12 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
     spread_names = [r["workload"] for r in plates] + (["long-plate-10"] if "long-plate-10" in one else [])
     if not args.no_spread and len(plates) > 1:
         spread = interleaved_spread(spread_names, args.reps, args.steps)
+    cli = None
+    if not args.no_cli:
+        cli = cli_benchmark(args.reps, args.cli_t_end, tuple(args.cli_dx.split(",")))
+        for dx, r in cli["runs"].items():
+            print(f"  command line, dx {dx}: {r['wall_s']:.2f} s wall to wall, "
+                  f"{r['particle_steps_per_s'] / 1e6:.3f} M particle-steps/s", flush=True)
     period = None
     if not args.no_period:
         period = period_on_pysph_case()
@@ -435,11 +508,13 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
               "pysph": pysph, "pysph_skipped": skipped, "ratios": ratios, "two_thread_speedup": scaling,
               "plate_cost_per_particle_step_max_over_min": cost_spread,
               "long_plate_10_cost_over_plate_10": size_cost, "cost_spread_interleaved": spread,
-              "period_on_pysph_particles": period,
+              "period_on_pysph_particles": period, "command_line": cli,
               "units": {"particle_steps_per_s": "1/s", "simulated_s_per_wall_s": "s/s",
                         "peak_memory_per_particle_B": "bytes (peak RSS from before the set-up, VmHWM reset there, "
                                                       "minus the RSS then, / particles)",
-                        "neighbour_search_share": "fraction of the step's wall time"}}
+                        "neighbour_search_share": "fraction of the step's wall time",
+                        "command_line": "wall_s: seconds from starting the process to its exit; particle_steps_per_s: "
+                                        "particles * steps / wall_s"}}
     with open(args.out, "w") as f:
         json.dump(report, f, indent=1)
     print(table(results, pysph, ratios))
@@ -460,6 +535,11 @@ def run_all(args, names: list[str], thread_counts: list[int], tmp: str) -> int:
               f"max/min {spread['plate_max_over_min']:.2f}"
               + (f", long-plate-10 over plate-10 {spread['long_plate_10_over_plate_10']:.2f}"
                  if "long_plate_10_over_plate_10" in spread else ""))
+    if cli:
+        for dx, r in cli["runs"].items():
+            if "cost_per_particle_step_over_default_dx" in r:
+                print(f"command line: cost per particle-step at dx {dx} over the default dx: "
+                      f"{r['cost_per_particle_step_over_default_dx']:.2f}")
     if period:
         print(f"our period on PySPH's particles (TL defaults): {period['period_ratio']:.3f} x theory for H, "
               f"{period['period_ratio_particle_thickness']:.3f} x theory for the particles' H + dx")

@@ -2,6 +2,7 @@
 and the PySPH comparison is skipped with a message when PySPH is absent."""
 import json
 import os
+import statistics
 import sys
 
 
@@ -13,7 +14,7 @@ import bench  # noqa: E402
 def test_tiny_run_writes_every_figure(tmp_path, capsys):
     out = tmp_path / "bench.json"
     rc = bench.main(["--workloads", "plate-10,pysph-plate-tl", "--threads", "1,2", "--reps", "2", "--steps", "20",
-                     "--no-pysph", "--no-period", "--out", str(out)])
+                     "--no-pysph", "--no-period", "--no-cli", "--out", str(out)])
     assert rc == 0
     d = json.loads(out.read_text())
     assert {r["workload"] for r in d["results"]} == {"plate-10", "pysph-plate-tl"}
@@ -37,7 +38,7 @@ def test_tiny_run_writes_every_figure(tmp_path, capsys):
 def test_plate_cost_spread_is_also_timed_round_robin(tmp_path):
     out = tmp_path / "bench.json"
     rc = bench.main(["--workloads", "plate-10,plate-20", "--threads", "1", "--reps", "3", "--steps", "10",
-                     "--no-pysph", "--no-period", "--no-ceiling", "--out", str(out)])
+                     "--no-pysph", "--no-period", "--no-ceiling", "--no-cli", "--out", str(out)])
     assert rc == 0
     d = json.loads(out.read_text())
     s = d["cost_spread_interleaved"]
@@ -48,6 +49,26 @@ def test_plate_cost_spread_is_also_timed_round_robin(tmp_path):
     assert s["plate_max_over_min_per_round"] == per_round and all(x >= 1.0 for x in per_round)
     assert s["plate_max_over_min"] == sorted(per_round)[1]
     assert "long_plate_10_over_plate_10" not in s  # only with long-plate-10 among the workloads
+
+
+def test_command_line_runs_are_timed_wall_to_wall(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    rc = bench.main(["--workloads", "plate-10", "--threads", "1", "--reps", "2", "--steps", "10", "--no-pysph",
+                     "--no-period", "--no-ceiling", "--no-spread", "--cli-t-end", "0.001", "--cli-dx", "default,0.004",
+                     "--out", str(out)])
+    assert rc == 0
+    cli = json.loads(out.read_text())["command_line"]
+    assert cli["command"][:5] == ["python", "-m", "sphimpact", "run", "oscillating-plate"] and cli["threads"] == 1
+    ref, coarse = cli["runs"]["default"], cli["runs"]["0.004"]
+    assert ref["particles"] == 1040 and coarse["particles"] < ref["particles"]
+    for r in (ref, coarse):
+        assert r["steps"] > 0 and len(r["wall_s_all"]) == 2
+        assert r["particle_steps_per_s"] == statistics.median(r["particle_steps_per_s_all"])
+        # Wall to wall holds the run's own stepping and more (start-up, output, the figure).
+        assert all(0 < s < w for s, w in zip(r["stepping_s_all"], r["wall_s_all"]))
+    assert len(coarse["cost_per_particle_step_over_default_dx_all"]) == 2
+    assert coarse["cost_per_particle_step_over_default_dx"] > 0
+    assert "command line, dx default" in capsys.readouterr().out
 
 
 def test_pysph_absent_is_a_message_not_a_failure(monkeypatch):
