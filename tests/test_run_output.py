@@ -51,6 +51,22 @@ def test_rows_are_flushed_after_flush_seconds(tmp_path):
         assert written(w) == 2
 
 
+def test_xdmf_rewritten_at_most_every_xdmf_seconds_and_at_close(tmp_path):
+    path = tmp_path / "x.h5"
+    xdmf = tmp_path / "x.xdmf"
+    listed = lambda: xdmf.read_text().count("<Time ")  # noqa: E731
+    with results.ResultsWriter(path, dim=2, parameters={}, xdmf_seconds=3600.0) as w:
+        for i in range(3):
+            w.write_frame(0.1 * i, {"position": np.zeros((2, 2))})
+        assert listed() == 0  # not due yet: the XDMF lags, and lists no frame that is not there
+        w.flush()
+        assert listed() == 3
+        w.write_frame(0.3, {"position": np.zeros((2, 2))})
+        assert listed() == 3
+    assert listed() == 4  # close brings it up to date
+    assert len(results.read_frames(path)) == 4
+
+
 _KILLED = """
 import importlib.util, sys, time
 spec = importlib.util.spec_from_file_location("sphimpact_results_under_test", sys.argv[1])

@@ -17,7 +17,9 @@ that points at data that is not on disk yet. Time-series rows are flushed one by
 ``buffer_rows`` > 1 they are held in memory and written as one block per dataset (a resize and one
 slice write each) once that many are pending, once ``flush_seconds`` of wall time have passed since
 the last write, at ``flush()`` and at ``close()`` (a frame does not wait for them). A killed run then
-keeps every row up to the last of those writes. Only the default (oldest) HDF5
+keeps every row up to the last of those writes. Likewise with ``xdmf_seconds`` > 0 the XDMF is
+rewritten at most that often (and at ``flush()`` and ``close()``): it may then list fewer frames
+than the HDF5 file holds, never one that is not there. Only the default (oldest) HDF5
 file format is used on purpose: the newer one marks a file "open for writing" in its superblock, and a
 killed writer would then leave a file that plain h5py refuses to open without `h5clear`.
 
@@ -75,7 +77,7 @@ class ResultsWriter:
     """
 
     def __init__(self, path, dim: int, parameters: dict, units: dict | None = None, case: str = "",
-                 buffer_rows: int = 1, flush_seconds: float = math.inf):
+                 buffer_rows: int = 1, flush_seconds: float = math.inf, xdmf_seconds: float = 0.0):
         """Create (truncate) the HDF5 file at `path`.
 
         dim: spatial dimension, 2 or 3. parameters: flat dict of run parameters (str/int/float/bool/None
@@ -84,7 +86,9 @@ class ResultsWriter:
         case: name of the test case, stored as a root attribute. buffer_rows: time-series rows held in
         memory before they are written as one block (1: every row written and flushed at once);
         flush_seconds: pending rows are also written once this much wall time (s) has passed since
-        the last write (see the module docstring).
+        the last write (see the module docstring). xdmf_seconds: 0 rewrites the XDMF at every frame;
+        > 0 at most once in that wall time (s), and at flush() and close(), so it may list fewer
+        frames than the HDF5 file holds, never more.
         """
         if int(buffer_rows) < 1:
             raise ValueError(f"buffer_rows must be >= 1, got {buffer_rows!r}")
@@ -95,6 +99,11 @@ class ResultsWriter:
         self._pending = []  # validated rows not yet in the file: [{key: float or 1-D array}, ...]
         self._ts_shapes = {}  # key -> shape of one row's value, fixed by the first row
         self._last_write = _time.monotonic()
+        if not xdmf_seconds >= 0:
+            raise ValueError(f"xdmf_seconds must be >= 0 s, got {xdmf_seconds!r}")
+        self._xdmf_seconds = float(xdmf_seconds)
+        self._xdmf_frames = -1  # frames listed in the XDMF on disk (-1: none written yet)
+        self._last_xdmf = _time.monotonic()
         if dim not in (2, 3):
             raise ValueError(f"dim must be 2 or 3, got {dim!r}")
         self._path = Path(path)
@@ -187,7 +196,7 @@ class ResultsWriter:
         times[index] = time
         self._file.flush()
         self._frames.append((time, n, [(k, a.shape, a.dtype) for k, a in arrays.items()]))
-        self._write_xdmf()
+        self._xdmf_if_due()
 
     def append_timeseries(self, values: dict) -> None:
         """Append one row of values (SI units), e.g. {"time": t, "kinetic_energy": ek}.
@@ -238,6 +247,13 @@ class ResultsWriter:
                 or _time.monotonic() - self._last_write >= self._flush_seconds):
             self._write_pending()
             self._file.flush()
+            self._xdmf_if_due()
+
+    def _xdmf_if_due(self) -> None:
+        """Rewrite the XDMF if it misses frames and xdmf_seconds (0: always) have passed."""
+        if self._xdmf_frames != len(self._frames) and (
+                self._xdmf_seconds <= 0 or _time.monotonic() - self._last_xdmf >= self._xdmf_seconds):
+            self._write_xdmf()
 
     @property
     def n_timeseries_rows(self) -> int:
@@ -249,6 +265,8 @@ class ResultsWriter:
         self._check_open()
         self._write_pending()
         self._file.flush()
+        if self._xdmf_frames != len(self._frames):
+            self._write_xdmf()
 
     def _write_pending(self) -> None:
         """The pending rows as one block per dataset (no flush: the caller's)."""
@@ -285,6 +303,8 @@ class ResultsWriter:
                 self._file = None
                 f.flush()
                 f.close()
+            if self._xdmf_frames != len(self._frames):
+                self._write_xdmf()
 
     def __enter__(self):
         return self
@@ -327,6 +347,8 @@ class ResultsWriter:
         with open(tmp, "w", encoding="utf-8") as out:
             out.write(text)
         os.replace(tmp, self.xdmf_path)  # readers see either the old or the new file, never half of one
+        self._xdmf_frames = len(self._frames)
+        self._last_xdmf = _time.monotonic()
 
 
 def _attribute_type(shape):

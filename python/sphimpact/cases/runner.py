@@ -2,10 +2,11 @@
 
 Frames (particle fields) go to results.h5 at ``frames`` evenly spaced times; the time series
 (energies and the case's probes) at ``series`` evenly spaced times. Frames are flushed as written;
-the series are held in memory and written in blocks, every ``FLUSH_SECONDS`` of wall time and at
-the end (also when the run stops on an exception), so a run that is killed leaves a readable file
-with every frame and the series up to the last flush; one that goes unstable (InstabilityError)
-also gets its last state as a final frame before the error is passed on.
+the series are held in memory and written in blocks, and the XDMF rewritten, every
+``FLUSH_SECONDS`` of wall time and at the end (also when the run stops on an exception), so a run
+that is killed leaves a readable file with every frame and the series up to the last flush; one
+that goes unstable (InstabilityError) also gets its last state as a final frame before the error
+is passed on.
 """
 from __future__ import annotations
 
@@ -75,7 +76,8 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
     frame_every = max(1, int(round(series / frames)))
     rows: list[dict] = []
     writer = ResultsWriter(path, dim=sim.dim, parameters=params, units={**UNITS, **(units or {})}, case=case,
-                           buffer_rows=max(1, series + 2), flush_seconds=FLUSH_SECONDS)
+                           buffer_rows=max(1, series + 2), flush_seconds=FLUSH_SECONDS,
+                           xdmf_seconds=FLUSH_SECONDS)
     x0 = sim.get("reference_position")
     count = {"samples": 0}
     last_frame = {"step": None}
