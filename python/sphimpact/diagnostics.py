@@ -120,9 +120,9 @@ class BeamSections:
         field's units; ``volume`` (n,) in m^2."""
         v = _field(values, self.n, "values")[self._index]
         V = _field(volume, self.n, "volume")[self._index]
-        total = np.zeros((self.count,) + v.shape[1:])
-        np.add.at(total, self._section, V.reshape((-1,) + (1,) * (v.ndim - 1)) * v)
-        return total / self._sum(V).reshape((-1,) + (1,) * (v.ndim - 1))
+        weighted = (V.reshape((-1,) + (1,) * (v.ndim - 1)) * v).reshape(v.shape[0], -1)
+        total = np.column_stack([self._sum(weighted[:, c]) for c in range(weighted.shape[1])])
+        return total.reshape((self.count,) + v.shape[1:]) / self._sum(V).reshape((-1,) + (1,) * (v.ndim - 1))
 
     def profile(self, section_index: int, position, values, volume=None):
         """Through-thickness profile of a field on one section: (eta, values) sorted by eta.
@@ -131,13 +131,24 @@ class BeamSections:
         The centroid is volume-weighted when ``volume`` (n,) is given, an unweighted mean otherwise
         (the same on a uniform lattice).
         """
-        if not -self.count <= section_index < self.count:
-            raise IndexError(f"section_index {section_index} out of range for {self.count} sections")
+        return self.profiles([section_index], position, values, volume)[0]
+
+    def profiles(self, section_indices, position, values, volume=None) -> list:
+        """``profile`` of several sections of one state, [(eta, values), ...] in the order given;
+        the sections' geometry is computed once for all of them."""
+        for k in section_indices:
+            if not -self.count <= k < self.count:
+                raise IndexError(f"section_index {k} out of range for {self.count} sections")
         c, _, n, _ = self._geometry(position, volume)
-        m = self.members[section_index]
-        eta = (np.asarray(position, dtype=float)[m] - c[section_index]) @ n[section_index]
-        order = np.argsort(eta, kind="stable")
-        return eta[order], _field(values, self.n, "values")[m][order]
+        x = np.asarray(position, dtype=float)
+        v = _field(values, self.n, "values")
+        out = []
+        for k in section_indices:
+            m = self.members[k]
+            eta = (x[m] - c[k]) @ n[k]
+            order = np.argsort(eta, kind="stable")
+            out.append((eta[order], v[m][order]))
+        return out
 
 
 class ReferenceGradient:
@@ -164,32 +175,49 @@ class ReferenceGradient:
             raise ValueError(f"h must be a finite value > 0 m, got {h!r}")
         ker = kernel(kernel_name, self.dim)
         pairs = neighbour_pairs(X, ker.support * h)
-        self.n, self._i, self._j, self._V0 = n, pairs[:, 0], pairs[:, 1], V0
+        self.n, self._V0 = n, V0
+        self._i, self._j = np.ascontiguousarray(pairs[:, 0]), np.ascontiguousarray(pairs[:, 1])
         D = X[self._j] - X[self._i]
         r = np.linalg.norm(D, axis=1)
         # grad_i W_ij = dW/dr (X_i - X_j)/r; grad_j W_ji is its negative and (x_i - x_j) flips too, so
         # the pair adds the same tensor g to both ends, weighted by the other particle's volume.
         self._g = (-ker.dW(r, h) / r)[:, None] * D  # grad_i W_ij with the sign folded in, 1/m^3
+        # Each pair adds to both of its ends, weighted by the other end's volume: a per-particle
+        # pair sum is then one bincount per component and end, over contiguous per-pair arrays.
+        self._w_i, self._w_j = V0[self._j], V0[self._i]  # weight at end i (other: j) and at end j
         K = self._pair_sum(D)
         # Identity where the correction is singular (plain gradient).
         ok = np.linalg.det(K) >= _DET_MIN
         B = np.broadcast_to(np.eye(self.dim), K.shape).copy()
         B[ok] = np.linalg.inv(K[ok])
         self._B = B
+        # F_i = sum over the pairs of i of d (x) (V0_other g B0_i): the correction folded into one
+        # vector per pair end at set-up, so a state costs a gather of pair differences and bincounts.
+        self._c_i = np.ascontiguousarray((self._w_i[:, None] * np.einsum("pb,pbc->pc", self._g, B[self._i])).T)
+        self._c_j = np.ascontiguousarray((self._w_j[:, None] * np.einsum("pb,pbc->pc", self._g, B[self._j])).T)
+
+    def _end_sum(self, dT, c_i, c_j) -> np.ndarray:
+        """out_a = sum over the pairs p with end a of d_p (x) c_p,a, (n, d, d); dT (d, pairs) one
+        difference per pair, c_i and c_j (d, pairs) the vectors at ends i and j."""
+        n, dim = self.n, self.dim
+        out = np.empty((n, dim, dim))
+        for a in range(dim):
+            for b in range(dim):
+                out[:, a, b] = (np.bincount(self._i, weights=dT[a] * c_i[b], minlength=n)
+                                + np.bincount(self._j, weights=dT[a] * c_j[b], minlength=n))
+        return out
 
     def _pair_sum(self, d) -> np.ndarray:
         """sum_j V0_j d_ij (x) g_ij per particle, for pair differences d (pairs, d)."""
-        outer = d[:, :, None] * self._g[:, None, :]
-        out = np.zeros((self.n, self.dim, self.dim))
-        for a, b in ((self._i, self._j), (self._j, self._i)):  # two ends of each pair, not a loop over particles
-            np.add.at(out, a, self._V0[b, None, None] * outer)
-        return out
+        gT = self._g.T
+        return self._end_sum(np.ascontiguousarray(d.T), self._w_i * gT, self._w_j * gT)
 
     def deformation_gradient(self, position) -> np.ndarray:
         x = _field(position, self.n, "position")
         if x.shape != (self.n, self.dim):
             raise ValueError(f"position must have shape {(self.n, self.dim)}, got {x.shape}")
-        return self._pair_sum(x[self._j] - x[self._i]) @ self._B
+        xT = np.ascontiguousarray(x.T)
+        return self._end_sum(xT[:, self._j] - xT[:, self._i], self._c_i, self._c_j)
 
 
 def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,
@@ -206,8 +234,9 @@ def green_lagrange_strain(F) -> np.ndarray:
 
 
 def engineering_shear_strain(F) -> np.ndarray:
-    """Engineering shear strain 2 E_xy (reference axes), dimensionless, shape (n,)."""
-    return 2.0 * green_lagrange_strain(F)[..., 0, 1]
+    """Engineering shear strain 2 E_xy = (F^T F)_xy (reference axes), dimensionless, shape (n,)."""
+    F = np.asarray(F, dtype=float)
+    return np.einsum("...k,...k->...", F[..., :, 0], F[..., :, 1])
 
 
 def hinge_location(centres, rate, x_tip: float, threshold: float):
