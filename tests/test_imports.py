@@ -1,6 +1,7 @@
 """The package python/sphimpact has no import cycle, counting the imports inside functions (which
 only hide a cycle from the interpreter, not from the design)."""
 import ast
+import importlib.util
 from pathlib import Path
 
 import sphimpact
@@ -19,8 +20,16 @@ def import_graph() -> dict[str, set[str]]:
     packages, which Python runs first, are not counted as edges: the package ``__init__`` importing
     its submodules would otherwise make every submodule part of a cycle."""
     files = {module_name(p): p for p in PACKAGE.rglob("*.py")}
-    # Compiled extensions (sphimpact._core) are modules too, with no imports of the package's.
-    extensions = {module_name(p.with_name(p.name.split(".")[0] + ".py")) for p in PACKAGE.rglob("*.so")}
+
+    def is_module(qualified: str) -> bool:
+        # Compiled extensions (sphimpact._core, installed beside the sources or elsewhere by an
+        # editable install) are modules too, with no imports of the package's.
+        if qualified in files:
+            return True
+        try:
+            return importlib.util.find_spec(qualified) is not None
+        except (ImportError, ValueError):
+            return False
     graph = {}
     for name, path in files.items():
         is_package = path.name == "__init__.py"
@@ -32,7 +41,7 @@ def import_graph() -> dict[str, set[str]]:
             elif isinstance(node, ast.ImportFrom):
                 base = here[:len(here) - node.level + 1] if node.level else []
                 mod = ".".join(base + (node.module.split(".") if node.module else []))
-                targets = [f"{mod}.{a.name}" if f"{mod}.{a.name}" in files.keys() | extensions else mod
+                targets = [f"{mod}.{a.name}" if is_module(f"{mod}.{a.name}") else mod
                            for a in node.names]
             else:
                 continue
