@@ -1,6 +1,7 @@
 """The command line: list, a short run writing summary.json + results.h5, and every bad input
 giving exit status 2 with a one-line message (no traceback)."""
 import json
+import math
 import subprocess
 import sys
 
@@ -99,7 +100,17 @@ def write_toml(path, params):
     path.write_text("".join(f"{k} = {value(v)}\n" for k, v in params.items()))
 
 
-TIMING = ("wall_seconds", "particle_steps_per_second")
+def is_timing(key: str) -> bool:
+    """Wall-clock statistics of a run (seconds, rates): the only figures a repeat may change."""
+    return key.endswith("_seconds") or key.endswith("per_second")
+
+
+def same_figures(a: dict, b: dict) -> bool:
+    """Equal figures, timing aside; NaN (a figure the run was too short to measure) equals NaN."""
+    a = {k: v for k, v in a.items() if not is_timing(k)}
+    b = {k: v for k, v in b.items() if not is_timing(k)}
+    nan = lambda v: isinstance(v, float) and math.isnan(v)  # noqa: E731
+    return a.keys() == b.keys() and all(a[k] == b[k] or (nan(a[k]) and nan(b[k])) for k in a)
 
 
 @pytest.mark.parametrize("case,sets", [
@@ -116,8 +127,7 @@ def test_config_round_trip_reproduces_the_results(case, sets, tmp_path):
     assert r.returncode == 0, r.stderr
     second = json.loads((tmp_path / "b" / "summary.json").read_text())
     assert second["parameters"] == first["parameters"]
-    drop = lambda d: {k: v for k, v in d.items() if k not in TIMING}  # noqa: E731
-    assert drop(second["results"]) == drop(first["results"])
+    assert same_figures(second["results"], first["results"])
 
 
 def test_set_wins_over_config(tmp_path):
