@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 
+from .. import plotting
 from .cantilever_model import depth_scale
 
 FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png",
@@ -13,10 +14,7 @@ FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending
 
 
 def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
+    return plotting.pyplot()
 
 
 def figure_saver(out_dir: str, plt, paths: list):

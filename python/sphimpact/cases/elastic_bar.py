@@ -14,7 +14,7 @@ import os
 
 import numpy as np
 
-from .. import lattice, theory
+from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
 from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, Setup, require_whole_multiples
@@ -100,9 +100,7 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
 
 
 def plot(series: dict, v0: float, stations, c: float, path: str) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = plotting.pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.5))
     t = 1e6 * series["time"]
     for k, x in enumerate(stations, start=1):

@@ -14,7 +14,7 @@ import os
 
 import numpy as np
 
-from .. import lattice, theory
+from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
 from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
@@ -110,9 +110,7 @@ def build(p: dict):
 
 
 def plot(series: dict, T_theory: float, path: str) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = plotting.pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.5))
     t = series["time"]
     ax.plot(t, 1e3 * series["tip_deflection"], label="SPH tip deflection")

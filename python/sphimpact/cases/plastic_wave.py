@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .. import lattice
+from .. import lattice, plotting
 from ..diagnostics import first_crossing
 from ..kernels import kernel as _kernel
 from ..materials import J2Material
@@ -124,9 +124,7 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
 
 def _plot(out_dir, t, s1, s2, hel, x_st):
     import os
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = plotting.pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(t * 1e6, s1 / 1e6, label=f"x = {x_st['x1'] * 1e3:.1f} mm")
     ax.plot(t * 1e6, s2 / 1e6, label=f"x = {x_st['x2'] * 1e3:.1f} mm")
