@@ -30,10 +30,12 @@ test-python: $(STAMP)/install
 validate: $(STAMP)/install
 	$(PY) -m pytest -m validate -q
 
-# The benchmark suite (benchmarks/bench.py): writes benchmarks/bench.json and prints a table. Run it
-# alone on the machine. The PySPH comparison uses the system's python3-pysph if present (not installed here).
+# The benchmark suite (benchmarks/bench.py): writes benchmarks/bench.json, prints a table and rewrites
+# the table of docs/performance.md from it. Run it alone on the machine. The PySPH comparison uses the
+# system's python3-pysph if present.
 bench: $(STAMP)/install
 	OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/bench.py --reps 5 --out benchmarks/bench.json
+	$(PY) benchmarks/performance_table.py
 
 install: $(STAMP)/install
 

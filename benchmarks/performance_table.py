@@ -149,6 +149,20 @@ def summary_lines(bench: dict) -> list[str]:
         if "long_plate_10_over_plate_10" in rr:
             line += f", {rr['long_plate_10_over_plate_10']:.2f} round-robin"
         out.append(line + ".")
+    cli = bench.get("command_line")
+    if cli and cli.get("runs"):
+        runs = cli["runs"]
+        parts = []
+        for dx, r in runs.items():
+            part = (f"dx {dx}: {_count(r['particles'])} particles, {r['steps']} steps, {r['wall_s']:.2f} s, "
+                    f"{_mega(r['particle_steps_per_s'])} M particle-steps/s")
+            if "stepping_share_of_wall" in r:
+                part += f", stepping {100 * r['stepping_share_of_wall']:.0f} % of the wall time"
+            if "cost_per_particle_step_over_default_dx" in r:
+                part += f", cost per particle-step {r['cost_per_particle_step_over_default_dx']:.2f} x the default dx's"
+            parts.append(part)
+        out.append(f"- The command line as a user runs it (`{' '.join(cli['command'])}`), wall to wall in a "
+                   f"fresh process, median of its rounds: " + "; ".join(parts) + ".")
     probes = [s for r in bench.get("results", []) for s in r.get("machine_probe_one_thread_s_all", [])]
     if probes:
         out.append(f"- The ceiling probe's one-thread seconds over all rounds (the same work each time, so a "

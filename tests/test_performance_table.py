@@ -38,6 +38,11 @@ SYNTHETIC = {
     "long_plate_10_cost_over_plate_10": None,
     "cost_spread_interleaved": {"plate_max_over_min": 1.3},
     "period_on_pysph_particles": None,
+    "command_line": {"command": ["python", "-m", "sphimpact", "run", "oscillating-plate"], "runs": {
+        "default": {"particles": 1040, "steps": 1000, "wall_s": 1.56, "particle_steps_per_s": 6.67e5,
+                    "stepping_share_of_wall": 0.274},
+        "0.0005": {"particles": 16160, "steps": 4000, "wall_s": 31.0, "particle_steps_per_s": 2.09e6,
+                   "cost_per_particle_step_over_default_dx": 0.319}}},
 }
 
 
@@ -69,6 +74,10 @@ def test_synthetic_bench_markdown_block():
     assert "slowest over fastest: 1.23 (separate processes), 1.30 (round-robin" in md
     assert "0.250-0.300 s, median 0.260 s" in md
     assert "Machine: 2 CPUs, Test CPU, Python 3.11.0." in md
+    assert ("(`python -m sphimpact run oscillating-plate`), wall to wall in a fresh process, median of its "
+            "rounds: dx default: 1 040 particles, 1000 steps, 1.56 s, 0.667 M particle-steps/s, stepping 27 % "
+            "of the wall time; dx 0.0005: 16 160 particles, 4000 steps, 31.00 s, 2.09 M particle-steps/s, "
+            "cost per particle-step 0.32 x the default dx's.") in md
     assert "0000000" not in md                         # no commit hashes in the docs
 
 
