@@ -17,6 +17,7 @@ pressures, corrections and forces from what was written.
 from __future__ import annotations
 
 import math
+import time as _time
 from dataclasses import dataclass
 from typing import Callable
 
@@ -171,9 +172,10 @@ class Simulation:
         return self._core.advance_to(float(t_end), int(max_steps))
 
     def run(self, t_end: float, every: float | None = None, callback: Callable | None = None,
-            progress: bool = False) -> None:
+            progress: bool = False) -> float:
         """Run until t_end (s). If ``every`` (s) is given, ``callback(sim)`` is called at the start and
-        at every multiple of ``every`` (and at t_end), the steps between done in C++."""
+        at every multiple of ``every`` (and at t_end), the steps between done in C++. Returns the
+        wall time (s) spent stepping, callbacks excluded."""
         if not (math.isfinite(t_end) and t_end > self.time):
             raise ValueError(f"t_end must be a finite time > the current time {self.time} s, got {t_end!r}")
         if every is not None and not (math.isfinite(every) and every > 0):
@@ -183,13 +185,18 @@ class Simulation:
         if progress:
             from tqdm import tqdm
             bar = tqdm(total=len(times), unit="output", leave=False)
+        stepping = 0.0
         try:
             if callback is not None:
                 callback(self)
             for t in times:
                 if t - self.time <= 1e-12 * max(abs(t), 1.0):
                     continue
-                self.advance_to(t)
+                t0 = _time.perf_counter()
+                try:
+                    self.advance_to(t)
+                finally:
+                    stepping += _time.perf_counter() - t0
                 if callback is not None:
                     callback(self)
                 if bar is not None:
@@ -197,6 +204,7 @@ class Simulation:
         finally:
             if bar is not None:
                 bar.close()
+        return stepping
 
     # ------------------------------------------------------------------------------------ state
     @property

@@ -21,7 +21,7 @@ import numpy as np
 from .. import solver as _solver
 from .._core import InstabilityError
 from ..results import ResultsWriter
-from .base import SOLVER_OPTION_KEYS, Setup, write_summary  # noqa: F401 - write_summary: its old home
+from .base import SOLVER_OPTION_KEYS, Setup
 
 # Longest wall time (s) the recorded time-series rows stay in memory only (see the module docstring).
 FLUSH_SECONDS = 10.0
@@ -116,39 +116,21 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
             frame(s)
         count["samples"] += 1
 
-    # The loop of Simulation.run (the same sample times), timed in its two parts.
-    every = t_end / series
-    times = list(np.arange(sim.time + every, t_end, every)) + [t_end]
-    bar = None
-    if not quiet:
-        from tqdm import tqdm
-        bar = tqdm(total=len(times), unit="output", leave=False)
-    stepping = sampling = 0.0
+    sampling = {"seconds": 0.0}
+
+    def timed_sample(s: _solver.Simulation) -> None:
+        t0 = _time.perf_counter()
+        sample(s)
+        sampling["seconds"] += _time.perf_counter() - t0
+
     steps0 = sim.step_count
     try:
-        t0 = _time.perf_counter()
-        sample(sim)
-        sampling += _time.perf_counter() - t0
-        for t in times:
-            if t - sim.time <= 1e-12 * max(abs(t), 1.0):
-                continue
-            t0 = _time.perf_counter()
-            try:
-                sim.advance_to(t)
-            finally:
-                t1 = _time.perf_counter()
-                stepping += t1 - t0
-            sample(sim)
-            sampling += _time.perf_counter() - t1
-            if bar is not None:
-                bar.update(1)
+        stepping = sim.run(t_end, every=t_end / series, callback=timed_sample, progress=not quiet)
     except InstabilityError:
         if last_frame["step"] != sim.step_count:
             frame(sim)  # the state the solver stopped at, for the diagnosis
         raise
     finally:
-        if bar is not None:
-            bar.close()
         writer.close()
         end = _time.perf_counter()
     n_steps = sim.step_count - steps0
@@ -157,7 +139,7 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
     out = {k: np.asarray([r[k] for r in rows]) for k in (rows[0] if rows else {})}
     out["_stats"] = {"n_particles": sim.n_particles, "n_steps": n_steps,
                      "wall_seconds": end - getattr(sim, "_setup_started", loop_start),
-                     "run_loop_seconds": loop, "stepping_seconds": stepping, "sampling_seconds": sampling,
+                     "run_loop_seconds": loop, "stepping_seconds": stepping, "sampling_seconds": sampling["seconds"],
                      "particle_steps_per_second": work / loop if loop > 0 else math.nan,
                      "stepping_particle_steps_per_second": work / stepping if stepping > 0 else math.nan,
                      "results": path}
