@@ -1,12 +1,16 @@
 """Command line: ``python -m sphimpact list`` and
 ``python -m sphimpact run CASE [--config FILE.toml] [--set key=value ...] [--out DIR] [--quiet]``;
-``python -m sphimpact run CASE --help`` lists the case's parameters (units, ranges, docs).
+``python -m sphimpact run CASE --help`` lists the case's parameters (units, ranges, docs);
+``python -m sphimpact sweep CASE --vary KEY=V1,V2 ...`` runs a grid and ``python -m sphimpact limit
+CASE --param KEY --lo A --hi B --outcome KEY`` finds a threshold, both on dask.distributed
+(``sphimpact.sweep``, ``sphimpact.limit``).
 
 Parameters come from the case's defaults, then the TOML file of ``--config`` (top-level
 ``key = value`` lines), then ``--set`` (which wins). Bad input (unknown case or key, wrong type,
 out-of-range value, in the file or on the command line; a missing or unparsable file) prints one
 line naming the parameter and the allowed range, and exits with status 2; no traceback. A run that
 goes unstable exits with status 3 and the diagnosis; results.h5 keeps every frame written before.
+A threshold search that cannot go on (no flip within the widened bracket) exits with status 4.
 """
 from __future__ import annotations
 
@@ -16,6 +20,7 @@ import sys
 
 EXIT_USAGE = 2
 EXIT_UNSTABLE = 3
+EXIT_SEARCH = 4     # a threshold search that cannot go on (no flip found, every run in the bracket failed)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -39,6 +44,47 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                      help="set a case parameter (repeatable)")
     run.add_argument("--out", default=None, help="output directory (default results/CASE)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw = sub.add_parser("sweep", help="run a grid of parameter values on dask.distributed",
+                        description="Run CASE at every combination of the --vary values, each run in its own "
+                                    "directory under --out; DIR/sweep.json lists them. A sweep started again "
+                                    "reuses the runs that finished.")
+    sw.add_argument("case", help="the case (see `sphimpact list`)")
+    sw.add_argument("--vary", action="append", default=[], required=True, metavar="KEY=V1,V2,...",
+                    help="a parameter and its values (or KEY=START:STOP:COUNT); repeatable: the grid of all")
+    lim = sub.add_parser("limit", help="the threshold of a true/false summary key (e.g. a ballistic limit)",
+                         description="The value of --param at which the summary key --outcome flips from false "
+                                     "to true, by bisection or k-section (k runs a round), the bracket widened "
+                                     "if it does not straddle; DIR/limit.json, with a Recht-Ipson fit where the "
+                                     "runs report a residual velocity.")
+    lim.add_argument("case", help="the case (see `sphimpact list`)")
+    lim.add_argument("--param", required=True, help="the numeric case parameter searched (e.g. v_impact)")
+    lim.add_argument("--lo", required=True, type=float, help="the bracket's low end")
+    lim.add_argument("--hi", required=True, type=float, help="the bracket's high end")
+    lim.add_argument("--outcome", required=True, help="the true/false summary key (e.g. perforated)")
+    lim.add_argument("--tol", type=float, default=0.01,
+                     help="stop when the bracket is at most TOL times its midpoint (default 0.01)")
+    lim.add_argument("--k", type=int, default=None,
+                     help="runs per round (1: bisection; default: the workers)")
+    lim.add_argument("--max-widen", type=int, default=4, help="bracket widenings allowed (default 4)")
+    lim.add_argument("--true-below", action="store_true",
+                     help="the outcome is true below the threshold (default: true above)")
+    lim.add_argument("--residual", default="residual_velocity",
+                     help="the summary key of the residual velocity, m/s (default residual_velocity; "
+                          "'none': no Recht-Ipson fit)")
+    lim.add_argument("--fit-points", type=int, default=4,
+                     help="extra runs above the limit for the Recht-Ipson fit (default 4, at 1.1-1.5 x the limit)")
+    for q in (sw, lim):
+        q.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="a case parameter held for every run (repeatable)")
+        q.add_argument("--config", metavar="FILE.toml", default=None, help="case parameters from a TOML file")
+        q.add_argument("--out", default=None, help="output directory (default results/CASE-sweep or -limit)")
+        q.add_argument("--workers", type=int, default=None,
+                       help="worker processes of the LocalCluster started here (default: the cores)")
+        q.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="run on the dask.distributed cluster at ADDRESS instead (tcp://host:8786)")
+        q.add_argument("--threads-per-worker", type=int, default=None,
+                       help="OpenMP threads per run (default: a machine's cores / its workers)")
+        q.add_argument("--quiet", action="store_true", help="no progress bar")
     return p, run
 
 
@@ -47,22 +93,13 @@ def _fail(message: str, status: int = EXIT_USAGE) -> int:
     return status
 
 
-def _value(v) -> str:
-    """A value as --set and TOML spell it."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        short = f"{v:g}"
-        return short if float(short) == v else repr(v)
-    return str(v)
-
-
 def describe_parameters(case) -> list[str]:
     """One line per parameter: name = default unit  (allowed range) doc."""
+    from .cases.base import spelled
     lines = []
     for par in case.parameters:
         unit = f" {par.unit}" if par.unit else ""
-        lines.append(f"    {par.name} = {_value(par.default)}{unit}  ({par.describe_range()}) {par.doc}")
+        lines.append(f"    {par.name} = {spelled(par.default)}{unit}  ({par.describe_range()}) {par.doc}")
     return lines
 
 
@@ -117,6 +154,9 @@ def main(argv: list[str] | None = None) -> int:
             print("\n".join(describe_parameters(case)))
         return 0
 
+    if args.command in ("sweep", "limit"):
+        return _many_runs(args)
+
     if args.help:
         if args.case is None:
             run_parser.print_help()
@@ -150,6 +190,68 @@ def main(argv: list[str] | None = None) -> int:
         return _fail(str(e))
     if not args.quiet:
         print(f"{case.name}: results in {out}/ (summary.json, results.h5, results.xdmf, *.png)")
+    return 0
+
+
+def _many_runs(args) -> int:
+    """``sweep`` and ``limit``: options checked (one line, status 2), then the runs on the pool."""
+    from .cases import ParameterError, get_case
+    from . import limit as lm, sweep as sw
+    try:
+        case = get_case(args.case)
+        fixed = {k: case.parameter(k).parse(v) for k, v in overrides_from(case, args.config, args.set).items()}
+        for name in ("workers", "threads_per_worker"):
+            value = getattr(args, name)
+            if value is not None and value < 1:
+                raise ParameterError(f"--{name.replace('_', '-')}: must be an integer >= 1, got {value}")
+        if args.workers is not None and args.scheduler:
+            raise ParameterError("--workers: not with --scheduler (the cluster has its own workers)")
+        if args.command == "sweep":
+            varied = dict(sw.parse_values(case, spec) for spec in args.vary)
+            clash = sorted(set(varied) & set(fixed))
+            if clash:
+                raise ParameterError(f"--vary: {clash[0]} is also given by --set/--config")
+        else:
+            if not (0 < args.tol < 1):
+                raise ParameterError(f"--tol: must be in (0, 1), got {args.tol:g}")
+            if args.k is not None and args.k < 1:
+                raise ParameterError(f"--k: must be an integer >= 1, got {args.k}")
+            if args.max_widen < 0:
+                raise ParameterError(f"--max-widen: must be an integer >= 0, got {args.max_widen}")
+            if args.fit_points < 0:
+                raise ParameterError(f"--fit-points: must be an integer >= 0, got {args.fit_points}")
+            if not args.lo < args.hi:
+                raise ParameterError(f"--lo: must be below --hi, got {args.lo:g} and {args.hi:g}")
+            for end in ("lo", "hi"):
+                try:
+                    case.parameter(args.param).parse(getattr(args, end))
+                except ParameterError as e:
+                    raise ParameterError(f"--{end}: {e}") from None
+        out = args.out or os.path.join("results", f"{case.name}-{args.command}")
+        with sw.open_pool(case.name, out, workers=args.workers, scheduler=args.scheduler,
+                          threads=args.threads_per_worker, progress=not args.quiet) as pool:
+            if args.command == "sweep":
+                doc = sw.sweep(pool, varied, fixed)
+                done = len(doc["runs"]) - doc["failed"]
+                if not args.quiet:
+                    print(f"{case.name}: {done} of {len(doc['runs'])} runs done ({doc['failed']} failed); "
+                          f"{out}/sweep.json")
+                return 0
+            residual = None if args.residual.lower() == "none" else args.residual
+            factors = lm.DEFAULT_FIT_FACTORS[:args.fit_points] if args.fit_points <= len(lm.DEFAULT_FIT_FACTORS) \
+                else tuple(1.0 + 0.5 * (j + 1) / args.fit_points for j in range(args.fit_points))
+            doc = lm.find_limit(pool, args.param, args.lo, args.hi, args.outcome, fixed, tol=args.tol, k=args.k,
+                                max_widen=args.max_widen, true_above=not args.true_below, residual=residual,
+                                fit_factors=factors, warn=lm.stderr_warning)
+    except ParameterError as e:
+        return _fail(str(e))
+    except lm.SearchError as e:
+        return _fail(str(e), EXIT_SEARCH)
+    if not args.quiet:
+        fit = doc.get("recht_ipson")
+        extra = f"; Recht-Ipson v_bl = {fit['v_bl']:.5g} (a = {fit['a']:.3g}, p = {fit['p']:.3g})" if fit else ""
+        print(f"{case.name}: {args.param} limit {doc['limit']:.5g} in [{doc['bracket'][0]:.5g}, "
+              f"{doc['bracket'][1]:.5g}] after {len(doc['runs'])} runs{extra}; {out}/limit.json")
     return 0
 
 

@@ -102,6 +102,16 @@ class Parameter:
         return value
 
 
+def spelled(v) -> str:
+    """A value as ``--set`` and TOML spell it (the shortest form that reads back the same)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        short = f"{v:g}"
+        return short if float(short) == v else repr(v)
+    return str(v)
+
+
 def require_whole_multiples(params: dict, keys, dx: float) -> None:
     """Lengths that a cell-centred lattice must fill exactly: each a whole number (>= 2) of dx."""
     for key in keys:

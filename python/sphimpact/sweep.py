@@ -1,0 +1,291 @@
+"""Sweeps: many runs of one case on dask.distributed, each in its own directory.
+
+``Pool`` is the one code path for every sweep and threshold search (``sphimpact.limit``): a
+LocalCluster of ``workers`` worker processes started here by default, or an existing cluster
+reached at ``scheduler`` (a ``dask-scheduler`` address: the same code then runs on many machines;
+the output directory must be on a file system the workers share). Each worker runs one case at a
+time with OpenMP threads = the cores of its machine / the workers on that machine (or
+``threads_per_worker``); since the core gives bit-identical results at any thread count, a run's
+results do not depend on where, or next to what, it ran.
+
+A run is its case's parameters: the ``--set`` values and the varied ones. Its directory is named
+after the varied values (``v_impact=250``) and holds ``request.json`` (the parameters asked for),
+then the case's usual output, ``summary.json`` last. A run whose directory has a summary.json and the
+same request.json is finished: a sweep started again reuses it (a killed sweep resumes where it
+stopped). A run that raises is recorded as ``failed`` with its error (its directory keeps
+``error.txt``) and does not stop the others; a restarted sweep tries it again.
+
+``DIR/sweep.json`` (``sweep``): the case, the varied values, the fixed ones, and one record per run
+in grid order (``name``, ``directory``, ``parameters``, ``status`` ``done``/``failed``, ``reused``,
+``results`` (summary.json's) or ``error``); rewritten after every run that ends.
+"""
+from __future__ import annotations
+
+import itertools
+import json
+import logging
+import math
+import os
+import time
+import traceback
+from contextlib import contextmanager
+
+from .cases import ParameterError, get_case
+from .cases.base import spelled
+
+# Parameters that do not change a run's results (so they are not part of its identity).
+NOT_IDENTITY = ("threads",)
+
+
+def run_name(varied: dict) -> str:
+    """A run's directory name from its varied values, ``key=value`` joined by ``,`` (file-safe)."""
+    text = ",".join(f"{k}={spelled(v)}" for k, v in varied.items()) or "run"
+    return "".join(ch if ch.isalnum() or ch in "=,.+-_" else "_" for ch in text)
+
+
+def parse_values(case, spec: str) -> tuple[str, list]:
+    """``KEY=V1,V2,...`` or ``KEY=START:STOP:COUNT`` (COUNT evenly spaced values, both ends
+    included) into the key and its checked values; ParameterError (one line) otherwise."""
+    if "=" not in spec:
+        raise ParameterError(f"--vary: expected KEY=V1,V2,... or KEY=START:STOP:COUNT, got {spec!r}")
+    key, raw = (s.strip() for s in spec.split("=", 1))
+    par = case.parameter(key)
+    if raw.count(":") == 2 and par.type in (int, float):
+        start, stop, count = raw.split(":")
+        try:
+            n = int(count)
+        except ValueError:
+            raise ParameterError(f"--vary {key}: COUNT must be an integer >= 2, got {count!r}") from None
+        if n < 2:
+            raise ParameterError(f"--vary {key}: COUNT must be an integer >= 2, got {count!r}")
+        a, b = par.parse(start), par.parse(stop)
+        items = [a + (b - a) * j / (n - 1) for j in range(n)]
+        if par.type is int:
+            items = sorted(set(round(v) for v in items))
+    else:
+        items = [s.strip() for s in raw.split(",") if s.strip()]
+    if not items:
+        raise ParameterError(f"--vary {key}: no values given")
+    values = [par.parse(v) for v in items]
+    if len(set(values)) != len(values):
+        raise ParameterError(f"--vary {key}: values repeat: {raw}")
+    return key, values
+
+
+def grid(varied: dict[str, list]) -> list[dict]:
+    """Every combination of the varied values, the last key fastest."""
+    keys = list(varied)
+    return [dict(zip(keys, combo)) for combo in itertools.product(*(varied[k] for k in keys))]
+
+
+def _json_safe(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def write_json(path: str, data: dict) -> None:
+    """Write atomically (a temporary file renamed over the old), so a killed sweep leaves the last
+    complete version."""
+    tmp = f"{path}.tmp{os.getpid()}"
+    with open(tmp, "w") as f:
+        json.dump(_json_safe(data), f, indent=2, sort_keys=True, default=float)
+    os.replace(tmp, path)
+
+
+def _identity(parameters: dict) -> dict:
+    return {k: v for k, v in parameters.items() if k not in NOT_IDENTITY}
+
+
+def finished(run_dir: str, parameters: dict) -> dict | None:
+    """The summary of a finished run of these parameters in run_dir, else None."""
+    try:
+        with open(os.path.join(run_dir, "request.json")) as f:
+            asked = json.load(f)
+        with open(os.path.join(run_dir, "summary.json")) as f:
+            summary = json.load(f)
+    except (OSError, ValueError):
+        return None
+    return summary if asked == _json_safe(_identity(parameters)) else None
+
+
+def execute_run(case_name: str, parameters: dict, run_dir: str, threads_by_worker: dict | None = None) -> dict:
+    """One run, on a worker: the case with ``parameters`` (overrides of its defaults) in run_dir.
+    Returns its record; an exception becomes a ``failed`` record (and error.txt)."""
+    started = time.perf_counter()
+    os.makedirs(run_dir, exist_ok=True)
+    for stale in ("summary.json", "error.txt"):
+        if os.path.exists(os.path.join(run_dir, stale)):
+            os.remove(os.path.join(run_dir, stale))
+    write_json(os.path.join(run_dir, "request.json"), _identity(parameters))
+    overrides = dict(parameters)
+    threads = _threads_here(threads_by_worker)
+    if threads and "threads" not in overrides:
+        overrides["threads"] = threads
+    record = {"status": "done", "results": None, "error": None, "threads": threads}
+    try:
+        summary = get_case(case_name).run(overrides, run_dir, quiet=True)
+        record["results"] = summary["results"]
+    except Exception as e:  # the run's own failure: recorded, the sweep goes on
+        record.update(status="failed", error=f"{type(e).__name__}: {e}")
+        with open(os.path.join(run_dir, "error.txt"), "w") as f:
+            f.write(traceback.format_exc())
+    record["run_seconds"] = time.perf_counter() - started
+    return record
+
+
+def _threads_here(threads_by_worker: dict | None) -> int:
+    if not threads_by_worker:
+        return 0
+    try:
+        from distributed import get_worker
+        return int(threads_by_worker.get(get_worker().address, 0))
+    except (ImportError, ValueError):
+        return 0
+
+
+class Pool:
+    """Runs of one case on a dask.distributed cluster (``open_pool`` makes one). ``run`` takes run
+    requests ``(name, parameters)`` and returns their records in the same order."""
+
+    def __init__(self, client, case_name: str, out_dir: str, threads_by_worker: dict, progress: bool = False):
+        self.client, self.case_name, self.out_dir = client, case_name, out_dir
+        self.threads_by_worker = threads_by_worker
+        self.progress = progress
+        self.bar = None
+
+    @property
+    def workers(self) -> int:
+        return len(self.threads_by_worker)
+
+    def start_progress(self, total: int, desc: str = "runs") -> None:
+        if self.progress:
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, desc=desc, unit="run", dynamic_ncols=True)
+
+    def grow_progress(self, total: int) -> None:
+        if self.bar is not None and total > self.bar.total:
+            self.bar.total = total
+            self.bar.refresh()
+
+    def close_progress(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+    def run(self, requests: list[tuple[str, dict]], on_record=None) -> list[dict]:
+        """Each request's record, finished runs reused. ``on_record(i, record)`` is called as each
+        one ends (reused ones first)."""
+        from distributed import as_completed
+        records: list[dict | None] = [None] * len(requests)
+        pending = {}
+        for i, (name, parameters) in enumerate(requests):
+            run_dir = os.path.join(self.out_dir, name)
+            base = {"name": name, "directory": os.path.relpath(run_dir, self.out_dir), "parameters": parameters}
+            summary = finished(run_dir, parameters)
+            if summary is not None:
+                records[i] = {**base, "status": "done", "reused": True, "results": summary["results"],
+                              "error": None}
+                self._ended(i, records[i], on_record)
+                continue
+            future = self.client.submit(execute_run, self.case_name, parameters, run_dir, self.threads_by_worker,
+                                        pure=False, key=f"sphimpact-{name}-{time.time_ns()}")
+            pending[future] = (i, base)
+        for future in as_completed(list(pending)):
+            i, base = pending[future]
+            try:
+                result = future.result()
+            except Exception as e:  # the worker itself died (killed, out of memory): the sweep goes on
+                result = {"status": "failed", "results": None, "error": f"worker lost: {type(e).__name__}: {e}"}
+            records[i] = {**base, "reused": False, **result}
+            self._ended(i, records[i], on_record)
+        return records
+
+    def _ended(self, i: int, record: dict, on_record) -> None:
+        if self.bar is not None:
+            self.bar.update(1)
+        if on_record is not None:
+            on_record(i, record)
+
+
+def _local_cluster(workers: int, memory_limit):
+    from distributed import LocalCluster
+    return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                        silence_logs=logging.ERROR, memory_limit=memory_limit)
+
+
+def threads_per_worker(client, fixed: int | None = None) -> dict:
+    """OpenMP threads for each worker address: ``fixed``, or its machine's cores / the workers on
+    that machine (at least 1)."""
+    workers = client.scheduler_info()["workers"]
+    if fixed:
+        return {addr: int(fixed) for addr in workers}
+    cores = client.run(os.cpu_count)
+    per_host: dict[str, int] = {}
+    for info in workers.values():
+        per_host[info["host"]] = per_host.get(info["host"], 0) + 1
+    return {addr: max(1, (cores.get(addr) or 1) // per_host[info["host"]]) for addr, info in workers.items()}
+
+
+@contextmanager
+def open_pool(case_name: str, out_dir: str, workers: int | None = None, scheduler: str | None = None,
+              threads: int | None = None, progress: bool = False, memory_limit="auto"):
+    """A Pool on a LocalCluster of ``workers`` processes (default: the machine's cores), or on the
+    cluster at ``scheduler``; closed (the LocalCluster shut down) on exit."""
+    from distributed import Client
+    get_case(case_name)
+    os.makedirs(out_dir, exist_ok=True)
+    cluster = None
+    if scheduler:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError, ValueError) as e:
+            raise ParameterError(f"--scheduler: cannot connect to {scheduler}: {e}") from None
+    else:
+        n = workers or os.cpu_count() or 1
+        cluster = _local_cluster(n, memory_limit)
+        client = Client(cluster)
+    try:
+        if not client.scheduler_info()["workers"]:
+            client.wait_for_workers(1, timeout=60)
+        yield Pool(client, case_name, out_dir, threads_per_worker(client, threads), progress)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def sweep(pool: Pool, varied: dict[str, list], fixed: dict | None = None) -> dict:
+    """Run the grid of ``varied`` values (each with the ``fixed`` ones) on the pool; returns what
+    DIR/sweep.json holds (written after every run)."""
+    fixed = dict(fixed or {})
+    case = get_case(pool.case_name)
+    points = grid(varied)
+    requests = []
+    for point in points:
+        parameters = {**fixed, **point}
+        case.resolve(parameters)  # every value checked before anything runs
+        requests.append((run_name(point), parameters))
+    started = time.perf_counter()
+    doc = {"case": pool.case_name, "vary": varied, "set": fixed, "workers": pool.workers,
+           "threads_per_worker": sorted(set(pool.threads_by_worker.values())), "runs": [None] * len(requests)}
+    path = os.path.join(pool.out_dir, "sweep.json")
+
+    def on_record(i: int, record: dict) -> None:
+        doc["runs"][i] = record
+        doc["wall_seconds"] = time.perf_counter() - started
+        write_json(path, {**doc, "runs": [r for r in doc["runs"] if r is not None]})
+
+    pool.start_progress(len(requests))
+    try:
+        pool.run(requests, on_record)
+    finally:
+        pool.close_progress()
+    doc["wall_seconds"] = time.perf_counter() - started
+    doc["failed"] = sum(r["status"] == "failed" for r in doc["runs"])
+    write_json(path, doc)
+    return doc
