@@ -36,6 +36,7 @@ validate: $(STAMP)/install
 bench: $(STAMP)/install
 	OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/bench.py --reps 5 --out benchmarks/bench.json
 	$(PY) benchmarks/performance_table.py
+	OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/sweep_bench.py --reps 3
 
 install: $(STAMP)/install
 
