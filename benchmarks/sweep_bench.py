@@ -1,11 +1,12 @@
 """Sweep speed-up: ``python benchmarks/sweep_bench.py`` (``make bench`` runs it after bench.py).
 
-The same grid of runs (by default 4 runs of the spall case at 0.2 mm) by ``sphimpact sweep`` as a
-user starts it, timed wall to wall (interpreter start, the LocalCluster, the runs, its shut-down),
-three ways in each round, back to back: 2 workers (one OpenMP thread each, the default on 2 cores),
-1 worker with one thread (the runs one after the other), and 1 worker with the default threads
-(cores / workers: all of them). Per round the ratios of the one-worker wall times over the
-two-worker one; the medians reported. Writes sweep_bench.json. Run it alone on the machine.
+The same grid of runs (by default 4 runs of the spall case at its default spacing, some 10 s
+each) by ``sphimpact sweep`` as a user starts it, timed wall to wall (interpreter start, the
+LocalCluster, the runs, its shut-down), three ways in each round, back to back: 2 workers (one
+OpenMP thread each, the default on 2 cores), 1 worker with one thread (the runs one after the
+other), and 1 worker with the default threads (cores / workers: all of them). Per round the
+ratios of the one-worker wall times over the two-worker one; the medians reported. Writes
+sweep_bench.json. Run it alone on the machine.
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASE = "spall"
 VARY = "v_impact=150,175,200,225"
-SET = ("dx=0.0002", "frames=4")
+SET = ("frames=4",)
 LAYOUTS = {"2 workers": ["--workers", "2"],
            "1 worker, 1 thread": ["--workers", "1", "--threads-per-worker", "1"],
            "1 worker, default threads": ["--workers", "1"]}
