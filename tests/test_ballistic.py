@@ -17,7 +17,7 @@ def test_law_is_zero_below_the_limit_and_tends_to_a_v_above():
 def test_fit_recovers_the_law_from_exact_points(a, p, v_bl):
     v_i = v_bl * np.array([1.02, 1.08, 1.2, 1.4, 1.7, 2.0])
     fit = ballistic.fit_recht_ipson(v_i, ballistic.recht_ipson(v_i, a, p, v_bl))
-    assert fit["p_fitted"] and fit["points"] == 6
+    assert fit["p_fitted"] and fit["points"] == 6 and not fit["p_at_bound"]
     assert fit["v_bl"] == pytest.approx(v_bl, rel=1e-4)
     assert fit["a"] == pytest.approx(a, rel=1e-3)
     assert fit["p"] == pytest.approx(p, rel=1e-2)
@@ -40,3 +40,11 @@ def test_fit_ignores_stopped_runs_and_holds_p_with_two_points():
     assert fit["v_bl"] == pytest.approx(200.0, rel=1e-9)
     assert ballistic.fit_recht_ipson([300.0], [100.0]) is None
     assert ballistic.fit_recht_ipson([300.0, 200.0], [0.0, 0.0]) is None
+
+
+def test_points_that_do_not_fall_towards_zero_put_p_at_its_bound():
+    """A residual velocity that stays near the impact velocity (the striker of a cantilever that
+    slides off whether or not the tip is cut) is not a perforation curve: flagged."""
+    v_i = np.array([275.0, 280.0, 290.0, 300.0])
+    fit = ballistic.fit_recht_ipson(v_i, 0.9 * v_i - 2.0)
+    assert fit["p_at_bound"]

@@ -45,7 +45,9 @@ def _fit_at(v_i: np.ndarray, v_r: np.ndarray, p: float) -> tuple[float, float, f
 
 def fit_recht_ipson(v_impact, v_residual) -> dict | None:
     """Fit the law to perforating runs (v_r > 0 at v_i): {a, p, v_bl, rms (m/s), points,
-    p_fitted}; None with fewer than two points or no admissible fit."""
+    p_fitted, p_at_bound}; None with fewer than two points or no admissible fit. ``p_at_bound``:
+    the best p is an end of P_RANGE, i.e. the points do not follow the law's shape (residual
+    velocities that do not fall towards zero near the limit)."""
     v_i = np.asarray(v_impact, dtype=float)
     v_r = np.asarray(v_residual, dtype=float)
     keep = np.isfinite(v_i) & np.isfinite(v_r) & (v_r > 0) & (v_i > 0)
@@ -67,7 +69,8 @@ def fit_recht_ipson(v_impact, v_residual) -> dict | None:
         return None
     a, v_bl, rss = fit
     return {"a": a, "p": p_best, "v_bl": v_bl, "rms": math.sqrt(rss / len(v_i)), "points": int(len(v_i)),
-            "p_fitted": len(v_i) > 2}
+            "p_fitted": len(v_i) > 2,
+            "p_at_bound": len(v_i) > 2 and min(abs(p_best - b) for b in P_RANGE) < 1e-3}
 
 
 def _score(v_i: np.ndarray, v_r: np.ndarray, p: float) -> float:

@@ -41,14 +41,8 @@ def outcome_figure(doc: dict, out_path: str, unit: str = "") -> str:
                    label=f"Recht-Ipson v_bl {doc['recht_ipson']['v_bl']:.4g}")
     ax.set_yticks([0, 1], ["false", "true"])
     ax.set_ylim(-0.4, 1.4)
-    ax.set_xlabel(_label(doc, unit))
-    ax.set_ylabel(doc["outcome"])
-    ax.set_title(f"{doc['case']}: {doc['outcome']} against {doc['param']}")
-    ax.legend(fontsize=7, loc="center left")
-    fig.tight_layout()
-    fig.savefig(out_path, dpi=120)
-    plt.close(fig)
-    return out_path
+    return _finish(plt, fig, ax, out_path, _label(doc, unit), doc["outcome"],
+                   f"{doc['case']}: {doc['outcome']} against {doc['param']}", "center left")
 
 
 def residual_figure(doc: dict, out_path: str, unit: str = "") -> str:
@@ -68,10 +62,15 @@ def residual_figure(doc: dict, out_path: str, unit: str = "") -> str:
     if "limit" in doc:
         ax.axvline(doc["limit"], color="k", lw=0.8, ls=":", label=f"limit (search) {doc['limit']:.4g}")
     ax.axhline(0.0, color="0.5", lw=0.5)
-    ax.set_xlabel(f"impact velocity: {_label(doc, unit)}")
-    ax.set_ylabel("residual velocity (m/s)")
-    ax.set_title(f"{doc['case']}: residual velocity")
-    ax.legend(fontsize=7, loc="upper left")
+    return _finish(plt, fig, ax, out_path, f"impact velocity: {_label(doc, unit)}", "residual velocity (m/s)",
+                   f"{doc['case']}: residual velocity", "upper left")
+
+
+def _finish(plt, fig, ax, out_path: str, xlabel: str, ylabel: str, title: str, legend: str) -> str:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=7, loc=legend)
     fig.tight_layout()
     fig.savefig(out_path, dpi=120)
     plt.close(fig)
