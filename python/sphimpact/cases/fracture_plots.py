@@ -71,3 +71,28 @@ def crack_path_figure(points, out_path: str, reference=None, scale: float = 1e3,
     return out_path
 
 
+
+
+def final_state_figure(results_path: str, out_path: str, groups, title: str = "", scale: float = 1e3,
+                       unit: str = "mm") -> str:
+    """final_state.png: the last frame of results.h5, its particles drawn in groups, each
+    (particle rows in storage order, colour, legend label or None), in that order; positions in
+    ``unit`` (metres times ``scale``); the title after the frame's time."""
+    plt = plotting.pyplot()
+    t, f = read_frames(results_path)[-1]
+    x = f["position"] * scale
+    size = max(0.5, 4000.0 / max(len(x), 1))
+    fig, ax = plt.subplots(figsize=(8, 5))
+    for rows, colour, label in groups:
+        rows = np.asarray(rows)
+        if rows.size:
+            ax.scatter(x[rows, 0], x[rows, 1], s=size, c=colour, linewidths=0, label=label)
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"x ({unit})")
+    ax.set_ylabel(f"y ({unit})")
+    ax.set_title(f"t = {t * 1e6:.0f} us: {title}" if title else f"t = {t * 1e6:.0f} us")
+    ax.legend(loc="best", fontsize=8, markerscale=max(1.0, 6.0 / np.sqrt(size)))
+    fig.tight_layout()
+    fig.savefig(out_path, dpi=120)
+    plt.close(fig)
+    return out_path

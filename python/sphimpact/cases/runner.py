@@ -66,11 +66,18 @@ def sph_scheme(p: dict, setup: Setup) -> _solver.Simulation:
     return sim
 
 
+class _Stopped(Exception):
+    """Raised by run_case's sampling when the case's ``stop`` says the run is done."""
+
+
 def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_end: float,
-             probes: dict[str, Callable], quiet: bool, series: int = 1000, units: dict | None = None) -> dict:
+             probes: dict[str, Callable], quiet: bool, series: int = 1000, units: dict | None = None,
+             stop: Callable | None = None) -> dict:
     """Run ``sim`` to ``t_end`` writing results; returns the recorded series as numpy arrays plus
     run statistics. ``probes`` maps a time-series name to f(sim) -> a float or a fixed-length 1-D
-    array (e.g. a value per beam section); ``units`` names the probes' units.
+    array (e.g. a value per beam section); ``units`` names the probes' units. ``stop``: f(sim) ->
+    bool, asked after every sample (the probes done); True ends the run there, its state the last
+    frame (a case whose outcome is decided before t_end).
 
     The statistics (``_stats``; wall times in s, measured with time.perf_counter):
     - ``n_particles``, ``n_steps``: particles, and time steps taken by this run;
@@ -138,14 +145,25 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
 
     sampling = {"seconds": 0.0}
 
+    stepped = {"seconds": 0.0, "since": _time.perf_counter()}
+
     def timed_sample(s: _solver.Simulation) -> None:
         t0 = _time.perf_counter()
+        stepped["seconds"] += t0 - stepped["since"]
         sample(s)
-        sampling["seconds"] += _time.perf_counter() - t0
+        done = stop is not None and stop(s)
+        if done and last_frame["step"] != s.step_count:
+            frame(s)
+        stepped["since"] = _time.perf_counter()
+        sampling["seconds"] += stepped["since"] - t0
+        if done:
+            raise _Stopped
 
     steps0 = sim.step_count
     try:
         stepping = sim.run(t_end, every=t_end / series, callback=timed_sample, progress=not quiet)
+    except _Stopped:
+        stepping = stepped["seconds"]
     except InstabilityError:
         if last_frame["step"] != sim.step_count:
             frame(sim)  # the state the solver stopped at, for the diagnosis

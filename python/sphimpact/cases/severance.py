@@ -52,9 +52,7 @@ import os
 import numpy as np
 
 from .. import fracture as fr
-from .. import plotting
 from ..materials import JohnsonCookMaterial
-from ..results import read_frames
 from . import cantilever, fracture_plots
 from .base import Case, Output, Parameter, Setup
 from .cantilever_model import depth_scale, parameters as cantilever_parameters, resolve_geometry
@@ -267,34 +265,19 @@ def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: d
     """final_state.png: the last frame, the beam's part held by the clamp grey, each severed piece in
     a colour (its mass: the simulation's times ``scale``), small chips and debris black, the striker
     blue; positions in mm."""
-    plt = plotting.pyplot()
-    t, f = read_frames(results_path)[-1]
-    x = f["position"] * 1e3
     beam, striker = setup.info["beam"], setup.info["striker"]
-    xb = x[beam]
-    size = max(0.5, 4000.0 / max(len(x), 1))
-    fig, ax = plt.subplots(figsize=(8, 5))
-    ax.scatter(x[striker, 0], x[striker, 1], s=size, c="C0", linewidths=0, label="striker")
+    rows = np.arange(beam.start, beam.stop)
     piece = np.searchsorted(pieces["ids"], pieces["label"])
     held = pieces["big"] & ~pieces["detached"]
-    ax.scatter(*xb[held[piece]].T, s=size, c="0.6", linewidths=0, label="held by the clamp")
+    groups = [(np.arange(striker.start, striker.stop), "C0", "striker"),
+              (rows[held[piece]], "0.6", "held by the clamp")]
     for k, i in enumerate(np.nonzero(pieces["detached"])[0]):
-        ax.scatter(*xb[piece == i].T, s=size, c=f"C{k + 1}", linewidths=0,
-                   label=f"severed piece, {pieces['mass'][i] * scale * 1e3:.3g} g" if k < 4 else None)
-    small = ~pieces["big"][piece]
-    if small.any():
-        ax.scatter(*xb[small].T, s=size, c="k", linewidths=0, label="chips and debris")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
+        groups.append((rows[piece == i], f"C{k + 1}",
+                       f"severed piece, {pieces['mass'][i] * scale * 1e3:.3g} g" if k < 4 else None))
+    groups.append((rows[~pieces["big"][piece]], "k", "chips and debris"))
     state = (f"severed at the {results['failure_site']}, {results['severed_mass'] * 1e3:.3g} g"
              if results["severed"] else "not severed")
-    ax.set_title(f"t = {t * 1e6:.0f} us: {state}")
-    ax.legend(loc="best", fontsize=8, markerscale=max(1.0, 6.0 / math.sqrt(size)))
-    fig.tight_layout()
-    fig.savefig(out_path, dpi=120)
-    plt.close(fig)
-    return out_path
+    return fracture_plots.final_state_figure(results_path, out_path, groups, title=state)
 
 
 CASE = Case("parkes-severance",

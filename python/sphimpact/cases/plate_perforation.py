@@ -1,0 +1,329 @@
+"""``plate-perforation``: a blunt steel projectile strikes a clamped Weldox 460 E plate (plane strain).
+
+Set-up (SI units; 2D plane strain, total-Lagrangian SPH with pair damage; x along the plate, y
+through it, the impact along -y):
+- the plate: ``plate_thickness`` h thick, y in [-h, 0], free over the ``span`` x in [-span/2, span/2]
+  and clamped beyond it: at each end its own particles over a kernel support (plus a spacing) are
+  fixed (bonds between two fixed particles never fail, so the clamp holds);
+- the plate's material, Weldox 460 E (Børvik, Hopperstad, Berstad & Langseth, Eur. J. Mech. A/Solids
+  20, 2001, and Int. J. Impact Eng. 2001-2002; a parameter each): Johnson-Cook strength
+  Y = (A + B eps_p^n)(1 + C ln max(epsdot_p / epsdot_0, 1))(1 - T*^m), A = 490 MPa, B = 807 MPa,
+  n = 0.73, C = 0.0114, epsdot_0 = 5e-4 1/s, m = 0.94, T_melt = 1800 K, T_room = 293 K,
+  c_p = 452 J/(kg K), adiabatic heating with Taylor-Quinney 0.9; rho = 7850 kg/m^3, E = 200 GPa,
+  nu = 0.33; Johnson-Cook failure eps_f = (D1 + D2 exp(D3 eta))(1 + D4 ln max(epsdot_p /
+  epsdot_0, 1))(1 + D5 T*), D1..D5 = 0.0705, 1.732, -0.54, -0.015, 0 (criterion ``johnson_cook``: a
+  bond fails on the mean Johnson-Cook damage of its ends). ``fracture_energy`` 0 by default: a bond
+  breaks at once when its ends' mean damage reaches 1, as Børvik's simulations erode an element at
+  D = 1 with no further fracture energy; the ductile dissipation is the plastic work up to failure;
+- the projectile: a blunt block ``projectile_diameter`` D wide and ``projectile_length`` L_p long,
+  hardened steel (rho 7850 kg/m^3, E 204 GPa, nu 0.33, J2 with yield stress 1.9 GPa; 0: elastic),
+  its nose row one contact distance (dx) above the plate's top row, so it touches the plate with no
+  force at t = 0, moving at ``v_impact`` in -y, in penalty contact with the plate. Plane strain
+  makes both a strip of unit depth: the default L_p = 80 mm is Børvik's projectile length, which
+  keeps his ratio of projectile mass to the mass of the plate under its face (L_p / h) and his
+  kinetic energy per unit area of the face; the mass per metre of depth is rho L_p D.
+
+What plane strain cannot match: Børvik's target is axisymmetric (ballistic limit 184.5 m/s for
+this projectile and plate). A strip plug is sheared along two lines per unit depth, a disc plug
+along its circumference: in plane strain the plate resists the same projectile mass per unit area
+with half the shear area per unit of face area, so the plane-strain limit lies well below his.
+
+Measured (summary ``results``; the per-metre quantities are per metre of depth):
+- ``perforated``: at t_end a plug is detached (pieces of the plate no longer joined through intact
+  bonds to either clamp, of at least ``plug_fraction`` of the plate mass under the projectile's
+  face, rho h D, counted together; debris and small chips left out), the projectile's nose (the
+  mean y of its front row) has passed the plate's original rear face y = -h, and the projectile
+  still moves forward (residual velocity > 0);
+- ``residual_velocity``: the projectile's mean velocity along the impact (-y) at t_end, m/s,
+  whatever the outcome: near 0 if it is stopped in the plate, negative if it rebounds;
+- ``plug_mass``: the mass of the detached pieces counted for the plug, kg/m (0 if none);
+- ``perforation_time``: the first sample at which the three conditions above hold (None if never);
+- ``energy_error`` (runner.energy_error), ``fracture_work``, ``plastic_work`` (the plate's and the
+  projectile's), ``input_energy`` = the projectile's kinetic energy, J/m; ``broken_bond_count``,
+  ``t_end``, ``nose_position`` (the nose's final y, m).
+
+End time (``t_end`` 0): ``T_END_THICKNESSES`` h / v_impact, the time the projectile would take at its
+impact velocity to travel that many plate thicknesses. Plugging ends within about one thickness of
+travel; a perforating projectile then moves on at its residual velocity, and near the limit (where
+it is slow) the extra time lets its nose pass the rear face; a stopped projectile has by then
+rebounded or come to rest in the plate.
+"""
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+from .. import fracture as fr
+from .. import lattice
+from ..kernels import kernel as _kernel
+from ..materials import ElasticMaterial, J2Material, JohnsonCookMaterial
+from . import fracture_plots
+from .base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
+from .runner import energy_error, run_case, sph_scheme
+
+# --- 1. parameters ----------------------------------------------------------------------------------
+
+# Default end time in plate thicknesses of travel at the impact velocity (see the module docstring).
+T_END_THICKNESSES = 15.0
+# Once perforated, the run goes on for this many plate thicknesses of travel at the impact velocity
+# (the plug cleared and the residual velocity settled) before it ends.
+AFTER_THICKNESSES = 1.0
+# A time step below this share of the first ends the run (flagged ``time_step_collapsed``): a
+# particle torn loose may keep a frozen, extreme deformation gradient whose sound speed would stall
+# the run for no physics (see docs/validation.md, Plate perforation).
+DT_COLLAPSE = 0.01
+
+_POS = dict(low=0.0, low_open=True)
+
+PARAMETERS = (
+    Parameter("v_impact", 300.0, "m/s", "projectile impact velocity (along -y)", **_POS),
+    Parameter("plate_thickness", 0.012, "m", "plate thickness h", **_POS),
+    Parameter("span", 0.1, "m", "free length of the plate between the clamps", **_POS),
+    Parameter("projectile_diameter", 0.02, "m", "projectile width D (across the impact)", **_POS),
+    Parameter("projectile_length", 0.08, "m", "projectile length L_p (along the impact)", **_POS),
+    # The plate: Weldox 460 E.
+    Parameter("rho", 7850.0, "kg/m^3", "plate density", **_POS),
+    Parameter("E", 200e9, "Pa", "plate Young's modulus", **_POS),
+    Parameter("nu", 0.33, "", "plate Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
+    Parameter("jc_a", 490e6, "Pa", "Johnson-Cook A (yield stress)", **_POS),
+    Parameter("jc_b", 807e6, "Pa", "Johnson-Cook B (hardening)", low=0.0),
+    Parameter("jc_n", 0.73, "", "Johnson-Cook n (hardening exponent)", **_POS),
+    Parameter("jc_c", 0.0114, "", "Johnson-Cook C (rate sensitivity)", low=0.0),
+    Parameter("jc_reference_rate", 5e-4, "1/s", "Johnson-Cook reference strain rate (strength and failure)",
+              **_POS),
+    Parameter("jc_m", 0.94, "", "Johnson-Cook m (thermal softening exponent)", **_POS),
+    Parameter("melt_temperature", 1800.0, "K", "melting temperature (0: no thermal softening)", low=0.0),
+    Parameter("room_temperature", 293.0, "K", "initial temperature", **_POS),
+    Parameter("specific_heat", 452.0, "J/(kg K)", "specific heat (0: no thermal softening)", low=0.0),
+    Parameter("taylor_quinney", 0.9, "", "share of plastic work turned into heat", low=0.0, high=1.0),
+    Parameter("jc_d1", 0.0705, "", "Johnson-Cook failure D1"),
+    Parameter("jc_d2", 1.732, "", "Johnson-Cook failure D2"),
+    Parameter("jc_d3", -0.54, "", "Johnson-Cook failure D3 (triaxiality)"),
+    Parameter("jc_d4", -0.015, "", "Johnson-Cook failure D4 (rate)"),
+    Parameter("jc_d5", 0.0, "", "Johnson-Cook failure D5 (temperature)"),
+    Parameter("fracture_energy", 0.0, "J/m^2", "G_c of the bonds' cohesive softening (0: break at once)", low=0.0),
+    # The projectile: hardened steel.
+    Parameter("projectile_rho", 7850.0, "kg/m^3", "projectile density", **_POS),
+    Parameter("projectile_E", 204e9, "Pa", "projectile Young's modulus", **_POS),
+    Parameter("projectile_nu", 0.33, "", "projectile Poisson's ratio", low=-1.0, high=0.5, low_open=True,
+              high_open=True),
+    Parameter("projectile_yield", 1.9e9, "Pa", "projectile J2 yield stress (0: elastic)", low=0.0),
+    # Analysis and run.
+    Parameter("plug_fraction", 0.25, "", "detached pieces count as a plug from this share of rho h D",
+              low=0.0, high=1.0, low_open=True),
+    Parameter("dx", 0.001, "m", "particle spacing", **_POS),
+    Parameter("t_end", 0.0, "s", f"longest end time (0: {T_END_THICKNESSES:g} h / v_impact); the run ends once "
+              "the outcome is decided", low=0.0),
+    Parameter("series", 600, "", "time-series samples over the run", low=10),
+) + numerical_parameters(formulation="total", hourglass_alpha=0.1, as_epsilon=0.0, frames=40)
+
+
+def clamp_depth(p: dict) -> int:
+    """Columns of fixed particles at each end: a kernel support, plus one spacing."""
+    support = _kernel(p["kernel"], 2).support * p["h_factor"] * p["dx"]
+    return int(math.ceil(support / p["dx"] - 1e-9)) + 1
+
+
+def derive(p: dict) -> dict:
+    """Checks (pair damage needs the total-Lagrangian scheme with gradient order 1; every length a
+    whole number of dx; the projectile narrower than the span) and the default end time."""
+    p = dict(p)
+    if p["formulation"] != "total" or p["gradient_order"] != 1:
+        raise ParameterError(f"formulation: pair damage needs formulation=total with gradient_order=1, got "
+                             f"formulation={p['formulation']}, gradient_order={p['gradient_order']}")
+    require_whole_multiples(p, ("plate_thickness", "span", "projectile_diameter", "projectile_length"), p["dx"])
+    if p["projectile_diameter"] >= p["span"]:
+        raise ParameterError(f"projectile_diameter: must be below span = {p['span']:g} m, got "
+                             f"{p['projectile_diameter']:g} m")
+    if p["t_end"] == 0.0:
+        p["t_end"] = T_END_THICKNESSES * p["plate_thickness"] / p["v_impact"]
+    return p
+
+
+def plate_material(p: dict):
+    """Weldox 460 E: Johnson-Cook strength and Johnson-Cook failure."""
+    failure = fr.FailureCriterion("johnson_cook", jc_d1=p["jc_d1"], jc_d2=p["jc_d2"], jc_d3=p["jc_d3"],
+                                  jc_d4=p["jc_d4"], jc_d5=p["jc_d5"], jc_reference_rate=p["jc_reference_rate"],
+                                  fracture_energy=p["fracture_energy"])
+    return JohnsonCookMaterial(p["rho"], p["E"], p["nu"], a=p["jc_a"], b=p["jc_b"], n=p["jc_n"], c=p["jc_c"],
+                               reference_rate=p["jc_reference_rate"], m=p["jc_m"],
+                               room_temperature=p["room_temperature"], melt_temperature=p["melt_temperature"],
+                               specific_heat=p["specific_heat"], taylor_quinney=p["taylor_quinney"],
+                               failure=failure)
+
+
+def projectile_material(p: dict):
+    """Hardened steel: J2 at ``projectile_yield``, or elastic when it is 0."""
+    if p["projectile_yield"] == 0.0:
+        return ElasticMaterial(p["projectile_rho"], p["projectile_E"], p["projectile_nu"])
+    return J2Material(p["projectile_rho"], p["projectile_E"], p["projectile_nu"], yield_stress=p["projectile_yield"])
+
+
+def projectile_mass(p: dict) -> float:
+    """kg per metre of depth: rho L_p D."""
+    return p["projectile_rho"] * p["projectile_length"] * p["projectile_diameter"]
+
+
+def nominal_plug_mass(p: dict) -> float:
+    """The plate's mass under the projectile's face, rho h D, kg per metre of depth."""
+    return p["rho"] * p["plate_thickness"] * p["projectile_diameter"]
+
+
+# --- 2. particles -----------------------------------------------------------------------------------
+
+def particles(p: dict) -> Setup:
+    """The plate with its clamped ends and the projectile above its centre; info: the plate's and the
+    projectile's slices, the clamped particles, the projectile's front row."""
+    dx, h, S, D, Lp = p["dx"], p["plate_thickness"], p["span"], p["projectile_diameter"], p["projectile_length"]
+    n_clamp = clamp_depth(p)
+    half = S / 2 + n_clamp * dx
+    plate = lattice.rectangle(-half, half, -h, 0.0, dx)
+    kinds = np.where(np.abs(plate[:, 0]) > S / 2, 1, 0)
+    # Facing rows one contact distance (dx) apart: touching, with no force yet, at t = 0.
+    block = lattice.rectangle(-D / 2, D / 2, 0.0, Lp, dx)
+    vel = np.zeros_like(block)
+    vel[:, 1] = -p["v_impact"]
+    n_plate = len(plate)
+    info = {"plate": slice(0, n_plate), "projectile": slice(n_plate, n_plate + len(block)),
+            "clamp": kinds == 1, "nose": np.nonzero(block[:, 1] < dx)[0] + n_plate, "n_clamp": n_clamp}
+    return Setup(dim=2, spacing=dx, plane="strain", info=info,
+                 bodies=[Body("plate", plate, plate_material(p), kinds=kinds),
+                         Body("projectile", block, projectile_material(p), vel)])
+
+
+# --- 3. scheme: runner.sph_scheme; 4. run -----------------------------------------------------------
+
+class PerforationProbes:
+    """The plate's pieces and the projectile's motion of one state, computed once per sample."""
+
+    def __init__(self, sim, p: dict, info: dict):
+        self.sim, self.plate, self.projectile = sim, info["plate"], info["projectile"]
+        self.clamp, self.nose = info["clamp"], info["nose"]
+        self.rear = -p["plate_thickness"]
+        self.plug_threshold = p["plug_fraction"] * nominal_plug_mass(p)
+        self.after = AFTER_THICKNESSES * p["plate_thickness"] / p["v_impact"]
+        self.through_since = None
+        self.first_dt = None
+        self.collapsed = False
+        self._key = None
+        self._values = {}
+
+    def pieces(self) -> dict:
+        """The fragments of the plate: labels, ids, masses, and which are detached (holding no clamped
+        particle) and counted for the plug (detached, more than one particle and, together, of at
+        least the plug threshold)."""
+        fg = self.sim.fragments()
+        labels = fg["label"][self.plate]
+        ids = np.unique(labels)
+        mass, count = fg["mass"][ids], fg["particles"][ids]
+        detached = ~np.isin(ids, labels[self.clamp])
+        plug = detached & (count > 1)
+        if mass[plug].sum() < self.plug_threshold:
+            plug[:] = False
+        return {"label": labels, "ids": ids, "mass": mass, "particles": count, "detached": detached, "plug": plug}
+
+    def compute(self) -> dict:
+        sim = self.sim
+        key = (sim.step_count, sim.time)
+        if key != self._key:
+            pc = self.pieces()
+            m = sim.inertia()[self.projectile]
+            v = sim.get("velocity")[self.projectile, 1]
+            velocity = -float((m * v).sum() / m.sum())
+            nose = float(sim.get("position")[self.nose, 1].mean())
+            plug_mass = float(pc["mass"][pc["plug"]].sum())
+            through = plug_mass > 0.0 and nose < self.rear and velocity > 0.0
+            if through and self.through_since is None:
+                self.through_since = sim.time
+            self._values = {"projectile_velocity": velocity, "nose_position": nose, "plug_mass": plug_mass,
+                            "through": float(through)}
+            self._key = key
+        return self._values
+
+    def probes(self) -> dict:
+        return {name: (lambda s, n=name: self.compute()[n]) for name in UNITS}
+
+    def decided(self, sim) -> bool:
+        """The run can end: the projectile is stopped (it no longer moves forward and no plug is
+        out), or it has been through for ``after``, or the time step has collapsed (DT_COLLAPSE)."""
+        v = self.compute()
+        if sim.step_count > 0:
+            self.first_dt = self.first_dt or sim.last_dt
+            if sim.last_dt < DT_COLLAPSE * self.first_dt:
+                self.collapsed = True
+                return True
+        if v["projectile_velocity"] <= 0.0 and v["plug_mass"] == 0.0:
+            return True
+        return self.through_since is not None and sim.time >= self.through_since + self.after
+
+
+UNITS = {"projectile_velocity": "m/s", "nose_position": "m", "plug_mass": "kg/m", "through": ""}
+
+
+def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
+    """Run until decided (PerforationProbes.decided) or t_end, recording the projectile's velocity
+    and nose, and the plug."""
+    probes = setup.info["probes"] = PerforationProbes(sim, p, setup.info)
+    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
+                    units=UNITS, stop=probes.decided)
+
+
+# --- 5. post-process --------------------------------------------------------------------------------
+
+def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
+    """The summary figures (module docstring) and the figures: damage_map.png (a window around the
+    impact zone), final_state.png."""
+    probes = setup.info["probes"]
+    final = probes.compute()
+    pieces = probes.pieces()
+    through = series["through"] > 0.0
+    e = sim.energies()
+    results = {
+        "perforated": bool(final["through"]),
+        "residual_velocity": final["projectile_velocity"],
+        "plug_mass": final["plug_mass"],
+        "perforation_time": float(series["time"][np.argmax(through)]) if through.any() else None,
+        "nose_position": final["nose_position"],
+        "energy_error": energy_error(series),
+        "fracture_work": float(e["fracture_work"]),
+        "plastic_work": float(e["plastic_work"]),
+        "input_energy": 0.5 * projectile_mass(p) * p["v_impact"] ** 2,
+        "projectile_mass": projectile_mass(p),
+        "broken_bond_count": int(sim.broken_bond_count),
+        "t_end": p["t_end"],
+        "end_time": float(sim.time),
+        "time_step_collapsed": probes.collapsed,
+    }
+    path = os.path.join(out.out_dir, "results.h5")
+    h, D = p["plate_thickness"], p["projectile_diameter"]
+    window = ((-1.5 * D, 1.5 * D), (-h - 2.5 * D, 1.0 * D))
+    fracture_plots.damage_map(path, os.path.join(out.out_dir, "damage_map.png"), panels=4, window=window)
+    final_state_figure(path, os.path.join(out.out_dir, "final_state.png"), setup, pieces, results)
+    return results
+
+
+def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: dict, results: dict) -> str:
+    """final_state.png: the last frame, the plate's part held by the clamps grey, the plug's pieces in
+    colours, other detached chips and debris black, the projectile blue; positions in mm."""
+    plate, projectile = setup.info["plate"], setup.info["projectile"]
+    piece = np.searchsorted(pieces["ids"], pieces["label"])
+    rows = np.arange(plate.start, plate.stop)
+    groups = [(np.arange(projectile.start, projectile.stop), "C0", "projectile"),
+              (rows[~pieces["detached"][piece]], "0.6", "held by the clamps")]
+    for k, i in enumerate(np.nonzero(pieces["plug"])[0]):
+        groups.append((rows[piece == i], f"C{k + 1}",
+                       f"plug, {pieces['mass'][i]:.3g} kg/m" if k < 4 else None))
+    loose = pieces["detached"] & ~pieces["plug"]
+    groups.append((rows[loose[piece]], "k", "chips and debris"))
+    state = (f"perforated, residual velocity {results['residual_velocity']:.0f} m/s" if results["perforated"]
+             else f"not perforated, projectile at {results['residual_velocity']:.0f} m/s")
+    return fracture_plots.final_state_figure(results_path, out_path, groups, title=state)
+
+
+CASE = Case("plate-perforation",
+            "blunt steel projectile through a clamped Weldox 460 E plate (plane strain, Johnson-Cook failure); "
+            "perforated or not, residual velocity, plug",
+            PARAMETERS, derive=derive, particles=particles, scheme=sph_scheme, simulate=simulate,
+            post_process=post_process)
