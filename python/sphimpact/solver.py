@@ -172,10 +172,12 @@ class Simulation:
         return self._core.advance_to(float(t_end), int(max_steps))
 
     def run(self, t_end: float, every: float | None = None, callback: Callable | None = None,
-            progress: bool = False) -> float:
+            progress: bool = False, max_steps: int | None = None) -> float:
         """Run until t_end (s). If ``every`` (s) is given, ``callback(sim)`` is called at the start and
-        at every multiple of ``every`` (and at t_end), the steps between done in C++. Returns the
-        wall time (s) spent stepping, callbacks excluded."""
+        at every multiple of ``every`` (and at t_end), the steps between done in C++. ``max_steps``:
+        at most that many steps towards each output time, the callback then called short of it (a
+        collapsing time step then reaches the callback, which may stop the run by raising). Returns
+        the wall time (s) spent stepping, callbacks excluded."""
         if not (math.isfinite(t_end) and t_end > self.time):
             raise ValueError(f"t_end must be a finite time > the current time {self.time} s, got {t_end!r}")
         if every is not None and not (math.isfinite(every) and every > 0):
@@ -194,7 +196,10 @@ class Simulation:
                     continue
                 t0 = _time.perf_counter()
                 try:
-                    self.advance_to(t)
+                    if max_steps is None:
+                        self.advance_to(t)
+                    else:
+                        self.advance_to(t, max_steps)
                 finally:
                     stepping += _time.perf_counter() - t0
                 if callback is not None:

@@ -74,6 +74,13 @@ AFTER_THICKNESSES = 1.0
 # particle torn loose may keep a frozen, extreme deformation gradient whose sound speed would stall
 # the run for no physics (see docs/validation.md, Plate perforation).
 DT_COLLAPSE = 0.01
+# Steps allowed between two samples, in multiples of their count at the first time step.
+STEP_BUDGET = 20.0
+# A plate particle whose sound speed exceeds this multiple of the plate's initial one has a runaway
+# deformation (a family near degenerate before its last bonds broke, its density then frozen): at
+# each sample it is eroded, its bonds cut and its density set back to the reference, as a finite-
+# element code erodes a distorted element, so that it no longer sets the time step.
+RUNAWAY_SOUND_SPEED = 3.0
 
 _POS = dict(low=0.0, low_open=True)
 
@@ -113,6 +120,8 @@ PARAMETERS = (
     # Analysis and run.
     Parameter("plug_fraction", 0.25, "", "detached pieces count as a plug from this share of rho h D",
               low=0.0, high=1.0, low_open=True),
+    Parameter("stretch_limit", 3.0, "", "for the plug, a bond longer than this times its reference length "
+              "counts as broken", low=1.0, low_open=True),
     Parameter("dx", 0.001, "m", "particle spacing", **_POS),
     Parameter("t_end", 0.0, "s", f"longest end time (0: {T_END_THICKNESSES:g} h / v_impact); the run ends once "
               "the outcome is decided", low=0.0),
@@ -203,21 +212,39 @@ class PerforationProbes:
         self.clamp, self.nose = info["clamp"], info["nose"]
         self.rear = -p["plate_thickness"]
         self.plug_threshold = p["plug_fraction"] * nominal_plug_mass(p)
+        self.stretch_limit = p["stretch_limit"]
         self.after = AFTER_THICKNESSES * p["plate_thickness"] / p["v_impact"]
         self.through_since = None
         self.first_dt = None
         self.collapsed = False
+        self.eroded = 0
+        self.c0 = float(sim.get("sound_speed")[self.plate].max())
+        self.rho0 = p["rho"]
         self._key = None
         self._values = {}
 
     def pieces(self) -> dict:
-        """The fragments of the plate: labels, ids, masses, and which are detached (holding no clamped
-        particle) and counted for the plug (detached, more than one particle and, together, of at
-        least the plug threshold)."""
-        fg = self.sim.fragments()
-        labels = fg["label"][self.plate]
+        """The pieces of the plate over its intact bonds, a bond stretched beyond ``stretch_limit``
+        times its reference length counted as broken: labels, ids, masses, particle counts, which are
+        detached (holding no clamped particle) and which are counted for the plug (detached, more
+        than one particle and, together, of at least the plug threshold)."""
+        sim = self.sim
+        bonds = sim.bonds()
+        ids = sim.get("id")
+        row_of = np.empty(int(ids.max()) + 1, dtype=np.int64)
+        row_of[ids] = np.arange(len(ids))
+        a, b = row_of[bonds["id_a"]], row_of[bonds["id_b"]]
+        n = self.plate.stop - self.plate.start
+        inside = (a >= self.plate.start) & (a < self.plate.stop) & (b >= self.plate.start) & (b < self.plate.stop)
+        a, b, damage = a[inside] - self.plate.start, b[inside] - self.plate.start, bonds["damage"][inside].copy()
+        x, X = sim.get("position")[self.plate], sim.get("reference_position")[self.plate]
+        length = np.linalg.norm(x[a] - x[b], axis=1)
+        damage[length > self.stretch_limit * np.linalg.norm(X[a] - X[b], axis=1)] = 1.0
+        labels = np.asarray(fr.fragment_labels(n, a, b, damage))
         ids = np.unique(labels)
-        mass, count = fg["mass"][ids], fg["particles"][ids]
+        piece = np.searchsorted(ids, labels)
+        mass = np.bincount(piece, weights=sim.get("mass")[self.plate], minlength=len(ids))
+        count = np.bincount(piece, minlength=len(ids))
         detached = ~np.isin(ids, labels[self.clamp])
         plug = detached & (count > 1)
         if mass[plug].sum() < self.plug_threshold:
@@ -228,12 +255,15 @@ class PerforationProbes:
         sim = self.sim
         key = (sim.step_count, sim.time)
         if key != self._key:
-            pc = self.pieces()
             m = sim.inertia()[self.projectile]
             v = sim.get("velocity")[self.projectile, 1]
             velocity = -float((m * v).sum() / m.sum())
             nose = float(sim.get("position")[self.nose, 1].mean())
-            plug_mass = float(pc["mass"][pc["plug"]].sum())
+            # The pieces only once the nose is past the rear face: before, the run is not through.
+            plug_mass = 0.0
+            if nose < self.rear:
+                pc = self.pieces()
+                plug_mass = float(pc["mass"][pc["plug"]].sum())
             through = plug_mass > 0.0 and nose < self.rear and velocity > 0.0
             if through and self.through_since is None:
                 self.through_since = sim.time
@@ -245,13 +275,34 @@ class PerforationProbes:
     def probes(self) -> dict:
         return {name: (lambda s, n=name: self.compute()[n]) for name in UNITS}
 
+    def erode(self, sim) -> None:
+        """Erode the plate's runaway particles (RUNAWAY_SOUND_SPEED): cut their bonds, reference density."""
+        c = sim.get("sound_speed")[self.plate]
+        runaway = np.nonzero(c > RUNAWAY_SOUND_SPEED * self.c0)[0] + self.plate.start
+        if not len(runaway):
+            return
+        ids = sim.get("id")[runaway]
+        bonds = sim.bonds()
+        cut = np.isin(bonds["id_a"], ids) | np.isin(bonds["id_b"], ids)
+        for a, b in zip(bonds["id_a"][cut & (bonds["damage"] < 1.0)], bonds["id_b"][cut & (bonds["damage"] < 1.0)]):
+            sim.set_pair_factor(a, b, 0.0)
+        rows = np.nonzero(np.isin(sim.storage_ids(), ids))[0]
+        density = sim.view("density", writable=True)
+        density[rows] = self.rho0
+        del density
+        self.eroded += len(ids)
+        self._key = None
+
     def decided(self, sim) -> bool:
         """The run can end: the projectile is stopped (it no longer moves forward and no plug is
         out), or it has been through for ``after``, or the time step has collapsed (DT_COLLAPSE)."""
+        self.erode(sim)
         v = self.compute()
         if sim.step_count > 0:
-            self.first_dt = self.first_dt or sim.last_dt
-            if sim.last_dt < DT_COLLAPSE * self.first_dt:
+            # The stable step, not the last one: that is shortened to land on the sample's time.
+            dt = sim.stable_dt()
+            self.first_dt = self.first_dt or dt
+            if dt < DT_COLLAPSE * self.first_dt:
                 self.collapsed = True
                 return True
         if v["projectile_velocity"] <= 0.0 and v["plug_mass"] == 0.0:
@@ -259,6 +310,7 @@ class PerforationProbes:
         return self.through_since is not None and sim.time >= self.through_since + self.after
 
 
+# plug_mass in the series: 0 until the nose has passed the rear face (the pieces are sought from then).
 UNITS = {"projectile_velocity": "m/s", "nose_position": "m", "plug_mass": "kg/m", "through": ""}
 
 
@@ -266,8 +318,11 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     """Run until decided (PerforationProbes.decided) or t_end, recording the projectile's velocity
     and nose, and the plug."""
     probes = setup.info["probes"] = PerforationProbes(sim, p, setup.info)
+    # A step budget between samples well above their normal count, so that a collapsing time step
+    # reaches ``decided`` within a bounded wall time.
+    budget = int(math.ceil(STEP_BUDGET * p["t_end"] / p["series"] / sim.stable_dt())) + 10
     return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=UNITS, stop=probes.decided)
+                    units=UNITS, stop=probes.decided, max_steps_per_sample=budget)
 
 
 # --- 5. post-process --------------------------------------------------------------------------------
@@ -283,7 +338,7 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     results = {
         "perforated": bool(final["through"]),
         "residual_velocity": final["projectile_velocity"],
-        "plug_mass": final["plug_mass"],
+        "plug_mass": float(pieces["mass"][pieces["plug"]].sum()),
         "perforation_time": float(series["time"][np.argmax(through)]) if through.any() else None,
         "nose_position": final["nose_position"],
         "energy_error": energy_error(series),
@@ -295,6 +350,7 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
         "t_end": p["t_end"],
         "end_time": float(sim.time),
         "time_step_collapsed": probes.collapsed,
+        "eroded_particles": probes.eroded,
     }
     path = os.path.join(out.out_dir, "results.h5")
     h, D = p["plate_thickness"], p["projectile_diameter"]

@@ -72,12 +72,14 @@ class _Stopped(Exception):
 
 def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_end: float,
              probes: dict[str, Callable], quiet: bool, series: int = 1000, units: dict | None = None,
-             stop: Callable | None = None) -> dict:
+             stop: Callable | None = None, max_steps_per_sample: int | None = None) -> dict:
     """Run ``sim`` to ``t_end`` writing results; returns the recorded series as numpy arrays plus
     run statistics. ``probes`` maps a time-series name to f(sim) -> a float or a fixed-length 1-D
     array (e.g. a value per beam section); ``units`` names the probes' units. ``stop``: f(sim) ->
     bool, asked after every sample (the probes done); True ends the run there, its state the last
-    frame (a case whose outcome is decided before t_end).
+    frame (a case whose outcome is decided before t_end); ``max_steps_per_sample``: at most that
+    many steps between samples, the sample then taken short of its time (so that ``stop`` sees a
+    collapsing time step within a bounded wall time).
 
     The statistics (``_stats``; wall times in s, measured with time.perf_counter):
     - ``n_particles``, ``n_steps``: particles, and time steps taken by this run;
@@ -161,7 +163,8 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
 
     steps0 = sim.step_count
     try:
-        stepping = sim.run(t_end, every=t_end / series, callback=timed_sample, progress=not quiet)
+        stepping = sim.run(t_end, every=t_end / series, callback=timed_sample, progress=not quiet,
+                           max_steps=max_steps_per_sample)
     except _Stopped:
         stepping = stepped["seconds"]
     except InstabilityError:
