@@ -24,29 +24,35 @@ through it, the impact along -y):
   kinetic energy per unit area of the face; the mass per metre of depth is rho L_p D.
 
 What plane strain cannot match: Børvik's target is axisymmetric (ballistic limit 184.5 m/s for
-this projectile and plate). A strip plug is sheared along two lines per unit depth, a disc plug
-along its circumference: in plane strain the plate resists the same projectile mass per unit area
-with half the shear area per unit of face area, so the plane-strain limit lies well below his.
+this projectile and plate). A disc plug is sheared around its circumference, and the target's mass
+grows as r^2 from the impact. A strip plug is sheared along two lines per unit depth, and the free
+span is a strip lighter than the projectile. So near the plane-strain limit the plate is dragged
+along and stretched as a whole, and it tears at the clamps (Menkes & Opat's mode II). Only well
+above the limit does a plug of about rho h D shear out at the projectile's edges.
 
 Measured (summary ``results``; the per-metre quantities are per metre of depth):
-- ``perforated``: at t_end a plug is detached (pieces of the plate no longer joined through intact
-  bonds to either clamp, of at least ``plug_fraction`` of the plate mass under the projectile's
-  face, rho h D, counted together; debris and small chips left out), the projectile's nose (the
-  mean y of its front row) has passed the plate's original rear face y = -h, and the projectile
-  still moves forward (residual velocity > 0);
-- ``residual_velocity``: the projectile's mean velocity along the impact (-y) at t_end, m/s,
-  whatever the outcome: near 0 if it is stopped in the plate, negative if it rebounds;
-- ``plug_mass``: the mass of the detached pieces counted for the plug, kg/m (0 if none);
-- ``perforation_time``: the first sample at which the three conditions above hold (None if never);
+- ``perforated``: at the end (i) a plug is out: pieces of the plate joined to neither clamp make up,
+  together, at least ``plug_fraction`` of the plate mass under the projectile's face, rho h D. The
+  pieces are counted over the intact bonds, a bond stretched past ``stretch_limit`` times its
+  reference length counting as broken (the mean-of-ends criterion can leave a bond intact across an
+  opened gap); debris is left out. Also (ii) the projectile's nose (the mean y of its front row)
+  has passed the plate's original rear face y = -h, and (iii) the projectile still moves forward;
+- ``residual_velocity``: the projectile's mean velocity along the impact (-y) at the end, m/s,
+  whatever the outcome: about 0 or negative when it is stopped;
+- ``plug_mass``: the mass of the pieces counted for the plug, kg/m (0 if none);
+- ``perforation_time``: the first sample at which (i)-(iii) hold (None if never);
 - ``energy_error`` (runner.energy_error), ``fracture_work``, ``plastic_work`` (the plate's and the
   projectile's), ``input_energy`` = the projectile's kinetic energy, J/m; ``broken_bond_count``,
-  ``t_end``, ``nose_position`` (the nose's final y, m).
+  ``t_end``, ``end_time``, ``nose_position`` (the nose's final y, m); ``eroded_particles`` and
+  ``time_step_collapsed`` (below).
 
-End time (``t_end`` 0): ``T_END_THICKNESSES`` h / v_impact, the time the projectile would take at its
-impact velocity to travel that many plate thicknesses. Plugging ends within about one thickness of
-travel; a perforating projectile then moves on at its residual velocity, and near the limit (where
-it is slow) the extra time lets its nose pass the rear face; a stopped projectile has by then
-rebounded or come to rest in the plate.
+End of the run (PerforationProbes.decided): at the first sample at which the projectile no longer
+moves forward and no plug is out (stopped), or ``AFTER_THICKNESSES`` plate thicknesses of travel at
+v_impact after (i)-(iii) first hold (the plug cleared, the residual velocity settled). At the
+latest it ends at ``t_end``, by default ``T_END_THICKNESSES`` h / v_impact. A plate particle whose
+deformation has run away (a family near degenerate before its last bonds broke, its density then
+kept and its sound speed extreme) is eroded at each sample, its bonds cut and its density set back to
+the reference. A run whose stable time step still collapses ends flagged ``time_step_collapsed``.
 """
 from __future__ import annotations
 
