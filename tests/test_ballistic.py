@@ -1,4 +1,6 @@
 """The Recht-Ipson law and its fit (sphimpact.ballistic)."""
+import json
+
 import numpy as np
 import pytest
 
@@ -47,4 +49,5 @@ def test_points_that_do_not_fall_towards_zero_put_p_at_its_bound():
     slides off whether or not the tip is cut) is not a perforation curve: flagged."""
     v_i = np.array([275.0, 280.0, 290.0, 300.0])
     fit = ballistic.fit_recht_ipson(v_i, 0.9 * v_i - 2.0)
-    assert fit["p_at_bound"]
+    assert fit["p_at_bound"] is True
+    json.dumps(fit)  # plain Python values, for limit.json

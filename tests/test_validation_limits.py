@@ -38,7 +38,7 @@ def test_spall_threshold_against_the_closed_form(tmp_path):
     assert 0.9 * v_th <= doc["limit"] <= 1.0 * v_th * 1.005
 
 
-@pytest.mark.xfail(strict=True, reason="the severance limit falls with the spacing: 272.2 m/s at H/dx = 10, "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="the severance limit falls with the spacing: 272.2 m/s at H/dx = 10, "
                    "220.4 at H/dx = 20 (21 % lower), docs/validation.md#ballistic-limits")
 def test_severance_limit_agrees_between_two_spacings(tmp_path):
     """The V0 at which the striker cuts the tip off at H/dx = 10 (the search), and at H/dx = 20 within

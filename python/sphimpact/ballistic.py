@@ -68,9 +68,9 @@ def fit_recht_ipson(v_impact, v_residual) -> dict | None:
     if fit is None:
         return None
     a, v_bl, rss = fit
-    return {"a": a, "p": p_best, "v_bl": v_bl, "rms": math.sqrt(rss / len(v_i)), "points": int(len(v_i)),
+    return {"a": float(a), "p": float(p_best), "v_bl": float(v_bl), "rms": math.sqrt(rss / len(v_i)), "points": int(len(v_i)),
             "p_fitted": len(v_i) > 2,
-            "p_at_bound": len(v_i) > 2 and min(abs(p_best - b) for b in P_RANGE) < 1e-3}
+            "p_at_bound": bool(len(v_i) > 2 and min(abs(p_best - b) for b in P_RANGE) < 1e-3)}
 
 
 def _score(v_i: np.ndarray, v_r: np.ndarray, p: float) -> float:
