@@ -64,8 +64,8 @@ import numpy as np
 from .. import fracture as fr
 from .. import lattice
 from ..kernels import kernel as _kernel
-from ..materials import ElasticMaterial, J2Material, JohnsonCookMaterial
-from . import fracture_plots
+from ..materials import ElasticMaterial, J2Material
+from . import fracture_plots, johnson_cook
 from .base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
 from .runner import energy_error, run_case, sph_scheme
 
@@ -100,23 +100,8 @@ PARAMETERS = (
     Parameter("rho", 7850.0, "kg/m^3", "plate density", **_POS),
     Parameter("E", 200e9, "Pa", "plate Young's modulus", **_POS),
     Parameter("nu", 0.33, "", "plate Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
-    Parameter("jc_a", 490e6, "Pa", "Johnson-Cook A (yield stress)", **_POS),
-    Parameter("jc_b", 807e6, "Pa", "Johnson-Cook B (hardening)", low=0.0),
-    Parameter("jc_n", 0.73, "", "Johnson-Cook n (hardening exponent)", **_POS),
-    Parameter("jc_c", 0.0114, "", "Johnson-Cook C (rate sensitivity)", low=0.0),
-    Parameter("jc_reference_rate", 5e-4, "1/s", "Johnson-Cook reference strain rate (strength and failure)",
-              **_POS),
-    Parameter("jc_m", 0.94, "", "Johnson-Cook m (thermal softening exponent)", **_POS),
-    Parameter("melt_temperature", 1800.0, "K", "melting temperature (0: no thermal softening)", low=0.0),
-    Parameter("room_temperature", 293.0, "K", "initial temperature", **_POS),
-    Parameter("specific_heat", 452.0, "J/(kg K)", "specific heat (0: no thermal softening)", low=0.0),
-    Parameter("taylor_quinney", 0.9, "", "share of plastic work turned into heat", low=0.0, high=1.0),
-    Parameter("jc_d1", 0.0705, "", "Johnson-Cook failure D1"),
-    Parameter("jc_d2", 1.732, "", "Johnson-Cook failure D2"),
-    Parameter("jc_d3", -0.54, "", "Johnson-Cook failure D3 (triaxiality)"),
-    Parameter("jc_d4", -0.015, "", "Johnson-Cook failure D4 (rate)"),
-    Parameter("jc_d5", 0.0, "", "Johnson-Cook failure D5 (temperature)"),
-    Parameter("fracture_energy", 0.0, "J/m^2", "G_c of the bonds' cohesive softening (0: break at once)", low=0.0),
+    *johnson_cook.parameters(a=490e6, b=807e6, n=0.73, c=0.0114, reference_rate=5e-4, m=0.94, melt=1800.0,
+                             specific_heat=452.0, d=(0.0705, 1.732, -0.54, -0.015, 0.0), fracture_energy=0.0),
     # The projectile: hardened steel.
     Parameter("projectile_rho", 7850.0, "kg/m^3", "projectile density", **_POS),
     Parameter("projectile_E", 204e9, "Pa", "projectile Young's modulus", **_POS),
@@ -159,14 +144,7 @@ def derive(p: dict) -> dict:
 
 def plate_material(p: dict):
     """Weldox 460 E: Johnson-Cook strength and Johnson-Cook failure."""
-    failure = fr.FailureCriterion("johnson_cook", jc_d1=p["jc_d1"], jc_d2=p["jc_d2"], jc_d3=p["jc_d3"],
-                                  jc_d4=p["jc_d4"], jc_d5=p["jc_d5"], jc_reference_rate=p["jc_reference_rate"],
-                                  fracture_energy=p["fracture_energy"])
-    return JohnsonCookMaterial(p["rho"], p["E"], p["nu"], a=p["jc_a"], b=p["jc_b"], n=p["jc_n"], c=p["jc_c"],
-                               reference_rate=p["jc_reference_rate"], m=p["jc_m"],
-                               room_temperature=p["room_temperature"], melt_temperature=p["melt_temperature"],
-                               specific_heat=p["specific_heat"], taylor_quinney=p["taylor_quinney"],
-                               failure=failure)
+    return johnson_cook.material(p)
 
 
 def projectile_material(p: dict):

@@ -51,9 +51,7 @@ import os
 
 import numpy as np
 
-from .. import fracture as fr
-from ..materials import JohnsonCookMaterial
-from . import cantilever, fracture_plots
+from . import cantilever, fracture_plots, johnson_cook
 from .base import Case, Output, Parameter, Setup
 from .cantilever_model import depth_scale, parameters as cantilever_parameters, resolve_geometry
 from .runner import energy_error, run_case, sph_scheme
@@ -81,24 +79,8 @@ def _parameters() -> tuple:
     table = [dataclasses.replace(q, **changed.get(q.name, {})) for q in base if q.name not in _UNUSED]
     k = [q.name for q in table].index("G")
     material = (
-        Parameter("jc_a", 265e6, "Pa", "Johnson-Cook A (yield stress)", **pos),
-        Parameter("jc_b", 426e6, "Pa", "Johnson-Cook B (hardening)", low=0.0),
-        Parameter("jc_n", 0.34, "", "Johnson-Cook n (hardening exponent)", **pos),
-        Parameter("jc_c", 0.015, "", "Johnson-Cook C (rate sensitivity)", low=0.0),
-        Parameter("jc_reference_rate", 1.0, "1/s", "Johnson-Cook reference strain rate (strength and failure)",
-                  **pos),
-        Parameter("jc_m", 1.0, "", "Johnson-Cook m (thermal softening exponent)", **pos),
-        Parameter("melt_temperature", 775.0, "K", "melting temperature (0: no thermal softening)", low=0.0),
-        Parameter("room_temperature", 293.0, "K", "initial temperature", **pos),
-        Parameter("specific_heat", 875.0, "J/(kg K)", "specific heat (0: no thermal softening)", low=0.0),
-        Parameter("taylor_quinney", 0.9, "", "share of plastic work turned into heat", low=0.0, high=1.0),
-        Parameter("jc_d1", 0.13, "", "Johnson-Cook failure D1"),
-        Parameter("jc_d2", 0.13, "", "Johnson-Cook failure D2"),
-        Parameter("jc_d3", -1.5, "", "Johnson-Cook failure D3 (triaxiality)"),
-        Parameter("jc_d4", 0.011, "", "Johnson-Cook failure D4 (rate)"),
-        Parameter("jc_d5", 0.0, "", "Johnson-Cook failure D5 (temperature)"),
-        Parameter("fracture_energy", 14.1e3, "J/m^2", "G_c of the bonds' cohesive softening (0: break at once)",
-                  low=0.0),
+        *johnson_cook.parameters(a=265e6, b=426e6, n=0.34, c=0.015, reference_rate=1.0, m=1.0, melt=775.0,
+                                 specific_heat=875.0, d=(0.13, 0.13, -1.5, 0.011, 0.0), fracture_energy=14.1e3),
         Parameter("big_fragment", 0.02, "", "a piece counts as severed from this share of the beam's mass",
                   low=0.0, high=1.0, low_open=True),
     )
@@ -119,14 +101,7 @@ def derive(p: dict) -> dict:
 
 def beam_material(p: dict):
     """The beam's 2024-T351: Johnson-Cook strength and Johnson-Cook failure with cohesive softening."""
-    failure = fr.FailureCriterion("johnson_cook", jc_d1=p["jc_d1"], jc_d2=p["jc_d2"], jc_d3=p["jc_d3"],
-                                  jc_d4=p["jc_d4"], jc_d5=p["jc_d5"], jc_reference_rate=p["jc_reference_rate"],
-                                  fracture_energy=p["fracture_energy"])
-    return JohnsonCookMaterial(p["rho"], p["E"], p["nu"], a=p["jc_a"], b=p["jc_b"], n=p["jc_n"], c=p["jc_c"],
-                               reference_rate=p["jc_reference_rate"], m=p["jc_m"],
-                               room_temperature=p["room_temperature"], melt_temperature=p["melt_temperature"],
-                               specific_heat=p["specific_heat"], taylor_quinney=p["taylor_quinney"],
-                               failure=failure)
+    return johnson_cook.material(p)
 
 
 # --- 2. particles -----------------------------------------------------------------------------------
