@@ -185,7 +185,7 @@ def find_limit(pool: Pool, param: str, lo: float, hi: float, outcome: str, fixed
     fixed = dict(fixed or {})
     case = get_case(pool.case_name)
     par = case.parameter(param)
-    if par.type not in (int, float) or par.type is bool:
+    if par.type not in (int, float):
         raise ParameterError(f"--param: {param} is not a numeric parameter of case '{case.name}'")
     lo, hi = float(par.parse(lo)), float(par.parse(hi))
     case.resolve(fixed)

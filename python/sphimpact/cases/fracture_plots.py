@@ -71,8 +71,6 @@ def crack_path_figure(points, out_path: str, reference=None, scale: float = 1e3,
     return out_path
 
 
-
-
 def final_state_figure(results_path: str, out_path: str, groups, title: str = "", scale: float = 1e3,
                        unit: str = "mm") -> str:
     """final_state.png: the last frame of results.h5, its particles drawn in groups, each
