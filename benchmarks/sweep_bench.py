@@ -1,7 +1,7 @@
 """Sweep speed-up: ``python benchmarks/sweep_bench.py`` (``make bench`` runs it after bench.py).
 
-The same grid of runs (by default 4 runs of the spall case at its default spacing, some 10 s
-each) by ``sphimpact sweep`` as a user starts it, timed wall to wall (interpreter start, the
+The same grid of runs (by default 4 runs of the spall case at its default spacing) by
+``sphimpact sweep`` as a user starts it, timed wall to wall (interpreter start, the
 LocalCluster, the runs, its shut-down), three ways in each round, back to back: 2 workers (one
 OpenMP thread each, the default on 2 cores), 1 worker with one thread (the runs one after the
 other), and 1 worker with the default threads (cores / workers: all of them). Per round the
