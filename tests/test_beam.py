@@ -122,7 +122,8 @@ def test_short_run_writes_the_sph_summary_keys_results_and_figures(short_run):
     out, s = short_run
     for key in ("mass_ratio", "energy_ratio", "hinge_arrival_time", "hinge_arrival_time_theory",
                 "final_tip_deflection", "final_tip_deflection_theory", "max_hinge_travel", "energy_error",
-                "final_tip_deflection_ratio", "hinge_detection_time_ratio", "plastic_work", "wall_seconds"):
+                "final_tip_deflection_ratio", "hinge_detection_time_ratio", "plastic_work", "wall_seconds",
+                "arrest_position", "root_hinge_time", "root_hinge_time_theory"):
         assert key in s
     written = json.loads((out / "summary.json").read_text())
     assert written["case"] == "parkes-beam" and written["results"] == pytest.approx(s, nan_ok=True)

@@ -100,7 +100,9 @@ def test_short_run_writes_figures_and_summary_keys(short_run):
     out, s, _ = short_run
     for key in ("mass_ratio", "energy_ratio", "hinge_arrival_time", "hinge_arrival_time_theory",
                 "final_tip_deflection", "final_tip_deflection_theory", "max_hinge_travel", "energy_error",
-                "wall_seconds", "final_tip_deflection_beam", "hinge_arrival_time_beam", "max_hinge_travel_beam"):
+                "wall_seconds", "final_tip_deflection_beam", "hinge_arrival_time_beam", "max_hinge_travel_beam",
+                "arrest_position", "arrest_position_beam", "root_hinge_time", "root_hinge_time_beam",
+                "root_hinge_time_theory"):
         assert key in s
     for name in cantilever_plots.FIGURES:
         assert (out / name).stat().st_size > 1000

@@ -259,3 +259,18 @@ def test_first_crossing_interpolates():
     assert dg.first_crossing(t, -v, -2.0) == pytest.approx(1.5, abs=1e-15)  # from above
     assert np.isnan(dg.first_crossing(t, v, 6.0))
     assert dg.first_crossing(t, [0.0, np.nan, 3.0, 1.0, 5.0], 1.5) == pytest.approx(1.0, abs=1e-15)
+
+
+def test_bending_curvature_of_fibres_strained_linearly_through_the_depth():
+    # Axial fibre strain eps = -kappa (Y - Yc) (sagging kappa > 0), then a rigid rotation: each
+    # section's fit returns kappa, and M = E I kappa of the same stress has the sign of kappa.
+    X, V0 = beam(y0=0.01)
+    kappa, Yc = 0.5, 0.01 + H / 2
+    F = np.zeros((len(X), 2, 2))
+    F[:, 0, 0] = 1.0 - kappa * (X[:, 1] - Yc)
+    F[:, 1, 1] = 1.0
+    F = rotation(0.4) @ F
+    s = dg.BeamSections(X, DX, 0.0, L)
+    np.testing.assert_allclose(s.bending_curvature(X, F, V0), kappa, rtol=1e-12)
+    M = s.resultants(X, V0, -E * kappa * (X[:, 1] - Yc), 0 * V0, 0 * V0, B)["bending_moment"]
+    assert np.all(M > 0)

@@ -80,6 +80,7 @@ void bind_beam(py::module_& m) {
         if (name == "curvature") return copy(b.curvature());
         if (name == "shear_strain") return copy(b.shear_strain());
         if (name == "section_plastic_strain") return copy(b.section_plastic_strain());
+        if (name == "section_plastic_work") return copy(b.section_plastic_work());
         if (name == "fibre_stress") return copy(b.fibre_stress());
         if (name == "fibre_shear_stress") return copy(b.fibre_shear_stress());
         if (name == "fibre_plastic_strain") return copy(b.fibre_plastic_strain());

@@ -18,7 +18,7 @@ from . import _core
 
 NODE_FIELDS = ("x", "z", "theta", "vx", "vz", "omega", "reference_x")
 ELEMENT_FIELDS = ("axial_force", "bending_moment", "shear_force", "axial_strain", "curvature", "shear_strain",
-                  "section_plastic_strain")
+                  "section_plastic_strain", "section_plastic_work")
 FIBRE_FIELDS = ("fibre_stress", "fibre_shear_stress", "fibre_plastic_strain")
 
 

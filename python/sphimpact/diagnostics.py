@@ -124,6 +124,22 @@ class BeamSections:
         total = np.column_stack([self._sum(weighted[:, c]) for c in range(weighted.shape[1])])
         return total.reshape((self.count,) + v.shape[1:]) / self._sum(V).reshape((-1,) + (1,) * (v.ndim - 1))
 
+    def bending_curvature(self, reference_position, F, volume) -> np.ndarray:
+        """Bending curvature kappa (1/m) of each section from the axial strain of its fibres: the
+        volume-weighted least-squares slope of eps = |F e_x| - 1 (the stretch of a reference axial
+        fibre, rigid rotation removed) against the reference coordinate Y through the thickness,
+        kappa = -d eps / dY. The sign of ``resultants``' M: kappa > 0 sagging, so an elastic
+        section has M = E I kappa. ``F`` (n, d, d); ``volume`` (n,) the weights (m^2)."""
+        Y = _field(reference_position, self.n, "reference_position")[:, 1]
+        Fx = np.asarray(F, dtype=float)[:, :, 0]
+        eps = np.linalg.norm(Fx, axis=1) - 1.0
+        Ym = self.average(Y, volume)
+        em = self.average(eps, volume)
+        k = self._section
+        dY = Y[self._index] - Ym[k]
+        V = _field(volume, self.n, "volume")[self._index]
+        return -self._sum(V * dY * (eps[self._index] - em[k])) / self._sum(V * dY * dY)
+
     def profile(self, section_index: int, position, values, volume=None):
         """Through-thickness profile of a field on one section: (eta, values) sorted by eta.
 

@@ -128,14 +128,33 @@ class ParkesCantilever:
         x = np.asarray(xi, dtype=float)
         return _like(xi, self.m * self.G * self.V0 * x ** 2 / (3 * self.M0 * (2 * self.G + self.m * x)))
 
+    def _phase2_motion(self) -> tuple[float, float]:
+        """(omega1, J): the root hinge's initial angular speed (rad/s) and the moment of inertia of
+        beam and striker about the root (kg m^2); after t1 the root turns at omega1 - M0 tau / J."""
+        J = self.G * self.L**2 + self.m * self.L**3 / 3.0
+        omega1 = 2.0 * self.mass_ratio * self.V0 / ((1.0 + 2.0 * self.mass_ratio) * self.L)
+        return omega1, J
+
+    def root_hinge_rotation(self, t_in):
+        """Rotation (rad) of the root hinge at time t (s): 0 until t1, theta_r from T. Vectorised."""
+        omega1, J = self._phase2_motion()
+        tau = np.clip(np.asarray(t_in, dtype=float) - self.hinge_arrival_time, 0.0,
+                      self.response_time - self.hinge_arrival_time)
+        return _like(t_in, omega1 * tau - 0.5 * self.M0 * tau**2 / J)
+
+    def root_hinge_rotation_time(self, theta: float) -> float:
+        """The time (s) at which the root hinge has turned theta (0 <= theta <= theta_r, rad)."""
+        if not 0.0 <= theta <= self.root_rotation * (1 + 1e-12):
+            raise ValueError(f"theta must be in [0, theta_r = {self.root_rotation:g}] rad, got {theta!r}")
+        omega1, J = self._phase2_motion()
+        a = 0.5 * self.M0 / J
+        disc = max(omega1**2 - 4.0 * a * theta, 0.0)
+        return self.hinge_arrival_time + 2.0 * theta / (omega1 + math.sqrt(disc))
+
     def tip_deflection(self, t_in):
         """Tip deflection W (m) at time t (s), constant after T. Vectorised."""
         t = np.asarray(t_in, dtype=float)
-        W1 = self._phase1_deflection(self.L)
-        J = self.G * self.L**2 + self.m * self.L**3 / 3.0  # moment of inertia about the root
-        omega1 = 2.0 * self.mass_ratio * self.V0 / ((1.0 + 2.0 * self.mass_ratio) * self.L)
-        tau = np.clip(t - self.hinge_arrival_time, 0.0, self.response_time - self.hinge_arrival_time)
-        phase2 = W1 + self.L * (omega1 * tau - 0.5 * self.M0 * tau**2 / J)
+        phase2 = self._phase1_deflection(self.L) + self.L * np.asarray(self.root_hinge_rotation(t))
         phase1 = self._phase1_deflection(self.hinge_position(np.maximum(t, 0.0)))
         return _like(t_in, np.where(t <= self.hinge_arrival_time, phase1, phase2))
 

@@ -236,4 +236,15 @@ std::vector<double> FibreBeam::section_plastic_strain() const {
   return out;
 }
 
+std::vector<double> FibreBeam::section_plastic_work() const {
+  const int nf = layout_.size();
+  std::vector<double> out(n_el_, 0.0);
+  for (int e = 0; e < n_el_; ++e) {
+    double w = 0.0;
+    for (int f = 0; f < nf; ++f) w += layout_.area[f] * wp_[static_cast<size_t>(e) * nf + f];
+    out[e] = w * p_.density;
+  }
+  return out;
+}
+
 }  // namespace sphimpact

@@ -103,6 +103,7 @@ class FibreBeam {
   const std::vector<double>& curvature() const { return kap_; }
   const std::vector<double>& shear_strain() const { return gam_; }
   std::vector<double> section_plastic_strain() const;  // mean eps_p over the section's area
+  std::vector<double> section_plastic_work() const;    // J per metre of span dissipated in the section
   // fibres (element-major: [e * n_fibres + f])
   const std::vector<double>& fibre_stress() const { return sig_; }
   const std::vector<double>& fibre_shear_stress() const { return tau_; }

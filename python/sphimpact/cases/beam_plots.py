@@ -5,7 +5,8 @@ import numpy as np
 
 from . import cantilever_plots as cp
 
-FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png", "energies.png")
+FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png", "energies.png",
+           "residual_curvature.png")
 
 
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, centres: np.ndarray) -> list[str]:
@@ -37,4 +38,6 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, centres: np.ndarr
     cp.energies(ax, th, series, (("kinetic_energy", "kinetic"), ("elastic_energy", "elastic"),
                                  ("plastic_work", "plastic work")))
     save(fig, "energies.png")
+
+    save(cp.residual_record_figure(plt, th, p, [("beam model", a["record"], "C3")], t[-1]), "residual_curvature.png")
     return paths

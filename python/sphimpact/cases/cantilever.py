@@ -43,7 +43,7 @@ import numpy as np
 from .. import diagnostics, lattice
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial, J2Material
-from . import cantilever_plots, parkes_beam
+from . import cantilever_plots, hinge_record, parkes_beam
 from .base import Body, Case, Output, Setup
 from .cantilever_model import (analyse, depth_scale, figures, parkes_theory, plastic_shear_zone,
                                resolve_defaults, store_analysis)
@@ -125,7 +125,7 @@ class CantileverProbes:
 
     def __init__(self, sim, p: dict, tip: np.ndarray, beam: slice):
         self.sim, self.p, self.tip, self.beam = sim, p, tip, beam
-        X = sim.get("reference_position")[beam]
+        X = self.X = sim.get("reference_position")[beam]
         self.dim = X.shape[1]
         self.V0 = p["dx"] ** self.dim * np.ones(len(X))  # reference volumes (lattice), m^2 (2D) or m^3
         # Bending in the x-y plane: sections of the x-y projection (3D: with volumes per metre of b).
@@ -153,13 +153,14 @@ class CantileverProbes:
 
     def names(self) -> list[str]:
         return (["tip_deflection", "root_rotation", "bending_moment", "shear_force", "axial_force",
-                 "section_plastic_strain", "centroid_deflection", "shear_strain_mid"]
+                 "section_plastic_strain", "centroid_deflection", "shear_strain_mid", "bending_curvature",
+                 "section_plastic_work"]
                 + [f"shear_strain_{s}" for s in self.station_index])
 
     def units(self) -> dict:
         u = {"tip_deflection": "m", "root_rotation": "rad", "bending_moment": "N m", "shear_force": "N",
              "axial_force": "N", "section_plastic_strain": "", "centroid_deflection": "m",
-             "shear_strain_mid": ""}
+             "shear_strain_mid": "", "bending_curvature": "1/m", "section_plastic_work": "J/m"}
         u.update({f"shear_strain_{s}": "" for s in self.station_index})
         return u
 
@@ -189,6 +190,9 @@ class CantileverProbes:
             "centroid_deflection": -r["centroid"][:, 1],
             # Mid-thickness rows only: zero weight elsewhere (every section has its mid rows).
             "shear_strain_mid": self.sections.average(gamma, self.mid * self.V0),
+            "bending_curvature": self.sections.bending_curvature(self.X, F, self.V0),
+            # J per metre of span: the section's mean plastic work (J/kg) times its mass per length.
+            "section_plastic_work": p["rho"] * p["b"] * p["H"] * self.sections.average(g("plastic_work"), self.V0),
         }
         profiles = self.plane_sections.profiles(list(self.station_index.values()), x[self.plane, :2],
                                                 gamma[self.plane])
@@ -222,10 +226,14 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     final = {"position": sim.get("position"), "plastic_strain": sim.get("plastic_strain")}
     results = figures(p, a, series, scale=depth_scale(p))
     results["plastic_shear_zone_length"] = plastic_shear_zone(series["shear_strain_mid"][-1], p, centres)
+    a["record"] = hinge_record.record(series, p, centres)
+    results.update(hinge_record.figures(a["record"]))
     beam = parkes_beam.reference(p)
-    for key in ("final_tip_deflection", "hinge_arrival_time", "max_hinge_travel", "energy_error"):
+    for key in ("final_tip_deflection", "hinge_arrival_time", "max_hinge_travel", "energy_error", "arrest_position",
+                "root_hinge_time"):
         results[f"{key}_beam"] = beam["figures"][key]
     store_analysis(os.path.join(out.out_dir, "results.h5"), a, centres)
+    hinge_record.store(os.path.join(out.out_dir, "results.h5"), a["record"])
     cantilever_plots.plot_all(out.out_dir, series, a, p, th, setup.info["probes"], final, beam=beam)
     return results
 

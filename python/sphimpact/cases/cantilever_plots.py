@@ -10,7 +10,7 @@ from .. import plotting
 from .cantilever_model import depth_scale
 
 FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png",
-           "shear_strain.png", "energies.png", "plastic_strain_map.png")
+           "shear_strain.png", "energies.png", "plastic_strain_map.png", "residual_curvature.png")
 
 
 def _plt():
@@ -114,6 +114,50 @@ def energies(ax, th, series: dict, terms, scale: float = 1.0) -> None:
     ax.legend(fontsize=8)
 
 
+def residual_record_figure(plt, th, p: dict, records, t_end: float):
+    """The residual record (hinge_record) of each model against Parkes: residual curvature along the
+    span (smoothed over H; the raw profile thin), plastic work per metre of span (Parkes: M0 kappa;
+    his root hinge, theta_r concentrated at the root, off the panels), and the root band's plastic
+    rotation in time with each root_hinge_time. ``records``: (model name, record, colour)."""
+    fig, (ak, aw, ar) = plt.subplots(3, 1, figsize=(8, 9))
+    L = th.L
+    xs = np.linspace(0.0, L, 400)
+    ak.plot(xs / L, th.curvature(xs), "k--", label="Parkes (travelling hinge)")
+    aw.plot(xs / L, th.M0 * th.curvature(xs), "k--", label="Parkes: M0 kappa")
+    top_k = top_w = 0.0
+    inside = lambda rec: (rec["xi"] > p["H"]) & (rec["xi"] < L - p["hinge_root_band"])  # noqa: E731
+    for model, rec, colour in records:
+        xi, keep = rec["xi"] / L, inside(rec)
+        ak.plot(xi, rec["residual_curvature"], color=colour, lw=0.5, alpha=0.5)
+        ak.plot(xi, rec["residual_curvature_smoothed"], color=colour, lw=1.5, label=f"{model} (smoothed over H)")
+        aw.plot(xi, rec["section_plastic_work"], color=colour, lw=1, label=model)
+        top_k = max(top_k, float(np.max(rec["residual_curvature_smoothed"][keep], initial=0.0)))
+        top_w = max(top_w, float(np.max(rec["section_plastic_work"][keep], initial=0.0)))
+        if np.isfinite(rec["arrest_position"]):
+            for ax in (ak, aw):
+                ax.axvline(rec["arrest_position"], color=colour, ls=":", lw=1)
+        ar.plot(np.asarray(rec["time"]) / th.hinge_arrival_time, rec["root_plastic_rotation"], color=colour,
+                label=model)
+        if np.isfinite(rec["root_hinge_time"]):
+            ar.axvline(rec["root_hinge_time"] / th.hinge_arrival_time, color=colour, ls=":", lw=1)
+    ak.set_ylim(0, 1.5 * max(top_k, float(th.curvature(L - p["hinge_root_band"]))))
+    aw.set_ylim(0, 1.5 * max(top_w, float(th.M0 * th.curvature(L - p["hinge_root_band"]))))
+    ak.set_ylabel("residual curvature (1/m)")
+    aw.set_ylabel("plastic work (J/m)")
+    for ax in (ak, aw):
+        ax.set_xlabel("distance from tip / L   (dotted: arrest_position)")
+        ax.set_xlim(0, 1)
+        ax.legend(fontsize=8)
+    ts = np.linspace(0.0, t_end, 400)
+    ar.plot(ts / th.hinge_arrival_time, th.root_hinge_rotation(ts), "k--", label="Parkes")
+    ar.set_xlim(0, min(t_end / th.hinge_arrival_time, 10.0))
+    ar.set_ylim(0, None)
+    ar.set_xlabel("t / t1   (dotted: root_hinge_time)")
+    ar.set_ylabel(f"root plastic rotation (rad), over {p['hinge_root_band'] * 1e3:g} mm")
+    ar.legend(fontsize=8)
+    return fig
+
+
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
              beam: dict | None = None) -> list[str]:
     plt = _plt()
@@ -182,6 +226,9 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
                               ("contact_energy", "contact"), ("artificial_stress_work", "artificial stress work"),
                               ("hourglass_work", "hourglass work")), scale=depth_scale(p))
     save(fig, "energies.png")
+
+    records = [("SPH", a["record"], "C0")] + ([("beam model", beam["analysis"]["record"], "C3")] if beam else [])
+    save(residual_record_figure(plt, th, p, records, t[-1]), "residual_curvature.png")
 
     # Equivalent plastic strain on the deformed beam.
     fig, ax = plt.subplots(figsize=(9, 2.8))

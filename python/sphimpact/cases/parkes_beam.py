@@ -3,7 +3,8 @@
 The keys and defaults of ``parkes`` that the beam uses (material, geometry, striker mass and speed,
 end time, hinge detection, series, frames; ``preset=parkes-steel`` switches every default to those
 of ``parkes-steel``; keys set explicitly still win), plus the beam's own: ``elements`` (default 10
-per depth H: 100 for parkes, 200 for parkes-steel), ``fibres``, ``plastic_shear``, ``kinematics``.
+per depth H: 100 for parkes, 200 for parkes-steel), ``fibres``, ``plastic_shear``, ``kinematics``,
+``shear_factor`` (stiffened shear) and ``rotary_inertia_factor``.
 The SPH keys (dx, kernel, viscosity, hourglass, striker model, dim, ...) are not parameters of this
 case. The striker is a point mass G at the tip node, starting at the common velocity of a perfectly
 plastic impact with the node's own mass (impulse exactly G V0). ``plane=strain`` runs the fibres
@@ -35,7 +36,7 @@ import numpy as np
 from ..beam import Beam
 from ..materials import ElasticMaterial, J2Material
 from ..results import ResultsWriter
-from . import beam_plots
+from . import beam_plots, hinge_record
 from .base import Case, Output, Parameter, Setup
 from .cantilever_model import PRESETS, analyse, analysis_defaults, effective_modulus, figures as model_figures
 from .cantilever_model import parkes_theory, store_analysis
@@ -50,6 +51,10 @@ BEAM_PARAMETERS = (
     Parameter("fibres", 20, "", "fibres (layers) through the depth", low=2),
     Parameter("plastic_shear", True, "", "shear stress in the fibres' yield condition (false: elastic shear)"),
     Parameter("kinematics", "corotational", "", "beam kinematics", choices=("corotational", "linear")),
+    Parameter("shear_factor", 1.0, "", "multiplies the shear stiffness (large: the Euler-Bernoulli limit)",
+              low=0.0, low_open=True),
+    Parameter("rotary_inertia_factor", 1.0, "", "multiplies the lumped rotary inertia rho I l0 / 2",
+              low=0.0, low_open=True),
 )
 
 # The keys of the SPH cantilever's table that the beam model uses (the rest are SPH only).
@@ -58,7 +63,8 @@ SHARED_KEYS = ("rho", "E", "nu", "sigma0", "hardening_modulus", "cowper_symonds_
                "frames")
 
 UNITS = {"time": "s", "tip_deflection": "m", "root_rotation": "rad", "bending_moment": "N m", "shear_force": "N",
-         "axial_force": "N", "section_plastic_strain": "", "centroid_deflection": "m", "kinetic_energy": "J",
+         "axial_force": "N", "section_plastic_strain": "", "bending_curvature": "1/m", "section_plastic_work": "J/m",
+         "centroid_deflection": "m", "kinetic_energy": "J",
          "elastic_energy": "J", "plastic_work": "J", "external_work": "J", "internal_energy_total": "J",
          "total_energy": "J", "position": "m", "velocity": "m/s", "theta": "rad"}
 
@@ -124,7 +130,7 @@ def scheme(p: dict, setup: Setup) -> Beam:
     info = setup.info
     beam = Beam(p["L"], p["b"], p["H"], info["material"], elements=p["elements"], fibres=p["fibres"],
                 shear_modulus=info["shear_modulus"], plastic_shear=p["plastic_shear"], kinematics=p["kinematics"],
-                tip_mass=p["G"])
+                tip_mass=p["G"], shear_factor=p["shear_factor"], rotary_inertia_factor=p["rotary_inertia_factor"])
     vz = np.zeros(beam.n_nodes)
     vz[-1] = info["tip_velocity"]
     beam.set_velocities(vz=vz)
@@ -149,6 +155,7 @@ def sample(beam: Beam, p: dict, root_element: int) -> dict:
         "root_rotation": -math.atan2(z[k + 1] - z[k], x[k + 1] - x[k]),
         "bending_moment": beam.get("bending_moment"), "shear_force": beam.get("shear_force"),
         "axial_force": beam.get("axial_force"), "section_plastic_strain": beam.get("section_plastic_strain"),
+        "bending_curvature": beam.get("curvature"), "section_plastic_work": beam.get("section_plastic_work"),
         "centroid_deflection": -0.5 * (z[1:] + z[:-1]),
         "kinetic_energy": e["kinetic"], "elastic_energy": e["elastic"], "plastic_work": e["plastic_work"],
         "external_work": e["external_work"], "internal_energy_total": e["elastic"] + e["plastic_work"],
@@ -193,9 +200,12 @@ def simulate(p: dict, beam: Beam, setup: Setup, out: Output) -> dict:
 # --- 5. post-process ---------------------------------------------------------------------------------
 
 def figures(p: dict, series: dict, beam: Beam) -> tuple[dict, dict]:
-    """The analysis (cantilever_model.analyse) and the named result figures of a beam run."""
+    """The analysis (cantilever_model.analyse, with the residual record of hinge_record under
+    "record") and the named result figures of a beam run."""
     a = analyse(series, p, beam.element_centres)
+    a["record"] = hinge_record.record(series, p, beam.element_centres)
     out = model_figures(p, a, series)
+    out.update(hinge_record.figures(a["record"]))
     out.update(n_steps=beam.step_count, time_step=beam.stable_dt)
     return a, out
 
@@ -203,10 +213,12 @@ def figures(p: dict, series: dict, beam: Beam) -> tuple[dict, dict]:
 def post_process(p: dict, beam: Beam, setup: Setup, series: dict, out: Output) -> dict:
     a, fig = figures(p, series, beam)
     store_analysis(os.path.join(out.out_dir, "results.h5"), a, beam.element_centres)
+    hinge_record.store(os.path.join(out.out_dir, "results.h5"), a["record"])
     beam_plots.plot_all(out.out_dir, series, a, p, parkes_theory(p), beam.element_centres)
     if not out.quiet:
         print(f"parkes-beam: W_f / Parkes {fig['final_tip_deflection_ratio']:.3f}, t1 / Parkes "
               f"{fig['hinge_arrival_time_ratio']:.3f}, max hinge travel {fig['max_hinge_travel']:.3f} L, "
+              f"arrest (residual curvature) {hinge_record.describe(fig['arrest_position'])}, "
               f"energy error {fig['energy_error']:.1e}, {beam.step_count} steps, "
               f"{out.stats.get('wall_seconds', math.nan):.1f} s")
     return fig
