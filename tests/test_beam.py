@@ -144,3 +144,16 @@ def test_short_run_physics(short_run):
     assert s["final_tip_deflection"] == pytest.approx(s["final_tip_deflection_theory"], rel=0.1)
     assert 0.9 * s["input_energy"] < s["plastic_work"] < s["input_energy"]
     assert math.isfinite(s["hinge_arrival_time"]) and 0.3 < s["max_hinge_travel"] < 1.0
+
+
+def test_striker_rotary_inertia_enters_the_tip_node():
+    # A tip spun at omega carries 1/2 (J_tip + the node's own) omega^2; a bad value names itself.
+    beam = Beam(0.1, 0.01, 0.01, aluminium(), elements=10, fibres=4, tip_mass=0.05)
+    spun = Beam(0.1, 0.01, 0.01, aluminium(), elements=10, fibres=4, tip_mass=0.05, tip_rotary_inertia=2e-6)
+    omega = np.zeros(11)
+    omega[-1] = 3.0
+    for b in (beam, spun):
+        b.set_velocities(omega=omega)
+    assert spun.energies()["kinetic"] - beam.energies()["kinetic"] == pytest.approx(0.5 * 2e-6 * 9.0, rel=1e-12)
+    with pytest.raises(ValueError, match="tip_rotary_inertia"):
+        Beam(0.1, 0.01, 0.01, aluminium(), elements=10, fibres=4, tip_rotary_inertia=-1.0)

@@ -29,7 +29,7 @@ void bind_beam(py::module_& m) {
       .def(py::init([](double length, double width, double depth, double density, double youngs_modulus,
                        double shear_modulus, const StrengthParameters& strength, int elements, int fibres,
                        double shear_factor, bool plastic_shear, const std::string& kinematics, double tip_mass,
-                       double rotary_inertia_factor, double safety, double damping) {
+                       double rotary_inertia_factor, double safety, double damping, double tip_rotary_inertia) {
              BeamParameters p;
              p.length = length; p.width = width; p.depth = depth; p.density = density;
              p.youngs_modulus = youngs_modulus; p.shear_modulus = shear_modulus; p.strength = strength;
@@ -38,14 +38,14 @@ void bind_beam(py::module_& m) {
              else if (kinematics == "linear") p.kinematics = Kinematics::Linear;
              else throw std::invalid_argument("kinematics must be 'corotational' or 'linear', got '" + kinematics + "'");
              p.tip_mass = tip_mass; p.rotary_inertia_factor = rotary_inertia_factor; p.safety = safety;
-             p.damping = damping;
+             p.damping = damping; p.tip_rotary_inertia = tip_rotary_inertia;
              return FibreBeam(p);
            }),
            py::arg("length"), py::arg("width"), py::arg("depth"), py::arg("density"), py::arg("youngs_modulus"),
            py::arg("shear_modulus"), py::arg("strength"), py::arg("elements"), py::arg("fibres"),
            py::arg("shear_factor") = 1.0, py::arg("plastic_shear") = false, py::arg("kinematics") = "corotational",
            py::arg("tip_mass") = 0.0, py::arg("rotary_inertia_factor") = 1.0, py::arg("safety") = 0.8,
-           py::arg("damping") = 0.0)
+           py::arg("damping") = 0.0, py::arg("tip_rotary_inertia") = 0.0)
       .def_property_readonly("n_nodes", &FibreBeam::n_nodes)
       .def_property_readonly("n_elements", &FibreBeam::n_elements)
       .def_property_readonly("n_fibres", &FibreBeam::n_fibres)

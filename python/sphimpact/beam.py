@@ -30,8 +30,9 @@ class Beam:
     of its fibres (its equation of state is not used). shear_modulus: Pa (None: E / (2 (1 + nu))).
     elements >= 1, fibres >= 2 (even: the fully plastic moment sigma0 b H^2 / 4 is then exact).
     shear_factor multiplies the shear stiffness (large values: the Euler-Bernoulli limit).
-    kinematics: ``"corotational"`` or ``"linear"``. tip_mass: kg. rotary_inertia_factor scales the
-    lumped rotary inertia. safety: time step over the stable bound, in (0, 1]. damping: mass-
+    kinematics: ``"corotational"`` or ``"linear"``. tip_mass: kg; tip_rotary_inertia: kg m^2, the
+    striker's own rotary inertia at the tip node (0: a point mass). rotary_inertia_factor scales the
+    beam's lumped rotary inertia. safety: time step over the stable bound, in (0, 1]. damping: mass-
     proportional damping, 1/s (dynamic relaxation; 0 for dynamics).
     """
 
@@ -39,7 +40,7 @@ class Beam:
                  shear_modulus: float | None = None, youngs_modulus: float | None = None,
                  shear_factor: float = 1.0, plastic_shear: bool = False, kinematics: str = "corotational",
                  tip_mass: float = 0.0, rotary_inertia_factor: float = 1.0, safety: float = 0.8,
-                 damping: float = 0.0):
+                 damping: float = 0.0, tip_rotary_inertia: float = 0.0):
         for name, v in (("elements", elements), ("fibres", fibres)):
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)):
                 raise ValueError(f"{name} must be an integer, got {v!r}")
@@ -49,7 +50,8 @@ class Beam:
                                   material.strength, int(elements), int(fibres), shear_factor=float(shear_factor),
                                   plastic_shear=bool(plastic_shear), kinematics=kinematics,
                                   tip_mass=float(tip_mass), rotary_inertia_factor=float(rotary_inertia_factor),
-                                  safety=float(safety), damping=float(damping))
+                                  safety=float(safety), damping=float(damping),
+                                  tip_rotary_inertia=float(tip_rotary_inertia))
         self.length, self.width, self.depth = float(length), float(width), float(depth)
 
     n_nodes = property(lambda self: self._b.n_nodes)

@@ -19,6 +19,7 @@ void BeamParameters::validate() const {
   if (elements < 1) bad("elements must be an integer >= 1, got " + std::to_string(elements));
   if (fibres < 2) bad("fibres must be an integer >= 2, got " + std::to_string(fibres));
   require_nonnegative(tip_mass, "tip_mass", "kg");
+  require_nonnegative(tip_rotary_inertia, "tip_rotary_inertia", "kg m^2");
   if (!(safety > 0.0 && safety <= 1.0)) bad("safety must lie in (0, 1], got " + std::to_string(safety));
   require_nonnegative(damping, "damping", "1/s");
   strength.validate();
@@ -47,6 +48,7 @@ FibreBeam::FibreBeam(const BeamParameters& p) : p_(p) {
     }
   }
   mass_[n_el_] += p_.tip_mass;
+  rot_inertia_[n_el_] += p_.tip_rotary_inertia;
   dt_ = stable_time_step();
 }
 

@@ -51,6 +51,7 @@ struct BeamParameters {
   bool plastic_shear = false;   // shear stress in the fibres' yield condition (else elastic shear)
   Kinematics kinematics = Kinematics::Corotational;
   double tip_mass = 0.0;               // kg, a point mass at the tip node
+  double tip_rotary_inertia = 0.0;     // kg m^2, the striker's rotary inertia at the tip node
   double rotary_inertia_factor = 1.0;  // multiplies rho I l0 / 2
   double safety = 0.8;                 // time step / stable limit
   double damping = 0.0;                // 1/s, mass-proportional damping (dynamic relaxation)

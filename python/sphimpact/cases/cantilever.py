@@ -79,6 +79,9 @@ def particles(p: dict, material=None) -> Setup:
                          cowper_symonds_q=p["cowper_symonds_q"])
     kinds = np.where(pos[:, 0] > 0, 0, 1)
     tip = np.nonzero(pos[:, 0] > L - p["striker_length"])[0]
+    if p["striker"] == "lumped":
+        # The striker's mass sits on the band |y| < striker_depth / 2 (whole rows of the lattice).
+        tip = tip[np.abs(pos[tip, 1]) < 0.5 * p.get("striker_depth", H)]
     G2d = p["G"] / scale                           # striker mass (2D: per metre of depth)
     vel = np.zeros_like(pos)
     if p["striker"] == "lumped":
@@ -100,8 +103,24 @@ def particles(p: dict, material=None) -> Setup:
         v_s = np.zeros_like(block)
         v_s[:, 1] = -p["V0"]
         setup.bodies.append(Body("striker", block, striker, v_s))
-    setup.info.update(tip=tip, n_clamp=n_clamp, beam=slice(0, n_beam))
+    setup.info.update(tip=tip, n_clamp=n_clamp, beam=slice(0, n_beam),
+                      striker_rotary_inertia=striker_rotary_inertia(setup, p))
     return setup
+
+
+def striker_rotary_inertia(setup: Setup, p: dict) -> float:
+    """The striker's rotary inertia about its centroid in the plane of bending (kg m^2, the whole
+    striker's): of the added masses (lumped) or of the body's particles (body). Parkes' point mass
+    has none; the beam reference of an SPH run carries this one at its tip node (like for like)."""
+    if p["striker"] == "lumped":
+        m = setup.fields["added_mass"]
+        x = setup.bodies[0].positions
+    else:
+        x = setup.bodies[1].positions
+        m = np.full(len(x), setup.bodies[1].material.density * p["dx"] ** x.shape[1])
+    m = m * depth_scale(p)
+    c = (m[:, None] * x[:, :2]).sum(0) / m.sum()
+    return float(np.sum(m * np.sum((x[:, :2] - c) ** 2, axis=1)))
 
 
 # --- 3. scheme: runner.sph_scheme ------------------------------------------------------------------
@@ -228,7 +247,7 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     results["plastic_shear_zone_length"] = plastic_shear_zone(series["shear_strain_mid"][-1], p, centres)
     a["record"] = hinge_record.record(series, p, centres)
     results.update(hinge_record.figures(a["record"]))
-    beam = parkes_beam.reference(p)
+    beam = parkes_beam.reference(p, striker_rotary_inertia=setup.info["striker_rotary_inertia"])
     for key in ("final_tip_deflection", "hinge_arrival_time", "max_hinge_travel", "energy_error", "arrest_position",
                 "root_hinge_time"):
         results[f"{key}_beam"] = beam["figures"][key]

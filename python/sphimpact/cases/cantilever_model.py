@@ -53,6 +53,8 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
         Parameter("striker_length", 0.0, "m",
                   "length at the tip the striker covers (0: H/5 lumped, H body)", low=0.0),
         Parameter("striker_height", 0.0, "m", "height of the striker body (0: H/2)", low=0.0),
+        Parameter("striker_depth", 0.0, "m", "lumped striker: the band about the axis whose particles carry G "
+                  "(0: the whole depth H; 2 dx: the two middle rows, nearly a point mass)", low=0.0),
         Parameter("striker_E", 210e9, "Pa", "Young's modulus of the striker body", low=0.0, low_open=True),
         Parameter("plane", "stress", "", "2D idealisation", choices=("stress", "strain")),
         Parameter("dim", 2, "", "spatial dimension: 2 (plane, see plane) or 3 (the beam as a block)",
@@ -131,7 +133,7 @@ def resolve_defaults(p: dict) -> dict:
 
 def resolve_geometry(p: dict) -> dict:
     """The striker's derived size (0: its default) and the geometry's checks: lengths whole
-    multiples of dx, the striker's too and at most L/2 long."""
+    multiples of dx, the striker's too and at most L/2 long, its depth at most H."""
     p = dict(p)
     dx = p["dx"]
     require_whole_multiples(p, ("L", "H", "b") if p.get("dim", 2) == 3 else ("L", "H"), dx)
@@ -143,6 +145,12 @@ def resolve_geometry(p: dict) -> dict:
     if abs(n_h - round(n_h)) > 1e-6 * n_h or round(n_h) < 1:
         raise ParameterError(f"striker_height: must be a whole number (>= 1) of dx = {dx:g} m, "
                              f"got {p['striker_height']:g} m")
+    if p.get("striker_depth") == 0.0:
+        p["striker_depth"] = p["H"]
+    n_d = p.get("striker_depth", p["H"]) / dx
+    if abs(n_d - round(n_d)) > 1e-6 * n_d or round(n_d) < 1 or n_d * dx > p["H"] * (1 + 1e-9):
+        raise ParameterError(f"striker_depth: must be a whole number (>= 1) of dx = {dx:g} m and <= H, "
+                             f"got {p['striker_depth']:g} m")
     n_tip = p["striker_length"] / dx
     if abs(n_tip - round(n_tip)) > 1e-6 * n_tip or round(n_tip) < 1 or p["striker_length"] > 0.5 * p["L"]:
         raise ParameterError(f"striker_length: must be a whole number (>= 1) of dx = {dx:g} m and <= L/2, "

@@ -4,7 +4,7 @@ The keys and defaults of ``parkes`` that the beam uses (material, geometry, stri
 end time, hinge detection, series, frames; ``preset=parkes-steel`` switches every default to those
 of ``parkes-steel``; keys set explicitly still win), plus the beam's own: ``elements`` (default 10
 per depth H: 100 for parkes, 200 for parkes-steel), ``fibres``, ``plastic_shear``, ``kinematics``,
-``shear_factor`` (stiffened shear) and ``rotary_inertia_factor``.
+``shear_factor`` (stiffened shear), ``rotary_inertia_factor`` and ``striker_rotary_inertia``.
 The SPH keys (dx, kernel, viscosity, hourglass, striker model, dim, ...) are not parameters of this
 case. The striker is a point mass G at the tip node, starting at the common velocity of a perfectly
 plastic impact with the node's own mass (impulse exactly G V0). ``plane=strain`` runs the fibres
@@ -55,6 +55,8 @@ BEAM_PARAMETERS = (
               low=0.0, low_open=True),
     Parameter("rotary_inertia_factor", 1.0, "", "multiplies the lumped rotary inertia rho I l0 / 2",
               low=0.0, low_open=True),
+    Parameter("striker_rotary_inertia", 0.0, "kg m^2", "the striker's rotary inertia at the tip node (0: a point "
+              "mass, as in Parkes' theory)", low=0.0),
 )
 
 # The keys of the SPH cantilever's table that the beam model uses (the rest are SPH only).
@@ -130,7 +132,8 @@ def scheme(p: dict, setup: Setup) -> Beam:
     info = setup.info
     beam = Beam(p["L"], p["b"], p["H"], info["material"], elements=p["elements"], fibres=p["fibres"],
                 shear_modulus=info["shear_modulus"], plastic_shear=p["plastic_shear"], kinematics=p["kinematics"],
-                tip_mass=p["G"], shear_factor=p["shear_factor"], rotary_inertia_factor=p["rotary_inertia_factor"])
+                tip_mass=p["G"], shear_factor=p["shear_factor"], rotary_inertia_factor=p["rotary_inertia_factor"],
+                tip_rotary_inertia=p["striker_rotary_inertia"])
     vz = np.zeros(beam.n_nodes)
     vz[-1] = info["tip_velocity"]
     beam.set_velocities(vz=vz)
@@ -224,11 +227,13 @@ def post_process(p: dict, beam: Beam, setup: Setup, series: dict, out: Output) -
     return fig
 
 
-def reference(p: dict) -> dict:
-    """The beam model of an SPH cantilever run (same parameters; the beam's own at their defaults):
-    its analysis and figures, for the three-way comparison. Cheap (seconds)."""
+def reference(p: dict, striker_rotary_inertia: float = 0.0) -> dict:
+    """The beam model of an SPH cantilever run (same parameters; the beam's own at their defaults,
+    the striker's rotary inertia the SPH striker's, kg m^2): its analysis and figures, for the
+    three-way comparison. Cheap (seconds)."""
     q = {par.name: par.default for par in BEAM_PARAMETERS}
     q.update(p)
+    q["striker_rotary_inertia"] = striker_rotary_inertia
     q["elements"] = default_elements(q)
     q = resolve(q)
     beam = build(q)

@@ -63,8 +63,8 @@ T_END_TRANSITS = 1.5
 
 # The cantilever table's entries this case does not use: its strength is Johnson-Cook's, the
 # striker always a body, and the hinge analysis of parkes is not run.
-_UNUSED = ("sigma0", "hardening_modulus", "cowper_symonds_d", "cowper_symonds_q", "striker", "elastic",
-           "hinge_rate_threshold", "hinge_root_band")
+_UNUSED = ("sigma0", "hardening_modulus", "cowper_symonds_d", "cowper_symonds_q", "striker", "striker_depth",
+           "elastic", "hinge_rate_threshold", "hinge_root_band")
 
 
 def _parameters() -> tuple:
