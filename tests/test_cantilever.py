@@ -44,20 +44,27 @@ def test_set_up_carries_the_striker_momentum_and_clamps_a_support_depth():
     assert fixed[:, 0].max() < 0 and -fixed[:, 0].min() >= support
 
 
-@pytest.mark.parametrize("depth_rows", [0, 2])
-def test_lumped_striker_band_and_its_rotary_inertia(depth_rows):
-    # striker_depth puts G on the middle rows only: the same mass and impulse, the rotary inertia of
-    # the lattice points that carry it (rows at +-(k + 1/2) dx, columns at +-dx/2 over H/5 = 2 dx).
-    p = resolved("parkes-steel", striker_depth=depth_rows * 0.001)
+@pytest.mark.parametrize("spread, rows", [("section", 10), ("axis", 2)])
+def test_lumped_striker_spread_and_its_rotary_inertia(spread, rows):
+    # striker_spread=axis puts G on the rows within striker_length / 2 (2 dx) of the axis: the same
+    # mass and impulse, the rotary inertia of the lattice points that carry it (rows at
+    # +-(k + 1/2) dx, columns at +-dx/2 over H/5 = 2 dx).
+    p = resolved("parkes-steel", striker_spread=spread)
     sim, info = cantilever.build(p)
     G, b, dx = p["G"], p["b"], p["dx"]
     carriers = sim.get("added_mass") > 0
     assert sim.get("added_mass").sum() == pytest.approx(G / b, rel=1e-12)
     assert sim.linear_momentum()[1] == pytest.approx(-G * p["V0"] / b, rel=1e-12)
-    rows = 10 if depth_rows == 0 else depth_rows
     assert carriers.sum() == 2 * rows
     y2 = np.mean(((np.arange(rows) + 0.5 - rows / 2) * dx) ** 2)
     assert info["striker_rotary_inertia"] == pytest.approx(G * (y2 + (dx / 2) ** 2), rel=1e-9)
+
+
+def test_axis_striker_keeps_a_row_on_an_odd_lattice():
+    p = resolved("parkes-steel", dx=0.002)       # H/dx = 5: rows at 0, +-dx, +-2 dx; striker_length dx
+    sim, _ = cantilever.build(p)
+    carriers = sim.get("reference_position")[sim.get("added_mass") > 0]
+    assert len(carriers) == 1 and carriers[0, 1] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_3d_set_up_carries_the_whole_striker_momentum():
@@ -97,8 +104,7 @@ def test_3d_short_run_follows_theory_early_and_keeps_the_balance(tmp_path):
     ("sigma0", "-1", "sigma0"),
     ("H", "0.0105", "H"),
     ("hinge_root_band", "0.095", "hinge_root_band"),
-    ("striker_depth", "0.0035", "striker_depth"),
-    ("striker_depth", "0.02", "striker_depth"),
+    ("striker_spread", "point", "striker_spread"),
 ])
 def test_bad_parameters_name_themselves(key, value, needle, tmp_path):
     with pytest.raises(ParameterError, match=needle):

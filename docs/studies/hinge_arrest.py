@@ -45,7 +45,7 @@ def sph_points(dirs) -> list[dict]:
         J = cantilever.striker_rotary_inertia(cantilever.particles(p), p)
         out.append({"J": J, "arrest": s["arrest_position"], "root": s["root_hinge_time"] / s["hinge_arrival_time_theory"],
                     "label": f"H/dx {p['H'] / p['dx']:.0f}, {p['striker']}"
-                             + (f" depth {p.get('striker_depth', p['H']) * 1e3:g} mm" if p["striker"] == "lumped" else "")
+                             + (f" ({p.get('striker_spread', 'section')})" if p["striker"] == "lumped" else "")
                              + (f", av_alpha {p['av_alpha']:g}" if p["av_alpha"] != 1.0 else "")})
         print(f"SPH   J {J:9.3g} kg m^2: arrest {s['arrest_position']}, root hinge {out[-1]['root']:.3f} t1 "
               f"({out[-1]['label']})")

@@ -6,7 +6,9 @@ Set-up (SI units; 2D, the out-of-plane width b multiplies every per-metre quanti
 - clamp: the beam's own particles over a depth of at least the kernel support behind x = 0 are fixed;
 - striker, two models (``striker``), both moving in -y at V0 with mass G:
   ``lumped`` (default): G is carried as added mass by the beam particles of the last
-  ``striker_length`` (default H/5). It hits and sticks: at t = 0 those particles move together at
+  ``striker_length`` (default H/5), over the whole depth (``striker_spread=section``, the default of
+  ``parkes``) or on the rows within striker_length / 2 of the axis (``axis``, of ``parkes-steel``:
+  nearly a point mass, whose rotary inertia is small). It hits and sticks: at t = 0 those particles move together at
   the common velocity of a perfectly plastic impact, G V0 / (G + their own mass), so the impulse is
   exactly G V0 as in theory. Default because it is the cleanest comparison with Parkes' theory (a
   point mass stuck to the tip).
@@ -79,9 +81,9 @@ def particles(p: dict, material=None) -> Setup:
                          cowper_symonds_q=p["cowper_symonds_q"])
     kinds = np.where(pos[:, 0] > 0, 0, 1)
     tip = np.nonzero(pos[:, 0] > L - p["striker_length"])[0]
-    if p["striker"] == "lumped":
-        # The striker's mass sits on the band |y| < striker_depth / 2 (whole rows of the lattice).
-        tip = tip[np.abs(pos[tip, 1]) < 0.5 * p.get("striker_depth", H)]
+    if p["striker"] == "lumped" and p.get("striker_spread", "section") == "axis":
+        # The rows within striker_length / 2 of the axis (at least the middle one or two).
+        tip = tip[np.abs(pos[tip, 1]) < max(0.5 * p["striker_length"], dx)]
     G2d = p["G"] / scale                           # striker mass (2D: per metre of depth)
     vel = np.zeros_like(pos)
     if p["striker"] == "lumped":

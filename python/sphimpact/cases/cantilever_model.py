@@ -30,7 +30,7 @@ REST_FACTOR, ELASTIC_PERIODS = 1.7, 1.25
 ROOT_BAND_DEPTHS = 1.0   # default hinge_root_band, in depths H (see analyse)
 
 
-def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
+def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, striker_spread="section", **numerics) -> tuple:
     """The parameter table of a cantilever case with the given defaults (``numerics``: changed
     defaults of the numerical parameters)."""
     pos = dict(low=0.0, low_open=True)
@@ -53,8 +53,9 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
         Parameter("striker_length", 0.0, "m",
                   "length at the tip the striker covers (0: H/5 lumped, H body)", low=0.0),
         Parameter("striker_height", 0.0, "m", "height of the striker body (0: H/2)", low=0.0),
-        Parameter("striker_depth", 0.0, "m", "lumped striker: the band about the axis whose particles carry G "
-                  "(0: the whole depth H; 2 dx: the two middle rows, nearly a point mass)", low=0.0),
+        Parameter("striker_spread", striker_spread, "", "lumped striker: G on the whole depth H of the tip's "
+                  "striker_length (section: rotary inertia about G H^2 / 12) or on a striker_length square about "
+                  "the axis (axis: nearly Parkes' point mass)", choices=("section", "axis")),
         Parameter("striker_E", 210e9, "Pa", "Young's modulus of the striker body", low=0.0, low_open=True),
         Parameter("plane", "stress", "", "2D idealisation", choices=("stress", "strain")),
         Parameter("dim", 2, "", "spatial dimension: 2 (plane, see plane) or 3 (the beam as a block)",
@@ -74,13 +75,15 @@ def parameters(rho, E, nu, sigma0, L, H, b, G, V0, dx, **numerics) -> tuple:
 # The defaults of the two SPH cases (parkes.py), which parkes-beam takes as its presets. Both are
 # total-Lagrangian with a light hourglass penalty: the updated-Lagrangian root hinge is not converged
 # (it collapses into the column next to the clamp); hourglass_alpha 0.1 rather than 1 because the
-# penalty scales with E and stiffens plastic flow. Measurements: docs/validation.md, section Parkes
-# cantilever.
+# penalty scales with E and stiffens plastic flow. Steel's striker sits about the axis, nearly the
+# point mass of the beam analyses it is compared with: in that regime where the interior kink forms
+# depends on the striker's rotary inertia. Measurements: docs/validation.md, sections Parkes
+# cantilever and Elastic-plastic regime.
 PRESETS = {
     "parkes": parameters(rho=2700.0, E=70e9, nu=0.33, sigma0=35e6, L=0.1, H=0.01, b=0.01, G=0.05, V0=6.0,
                          dx=0.001, formulation="total", hourglass_alpha=0.1),
     "parkes-steel": parameters(rho=7850.0, E=210e9, nu=0.3, sigma0=250e6, L=0.2, H=0.01, b=0.01, G=1.0, V0=5.0,
-                               dx=0.001, formulation="total", hourglass_alpha=0.1),
+                               dx=0.001, striker_spread="axis", formulation="total", hourglass_alpha=0.1),
 }
 
 
@@ -133,7 +136,7 @@ def resolve_defaults(p: dict) -> dict:
 
 def resolve_geometry(p: dict) -> dict:
     """The striker's derived size (0: its default) and the geometry's checks: lengths whole
-    multiples of dx, the striker's too and at most L/2 long, its depth at most H."""
+    multiples of dx, the striker's too and at most L/2 long."""
     p = dict(p)
     dx = p["dx"]
     require_whole_multiples(p, ("L", "H", "b") if p.get("dim", 2) == 3 else ("L", "H"), dx)
@@ -145,12 +148,6 @@ def resolve_geometry(p: dict) -> dict:
     if abs(n_h - round(n_h)) > 1e-6 * n_h or round(n_h) < 1:
         raise ParameterError(f"striker_height: must be a whole number (>= 1) of dx = {dx:g} m, "
                              f"got {p['striker_height']:g} m")
-    if p.get("striker_depth") == 0.0:
-        p["striker_depth"] = p["H"]
-    n_d = p.get("striker_depth", p["H"]) / dx
-    if abs(n_d - round(n_d)) > 1e-6 * n_d or round(n_d) < 1 or n_d * dx > p["H"] * (1 + 1e-9):
-        raise ParameterError(f"striker_depth: must be a whole number (>= 1) of dx = {dx:g} m and <= H, "
-                             f"got {p['striker_depth']:g} m")
     n_tip = p["striker_length"] / dx
     if abs(n_tip - round(n_tip)) > 1e-6 * n_tip or round(n_tip) < 1 or p["striker_length"] > 0.5 * p["L"]:
         raise ParameterError(f"striker_length: must be a whole number (>= 1) of dx = {dx:g} m and <= L/2, "

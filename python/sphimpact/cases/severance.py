@@ -63,7 +63,7 @@ T_END_TRANSITS = 1.5
 
 # The cantilever table's entries this case does not use: its strength is Johnson-Cook's, the
 # striker always a body, and the hinge analysis of parkes is not run.
-_UNUSED = ("sigma0", "hardening_modulus", "cowper_symonds_d", "cowper_symonds_q", "striker", "striker_depth",
+_UNUSED = ("sigma0", "hardening_modulus", "cowper_symonds_d", "cowper_symonds_q", "striker", "striker_spread",
            "elastic", "hinge_rate_threshold", "hinge_root_band")
 
 
