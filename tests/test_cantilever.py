@@ -23,6 +23,8 @@ def test_default_regimes_match_the_issue():
     # Both are total-Lagrangian (the updated-Lagrangian root hinge zig-zags and localises; parkes.py).
     assert (s["formulation"], s["hourglass_alpha"]) == ("total", 0.1)
     assert (p["formulation"], p["hourglass_alpha"]) == ("total", 0.1)
+    # Steel's striker about the axis (the beam analyses' point mass); aluminium's over the depth.
+    assert (s["striker_spread"], p["striker_spread"]) == ("axis", "section")
 
 
 def test_plane_strain_uses_the_von_mises_plastic_moment():

@@ -21,16 +21,18 @@ def test_parkes_own_profile_has_no_interior_maximum():
     th = parkes_theory(p)
     xi = np.linspace(0.0005, p["L"] - 0.0005, 200)
     k = hinge_record.smooth(th.curvature(xi), xi[1] - xi[0], p["H"])
-    assert hinge_record.arrest(hinge_record.interior_maxima(xi, k, p["H"], p["L"] - p["H"])) is None
+    assert hinge_record.arrest(hinge_record.interior_maxima(xi, k, p["H"], p["L"] - p["H"]), 0.1) is None
 
 
-@pytest.mark.parametrize("height, found", [(0.5, True), (0.05, False)])
-def test_a_kink_is_found_where_it_is_and_a_ripple_is_not(height, found):
+@pytest.mark.parametrize("height, scale, found", [(0.5, 1.0, True), (0.05, 1.0, False), (0.5, 1e-3, False)])
+def test_a_kink_is_found_where_it_is_and_a_ripple_or_noise_is_not(height, scale, found):
+    # kappa_y = 1: a ripple of 5 % stands too little above its surroundings; a kink 1e-3 kappa_y
+    # high is below the noise floor of an elastic run.
     L, H = 0.2, 0.01
     xi = np.linspace(0.0005, L - 0.0005, 200)
     base = 1.0 - xi / L                         # falling from the tip, like Parkes'
     kink = height * np.exp(-0.5 * ((xi - 0.45 * L) / H) ** 2)
-    m = hinge_record.arrest(hinge_record.interior_maxima(xi, base + kink, H, L - H))
+    m = hinge_record.arrest(hinge_record.interior_maxima(xi, scale * (base + kink), H, L - H), 1.0)
     if found:
         assert m["xi"] / L == pytest.approx(0.45, abs=0.02)
     else:

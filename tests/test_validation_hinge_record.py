@@ -31,27 +31,34 @@ def beam(tmp_path_factory, **over):
     return run(tmp_path_factory, "parkes-beam", preset="parkes-steel", t_end=0.001, series=100, frames=1, **over)
 
 
+@pytest.mark.parametrize("spread", ["axis", "section"])
 @pytest.mark.parametrize("dx", [0.001, 0.0005])
-def test_steel_root_hinge_forms_when_the_beam_models_does(tmp_path_factory, dx):
-    # Measured: SPH 1.977 / 1.894 t1 at H/dx = 10 / 20 (1.876 at 40), the beam model 1.89 t1.
-    s = run(tmp_path_factory, dx=dx)
+def test_steel_root_hinge_forms_when_the_beam_models_does(tmp_path_factory, dx, spread):
+    # Measured (axis / section striker): SPH 1.947 / 1.977 t1 at H/dx = 10, 1.893 / 1.894 at 20,
+    # the beam model 1.92 / 1.89 t1.
+    s = run(tmp_path_factory, dx=dx, striker_spread=spread)
     assert s["root_hinge_time"] == pytest.approx(s["root_hinge_time_beam"], rel=0.15)
     assert s["root_hinge_time"] > 1.5 * s["hinge_arrival_time_theory"]   # elastic waves delay it
 
 
-def test_steel_root_hinge_time_converges(tmp_path_factory):
-    coarse, fine = run(tmp_path_factory, dx=0.001), run(tmp_path_factory, dx=0.0005)
+@pytest.mark.parametrize("spread", ["axis", "section"])
+def test_steel_root_hinge_time_converges(tmp_path_factory, spread):
+    coarse, fine = (run(tmp_path_factory, dx=dx, striker_spread=spread) for dx in (0.001, 0.0005))
     assert fine["root_hinge_time"] == pytest.approx(coarse["root_hinge_time"], rel=0.05)
 
 
-def test_steel_arrest_is_converged_and_where_the_beam_with_the_same_striker_puts_it(tmp_path_factory):
+@pytest.mark.parametrize("spread, near", [("axis", 0.5), ("section", 0.34)])
+def test_steel_arrest_is_converged_and_where_the_beam_with_the_same_striker_puts_it(tmp_path_factory, spread,
+                                                                                    near):
     # The beam reference of an SPH run carries the SPH striker's rotary inertia (like for like).
-    # Measured: SPH 0.343 / 0.339 L (0.342 at H/dx = 40), the beam 0.338 L.
-    coarse, fine = run(tmp_path_factory, dx=0.001), run(tmp_path_factory, dx=0.0005)
+    # Measured: axis (the default, nearly a point mass) SPH 0.498 / 0.501 L at H/dx = 10 / 20, the
+    # beam 0.473 / 0.507 L; section (G over the tip's depth) SPH 0.343 / 0.339 L, the beam 0.338 L.
+    coarse, fine = (run(tmp_path_factory, dx=dx, striker_spread=spread) for dx in (0.001, 0.0005))
     assert coarse["arrest_position"] is not None and fine["arrest_position"] is not None
     assert abs(fine["arrest_position"] - coarse["arrest_position"]) < 0.05
     for s in (coarse, fine):
         assert abs(s["arrest_position"] - s["arrest_position_beam"]) < 0.1
+        assert abs(s["arrest_position"] - near) < 0.05
 
 
 def test_beam_arrest_is_robust_to_the_beams_own_assumptions(tmp_path_factory):

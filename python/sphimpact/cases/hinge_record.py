@@ -9,7 +9,8 @@ how often the time series is sampled); shared by the SPH cases and the fibre bea
 - Interior local maxima of kappa_r smoothed over one depth H, between H from the tip (the shear zone
   under the striker) and ``hinge_root_band`` from the root, each with its prominence;
   ``arrest_position`` is xi / L of the largest one whose prominence is at least ``PROMINENCE`` of
-  its height (NaN, null in summary.json, when there is none). A rigid-plastic travelling hinge
+  its height and whose height is at least ``MIN_KINK`` of the yield curvature kappa_y = M_y / (E I)
+  (M_y = 2/3 M0 of the rectangle; null in summary.json when there is none). A rigid-plastic travelling hinge
   leaves kappa_r falling monotonically from the tip (Parkes), so no interior maximum; a hinge
   arrested by elastic waves leaves a kink.
 - Root plastic rotation theta_p(t) = the integral of kappa_r over ``hinge_root_band`` (rad) at every
@@ -26,9 +27,10 @@ import numpy as np
 
 from .. import theory
 from ..diagnostics import first_crossing
-from .cantilever_model import effective_modulus, parkes_theory
+from .cantilever_model import effective_modulus, parkes_theory, plastic_moment
 
 PROMINENCE = 0.25             # an arrest kink must stand this fraction of its height above its surroundings
+MIN_KINK = 0.01               # ... and reach this fraction of the yield curvature (below: elastic noise)
 ROOT_ROTATION_FRACTION = 0.01  # of Parkes' root rotation: the root hinge has formed
 
 
@@ -75,9 +77,16 @@ def interior_maxima(xi: np.ndarray, values: np.ndarray, lo: float, hi: float) ->
     return sorted(found, key=lambda m: -m["value"])
 
 
-def arrest(maxima: list[dict]) -> dict | None:
-    """The largest maximum whose prominence is at least PROMINENCE of its value, or None."""
-    return next((m for m in maxima if m["prominence"] >= PROMINENCE * m["value"]), None)
+def yield_curvature(p: dict) -> float:
+    """kappa_y = M_y / (E I), 1/m: the section's first yield, M_y = 2/3 M0 of a rectangle."""
+    return 2.0 / 3.0 * plastic_moment(p) / (effective_modulus(p) * theory.rectangular_second_moment(p["b"], p["H"]))
+
+
+def arrest(maxima: list[dict], kappa_y: float) -> dict | None:
+    """The largest maximum at least MIN_KINK kappa_y high whose prominence is at least PROMINENCE of
+    its height, or None."""
+    return next((m for m in maxima if m["value"] >= MIN_KINK * kappa_y and m["prominence"] >= PROMINENCE * m["value"]),
+                None)
 
 
 def root_rotation(kappa_r: np.ndarray, xi: np.ndarray, spacing: float, p: dict) -> np.ndarray:
@@ -101,7 +110,7 @@ def record(series: dict, p: dict, centres: np.ndarray) -> dict:
     maxima = interior_maxima(xi, smoothed, H, L - p["hinge_root_band"])
     theta = root_rotation(kr_t, xi, spacing, p)
     th = parkes_theory(p)
-    kink = arrest(maxima)
+    kink = arrest(maxima, yield_curvature(p))
     return {"xi": xi, "residual_curvature": kr, "residual_curvature_smoothed": smoothed,
             "section_plastic_work": np.asarray(series["section_plastic_work"][-1], dtype=float),
             "interior_maxima": maxima, "arrest": kink,

@@ -8,8 +8,10 @@ elastic-plastic regime where elastic-plastic beam analyses report the hinge arre
 Both default to the total-Lagrangian formulation with hourglass_alpha = 0.1 and hourglass_yield on:
 the updated-Lagrangian root hinge is not converged in aluminium (it collapses into the particle
 column next to the clamp) and zig-zags from column to column in steel; the hourglass penalty scales
-with E, so a full one stiffens plastic flow. Measurements: docs/validation.md, section Parkes
-cantilever.
+with E, so a full one stiffens plastic flow. Steel's lumped striker sits about the axis
+(``striker_spread=axis``), nearly the point mass of the beam analyses: in that regime where the
+travelling hinge is arrested depends on the striker's rotary inertia; aluminium's is spread over the
+tip's depth. Measurements: docs/validation.md, sections Parkes cantilever and Elastic-plastic regime.
 """
 from __future__ import annotations
 
