@@ -80,3 +80,9 @@ def test_beam_arrest_moves_with_the_strikers_rotary_inertia(tmp_path_factory):
     point, spread = beam(tmp_path_factory), beam(tmp_path_factory, striker_rotary_inertia=8.5e-6)
     assert spread["arrest_position"] < point["arrest_position"] - 0.1
     assert spread["root_hinge_time"] == pytest.approx(point["root_hinge_time"], rel=0.05)
+
+
+def test_heavier_striker_root_hinge_forms_when_the_beam_models_does(tmp_path_factory):
+    # parkes with G = 0.2 kg at 3 m/s (mass ratio 7.4, the same energy): measured 1.547 against 1.494 t1.
+    s = run(tmp_path_factory, "parkes", G=0.2, V0=3.0)
+    assert s["root_hinge_time"] == pytest.approx(s["root_hinge_time_beam"], rel=0.15)

@@ -44,6 +44,8 @@ def sph_points(dirs) -> list[dict]:
         p, s = r["parameters"], r["results"]
         J = cantilever.striker_rotary_inertia(cantilever.particles(p), p)
         out.append({"J": J, "arrest": s["arrest_position"], "root": s["root_hinge_time"] / s["hinge_arrival_time_theory"],
+                    "striker": p.get("striker_spread", "section") if p["striker"] == "lumped" else "body",
+                    "resolution": int(round(p["H"] / p["dx"])),
                     "label": f"H/dx {p['H'] / p['dx']:.0f}, {p['striker']}"
                              + (f" ({p.get('striker_spread', 'section')})" if p["striker"] == "lumped" else "")
                              + (f", av_alpha {p['av_alpha']:g}" if p["av_alpha"] != 1.0 else "")})
@@ -61,14 +63,18 @@ def main(dirs) -> None:
     a1.plot(J, [np.nan if b["arrest"] is None else b["arrest"] for b in beam], "o-", ms=3, color="C3",
             label="beam model")
     a2.plot(J, [b["root"] for b in beam], "o-", ms=3, color="C3", label="beam model")
-    for k, s in enumerate(sph):
-        a1.plot(s["J"] * 1e6, np.nan if s["arrest"] is None else s["arrest"], "s", color=f"C{k % 3}", label=s["label"])
-        a2.plot(s["J"] * 1e6, s["root"], "s", color=f"C{k % 3}", label=s["label"])
+    for s in sph:
+        # colour by striker, marker by resolution
+        colour = {"section": "C0", "axis": "C2", "body": "C1"}[s["striker"]]
+        marker = {10: "s", 20: "o", 40: "^"}.get(s["resolution"], "D")
+        style = dict(marker=marker, color=colour, ls="none", ms=7, label=s["label"])
+        a1.plot(s["J"] * 1e6, np.nan if s["arrest"] is None else s["arrest"], **style)
+        a2.plot(s["J"] * 1e6, s["root"], **style)
     a1.set_ylabel("arrest_position  xi / L")
     a1.set_ylim(0, 1)
     a2.set_ylabel("root_hinge_time / t1")
     a2.set_xlabel("striker rotary inertia (1e-6 kg m^2); Parkes' point mass: 0")
-    a1.legend(fontsize=7)
+    a1.legend(fontsize=7, title="SPH", title_fontsize=7)
     a1.set_title("parkes-steel: the arrest kink against the striker's rotary inertia", fontsize=10)
     fig.tight_layout()
     path = os.path.join(HERE, "..", "figures", "hinge_arrest_striker_inertia.png")

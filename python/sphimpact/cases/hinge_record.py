@@ -15,7 +15,7 @@ how often the time series is sampled); shared by the SPH cases and the fibre bea
   arrested by elastic waves leaves a kink.
 - Root plastic rotation theta_p(t) = the integral of kappa_r over ``hinge_root_band`` (rad) at every
   sample, and ``root_hinge_time``: when it first reaches ``ROOT_ROTATION_FRACTION`` of Parkes'
-  root rotation theta_r, interpolated between samples (a monotone quantity, so the time converges
+  root rotation theta_r, interpolated between samples (a cumulative quantity, so the time converges
   as samples are added, unlike a peak-rate location). Parkes' own, ``root_hinge_time_theory``, is
   t1 plus the time his root hinge takes to turn that far.
 """
