@@ -210,6 +210,29 @@ TEST(FibreBeam, StruckCantileverBalancesEnergy) {
   EXPECT_GT(en.plastic_work, 0.5 * E0);  // most of the impact energy is dissipated plastically
 }
 
+TEST(FibreBeam, TipRotaryInertiaCarriesItsKineticEnergyAndConservesIt) {
+  // A struck tip's striker with rotary inertia J: 1/2 J omega^2 more kinetic energy at the start,
+  // the balance kept while the beam vibrates, and a negative J refused by name.
+  BeamParameters p = aluminium(20, 10);
+  p.tip_mass = 0.05;
+  FibreBeam point(p);
+  p.tip_rotary_inertia = 4e-7;
+  FibreBeam spun(p);
+  std::vector<double> vx(21, 0.0), vz(21, 0.0), om(21, 0.0);
+  om[20] = 50.0;
+  point.set_velocities(vx, vz, om);
+  spun.set_velocities(vx, vz, om);
+  EXPECT_NEAR(spun.energies().kinetic - point.energies().kinetic, 0.5 * 4e-7 * 2500.0, 1e-15);
+  const double E0 = spun.energies().total();
+  spun.advance(2e-3);
+  EXPECT_LT(std::abs(spun.energies().total() - E0), 1e-4 * E0);
+  EXPECT_GT(spun.energies().elastic, 0.0);
+  p.tip_rotary_inertia = -1.0;
+  try { FibreBeam bad(p); FAIL(); } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("tip_rotary_inertia"), std::string::npos);
+  }
+}
+
 TEST(FibreBeam, BadParametersNameThemselves) {
   auto msg = [](BeamParameters p) {
     try { FibreBeam b(p); } catch (const std::invalid_argument& e) { return std::string(e.what()); }
