@@ -58,6 +58,7 @@ def test_short_plate_run_writes_summary_and_results(tmp_path):
     (["run", "oscillating-plate", "--set", "H=0.021"], "H"),
     (["run", "oscillating-plate", "--set", "dx"], "KEY=VALUE"),
     (["run", "elastic-bar", "--set", "plane=membrane"], "plane"),
+    (["run", "parkes", "--set", "dx=1e-6"], "dx: 1e+09 particles"),   # the memory guard, before allocating
     (["frobnicate"], "invalid choice"),
     ([], "required"),
 ])

@@ -1,0 +1,59 @@
+"""The memory guard: a run that would not fit in the machine's free memory is refused before its
+particles are allocated, with one line naming the spacing, rather than killed by the system (or a
+numpy allocation error) half way.
+
+The prediction is the particle count times the peak resident memory a particle costs in a
+total-Lagrangian run with the cantilever probes (its fields, its reference pairs and their records,
+the neighbour list, the results writer and the Python diagnostics), measured on this code
+(``BYTES_PER_PARTICLE``, docs/performance.md, section Memory); the free memory is the kernel's
+MemAvailable. ``SPHIMPACT_MEMORY_LIMIT`` (bytes) overrides it, e.g. to stay within a job's share.
+"""
+from __future__ import annotations
+
+import os
+
+# Peak resident bytes per particle: measured growth 2.0 KiB (2D) and 5.8 KiB (3D) per particle, with
+# half again as margin for the per-pair state of fracture runs and the peaks of set-up.
+BYTES_PER_PARTICLE = {2: 3_000, 3: 9_000}
+GIB = 1024 ** 3
+
+
+class InsufficientMemory(ValueError):
+    """The run would not fit in the memory available (a ValueError: the CLI reports it as bad input)."""
+
+
+def available_bytes() -> int | None:
+    """The memory a new run may use: SPHIMPACT_MEMORY_LIMIT if set, else MemAvailable of
+    /proc/meminfo; None where neither is known (the guard is then off)."""
+    limit = os.environ.get("SPHIMPACT_MEMORY_LIMIT")
+    if limit:
+        try:
+            value = int(float(limit))
+        except ValueError:
+            raise InsufficientMemory(f"SPHIMPACT_MEMORY_LIMIT: expected a number of bytes, got {limit!r}") from None
+        if value <= 0:
+            raise InsufficientMemory(f"SPHIMPACT_MEMORY_LIMIT: must be > 0 bytes, got {limit!r}")
+        return value
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
+
+
+def predicted_bytes(n_particles: int, dim: int) -> int:
+    """The peak memory of a run of n_particles in dim dimensions (bytes)."""
+    return int(n_particles) * BYTES_PER_PARTICLE[3 if dim == 3 else 2]
+
+
+def check(n_particles: int, dim: int, spacing: float) -> None:
+    """InsufficientMemory (one line, naming dx) if n_particles would not fit."""
+    free = available_bytes()
+    need = predicted_bytes(n_particles, dim)
+    if free is not None and need > free:
+        raise InsufficientMemory(
+            f"dx: {n_particles:.3g} particles at dx = {spacing:g} m need about {need / GIB:.3g} GiB, more than the "
+            f"{free / GIB:.3g} GiB free on this machine; use a larger dx")
