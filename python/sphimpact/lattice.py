@@ -26,9 +26,8 @@ def _axis(lo: float, hi: float, dx: float, axis: str) -> np.ndarray:
 def rectangle(x_min: float, x_max: float, y_min: float, y_max: float, dx: float) -> np.ndarray:
     """Cell-centred square lattice filling the rectangle; shape (n, 2), row-major in x then y.
     memory.InsufficientMemory if a run of that many particles would not fit."""
-    x, y = _axis(x_min, x_max, dx, "x"), _axis(y_min, y_max, dx, "y")
-    memory.check(x.size * y.size, 2, dx)
-    X, Y = np.meshgrid(x, y, indexing="ij")
+    memory.check(_count(x_min, x_max, dx, "x") * _count(y_min, y_max, dx, "y"), 2, dx)
+    X, Y = np.meshgrid(_axis(x_min, x_max, dx, "x"), _axis(y_min, y_max, dx, "y"), indexing="ij")
     return np.column_stack([X.ravel(), Y.ravel()])
 
 
@@ -36,7 +35,7 @@ def box(x_min: float, x_max: float, y_min: float, y_max: float, z_min: float, z_
         dx: float) -> np.ndarray:
     """Cell-centred cubic lattice filling the box; shape (n, 3). memory.InsufficientMemory if a run
     of that many particles would not fit."""
-    x, y, z = _axis(x_min, x_max, dx, "x"), _axis(y_min, y_max, dx, "y"), _axis(z_min, z_max, dx, "z")
-    memory.check(x.size * y.size * z.size, 3, dx)
-    X, Y, Z = np.meshgrid(x, y, z, indexing="ij")
+    memory.check(_count(x_min, x_max, dx, "x") * _count(y_min, y_max, dx, "y") * _count(z_min, z_max, dx, "z"), 3, dx)
+    X, Y, Z = np.meshgrid(_axis(x_min, x_max, dx, "x"), _axis(y_min, y_max, dx, "y"),
+                          _axis(z_min, z_max, dx, "z"), indexing="ij")
     return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])

@@ -28,6 +28,11 @@ class ParameterError(ValueError):
     """Bad input: the message names the parameter and what is allowed."""
 
 
+# Magnitudes no SI input of these cases comes near: beyond them the derived quantities (L^3, counts
+# of dx) overflow or underflow to zero, so a value is refused here, naming itself, not deep inside.
+MAGNITUDE = (1e-100, 1e100)
+
+
 @dataclass(frozen=True)
 class Parameter:
     name: str
@@ -97,6 +102,9 @@ class Parameter:
                 bad = bad or (value >= self.high if self.high_open else value > self.high)
             if bad:
                 raise ParameterError(f"{self.name}: must be {self.describe_range()}{unit}, got {raw!r}")
+            if value != 0 and not MAGNITUDE[0] <= abs(value) <= MAGNITUDE[1]:
+                raise ParameterError(f"{self.name}: must be 0 or of magnitude {MAGNITUDE[0]:g} to {MAGNITUDE[1]:g}"
+                                     f"{unit}, got {raw!r}")
         if self.choices and value not in self.choices:
             raise ParameterError(f"{self.name}: must be {self.describe_range()}, got {raw!r}")
         return value

@@ -57,6 +57,12 @@ def particles(p: dict) -> Setup:
     the centreline stations and the end time, before release waves spoil the uniaxial strain."""
     dx = p["dx"]
     require_whole_multiples(p, ("L", "W"), dx)
+    for name in ("x1", "x2"):
+        if not p[name] < p["L"]:
+            raise ParameterError(f"{name}: the station must lie inside the slab, below L = {p['L']:g} m, "
+                                 f"got {p[name]:g} m")
+    if not p["x1"] < p["x2"]:
+        raise ParameterError(f"x2: must lie beyond x1 = {p['x1']:g} m, got {p['x2']:g} m")
     th = theory(p)
     support = _kernel(p["kernel"], 2).support * p["h_factor"] * dx
     n_drive = int(math.ceil(support / dx)) + 1
