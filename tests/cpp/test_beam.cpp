@@ -211,8 +211,8 @@ TEST(FibreBeam, StruckCantileverBalancesEnergy) {
 }
 
 TEST(FibreBeam, TipRotaryInertiaCarriesItsKineticEnergyAndConservesIt) {
-  // A struck tip's striker with rotary inertia J: 1/2 J omega^2 more kinetic energy at the start,
-  // the balance kept while the beam vibrates, and a negative J refused by name.
+  // A striker with rotary inertia J on the tip node: 1/2 J omega^2 more kinetic energy at the
+  // start, the balance kept while the beam vibrates, and a negative J refused by name.
   BeamParameters p = aluminium(20, 10);
   p.tip_mass = 0.05;
   FibreBeam point(p);
@@ -225,7 +225,9 @@ TEST(FibreBeam, TipRotaryInertiaCarriesItsKineticEnergyAndConservesIt) {
   EXPECT_NEAR(spun.energies().kinetic - point.energies().kinetic, 0.5 * 4e-7 * 2500.0, 1e-15);
   const double E0 = spun.energies().total();
   spun.advance(2e-3);
-  EXPECT_LT(std::abs(spun.energies().total() - E0), 1e-4 * E0);
+  // A spun tip node excites the stiffest modes, whose central-difference energy (kinetic at the
+  // half step) oscillates by O((omega dt)^2): the struck cantilever's 5e-3 bound.
+  EXPECT_LT(std::abs(spun.energies().total() - E0), 5e-3 * E0);
   EXPECT_GT(spun.energies().elastic, 0.0);
   p.tip_rotary_inertia = -1.0;
   try { FibreBeam bad(p); FAIL(); } catch (const std::invalid_argument& e) {
