@@ -34,8 +34,7 @@ def beam(tmp_path_factory, **over):
 @pytest.mark.parametrize("spread", ["axis", "section"])
 @pytest.mark.parametrize("dx", [0.001, 0.0005])
 def test_steel_root_hinge_forms_when_the_beam_models_does(tmp_path_factory, dx, spread):
-    # Measured (axis / section striker): SPH 1.947 / 1.977 t1 at H/dx = 10, 1.893 / 1.894 at 20,
-    # the beam model 1.92 / 1.89 t1.
+    # The figures: docs/validation.md, section Elastic-plastic regime.
     s = run(tmp_path_factory, dx=dx, striker_spread=spread)
     assert s["root_hinge_time"] == pytest.approx(s["root_hinge_time_beam"], rel=0.15)
     assert s["root_hinge_time"] > 1.5 * s["hinge_arrival_time_theory"]   # elastic waves delay it
@@ -50,9 +49,9 @@ def test_steel_root_hinge_time_converges(tmp_path_factory, spread):
 @pytest.mark.parametrize("spread, near", [("axis", 0.5), ("section", 0.34)])
 def test_steel_arrest_is_converged_and_where_the_beam_with_the_same_striker_puts_it(tmp_path_factory, spread,
                                                                                     near):
-    # The beam reference of an SPH run carries the SPH striker's rotary inertia (like for like).
-    # Measured: axis (the default, nearly a point mass) SPH 0.498 / 0.501 L at H/dx = 10 / 20, the
-    # beam 0.473 / 0.507 L; section (G over the tip's depth) SPH 0.343 / 0.339 L, the beam 0.338 L.
+    # The beam reference of an SPH run carries the SPH striker's rotary inertia (like for like): with
+    # the axis striker (the default, nearly a point mass) both near mid-span, with G over the tip's
+    # depth both near a third of the span.
     coarse, fine = (run(tmp_path_factory, dx=dx, striker_spread=spread) for dx in (0.001, 0.0005))
     assert coarse["arrest_position"] is not None and fine["arrest_position"] is not None
     assert abs(fine["arrest_position"] - coarse["arrest_position"]) < 0.05
@@ -63,7 +62,7 @@ def test_steel_arrest_is_converged_and_where_the_beam_with_the_same_striker_puts
 
 def test_beam_arrest_is_robust_to_the_beams_own_assumptions(tmp_path_factory):
     # Elements, fibres, the shear law and stiffness, rotary inertia: the point-mass beam's kink stays
-    # near mid-span (measured 0.475-0.528 L), so it is not an artefact of the beam's discretisation.
+    # near mid-span, so it is not an artefact of the beam's discretisation.
     base = beam(tmp_path_factory)
     assert 0.45 < base["arrest_position"] < 0.55
     for over in ({"elements": 100}, {"elements": 400}, {"fibres": 40}, {"plastic_shear": False},
@@ -75,14 +74,15 @@ def test_beam_arrest_is_robust_to_the_beams_own_assumptions(tmp_path_factory):
 
 def test_beam_arrest_moves_with_the_strikers_rotary_inertia(tmp_path_factory):
     # The point mass of Parkes' theory against the lumped SPH striker's rotary inertia (G spread over
-    # the tip's H/5 x H at H/dx = 10: 8.5e-6 kg m^2): the kink moves from mid-span to 0.34 L, while the
-    # root hinge's time stays (measured 1.896 / 1.889 t1).
+    # the tip's H/5 x H at H/dx = 10: 8.5e-6 kg m^2): the kink moves from mid-span to about a third of
+    # the span, while the
+    # root hinge's time stays.
     point, spread = beam(tmp_path_factory), beam(tmp_path_factory, striker_rotary_inertia=8.5e-6)
     assert spread["arrest_position"] < point["arrest_position"] - 0.1
     assert spread["root_hinge_time"] == pytest.approx(point["root_hinge_time"], rel=0.05)
 
 
 def test_heavier_striker_root_hinge_forms_when_the_beam_models_does(tmp_path_factory):
-    # parkes with G = 0.2 kg at 3 m/s (mass ratio 7.4, the same energy): measured 1.547 against 1.494 t1.
+    # parkes with G = 0.2 kg at 3 m/s (mass ratio 7.4, the same energy).
     s = run(tmp_path_factory, "parkes", G=0.2, V0=3.0)
     assert s["root_hinge_time"] == pytest.approx(s["root_hinge_time_beam"], rel=0.15)

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import os
 
-# Peak resident bytes per particle: measured growth 2.0 KiB (2D) and 5.8 KiB (3D) per particle, with
-# half again as margin for the per-pair state of fracture runs and the peaks of set-up.
+# Peak resident bytes per particle: the measured growth (benchmarks/memory_footprint.py) with half
+# again as margin for the per-pair state of fracture runs and the peaks of set-up.
 BYTES_PER_PARTICLE = {2: 3_000, 3: 9_000}
 GIB = 1024 ** 3
 
