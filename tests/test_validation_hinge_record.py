@@ -75,8 +75,7 @@ def test_beam_arrest_is_robust_to_the_beams_own_assumptions(tmp_path_factory):
 def test_beam_arrest_moves_with_the_strikers_rotary_inertia(tmp_path_factory):
     # The point mass of Parkes' theory against the lumped SPH striker's rotary inertia (G spread over
     # the tip's H/5 x H at H/dx = 10: 8.5e-6 kg m^2): the kink moves from mid-span to about a third of
-    # the span, while the
-    # root hinge's time stays.
+    # the span, while the root hinge's time stays.
     point, spread = beam(tmp_path_factory), beam(tmp_path_factory, striker_rotary_inertia=8.5e-6)
     assert spread["arrest_position"] < point["arrest_position"] - 0.1
     assert spread["root_hinge_time"] == pytest.approx(point["root_hinge_time"], rel=0.05)
