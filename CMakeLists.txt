@@ -24,6 +24,7 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/kernels/Kernels.cpp
   cpp/sphimpact/neighbours/CellList.cpp
   cpp/sphimpact/solver/Simulation.cpp
+  cpp/sphimpact/solver/Checkpoint.cpp
   cpp/sphimpact/solver/Contact.cpp
   cpp/sphimpact/solver/UpdatedLagrangian.cpp
   cpp/sphimpact/solver/PairStore.cpp

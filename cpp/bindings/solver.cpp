@@ -84,6 +84,40 @@ void set_field(Simulation<Dim>& sim, const std::string& name, DoubleArray values
   sim.state_modified();
 }
 
+// A checkpoint's state as a dict of 1-D numpy arrays by key: float64 (reals), int64 (integers),
+// uint8 (byte images); the dtype tells them apart on the way back.
+py::dict state_to_dict(const SolverState& s) {
+  py::dict out;
+  for (const auto& [k, v] : s.reals) out[py::str(k)] = py::array_t<double>(static_cast<py::ssize_t>(v.size()), v.data());
+  for (const auto& [k, v] : s.integers)
+    out[py::str(k)] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(v.size()), v.data());
+  for (const auto& [k, v] : s.bytes) out[py::str(k)] = py::array_t<std::uint8_t>(static_cast<py::ssize_t>(v.size()), v.data());
+  return out;
+}
+
+SolverState state_from_dict(const py::dict& d) {
+  SolverState s;
+  for (const auto& [key, value] : d) {
+    const std::string k = py::cast<std::string>(key);
+    const py::array a = py::array::ensure(value);
+    if (!a || a.ndim() != 1) throw std::invalid_argument("checkpoint: '" + k + "' must be a 1-D array");
+    const char kind = a.dtype().kind();
+    if (kind == 'f') {
+      const auto v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+      s.reals[k].assign(v.data(), v.data() + v.size());
+    } else if (kind == 'u' && a.itemsize() == 1) {
+      const auto v = py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>::ensure(a);
+      s.bytes[k].assign(v.data(), v.data() + v.size());
+    } else if (kind == 'i' || kind == 'u') {
+      const auto v = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>::ensure(a);
+      s.integers[k].assign(v.data(), v.data() + v.size());
+    } else {
+      throw std::invalid_argument("checkpoint: '" + k + "' holds neither numbers nor bytes");
+    }
+  }
+  return s;
+}
+
 template <int Dim>
 void bind_simulation(py::module_& m, const char* name) {
   using S = Simulation<Dim>;
@@ -182,6 +216,12 @@ void bind_simulation(py::module_& m, const char* name) {
       .def_property_readonly("_pins", [](const S& s) { return s.particles().pins; })
       .def("set", &set_field<Dim>, py::arg("name"), py::arg("values"))
       .def("state_modified", &S::state_modified)
+      .def("save_state", [](const S& s) { return state_to_dict(s.save_state()); },
+           "The complete state of the run (a checkpoint's content), as 1-D arrays by key.")
+      .def("load_state", [](S& s, const py::dict& d) { s.load_state(state_from_dict(d)); }, py::arg("state"),
+           "Continue from a saved state; this simulation must hold the bodies it was saved with.")
+      .def_static("from_state", [](const py::dict& d) { return S::from_state(state_from_dict(d)); }, py::arg("state"),
+                  "A simulation made from a saved state alone.")
       .def("set_pair_factor", &S::set_pair_factor, py::arg("id_a"), py::arg("id_b"), py::arg("factor"))
       .def("pair_factor", &S::pair_factor, py::arg("id_a"), py::arg("id_b"))
       .def("bonds", [](S& s) {

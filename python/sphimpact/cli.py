@@ -44,6 +44,12 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                      help="set a case parameter (repeatable)")
     run.add_argument("--out", default=None, help="output directory (default results/CASE)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--checkpoint-every", metavar="N|TIME", default=None,
+                     help="write OUT/checkpoint.h5 every N time steps or every TIME of wall time (30s, 5min, "
+                          "2h), atomically; removed when the run completes")
+    run.add_argument("--resume", metavar="DIR", default=None,
+                     help="continue the run in DIR from its checkpoint.h5 (its case and parameters), "
+                          "appending to its results.h5")
     sw = sub.add_parser("sweep", help="run a grid of parameter values on dask.distributed",
                         description="Run CASE at every combination of the --vary values, each run in its own "
                                     "directory under --out; DIR/sweep.json lists them. A sweep started again "
@@ -171,17 +177,24 @@ def main(argv: list[str] | None = None) -> int:
               "default, unit, allowed range):")
         print("\n".join(describe_parameters(case)))
         return 0
-    if args.case is None:
-        return _fail("the following arguments are required: case")
-
+    from . import checkpoint as ck
+    restart = None
     try:
-        case = get_case(args.case)
-        params = case.resolve(overrides_from(case, args.config, args.set))
-    except ParameterError as e:
+        every = ck.parse_interval(args.checkpoint_every) if args.checkpoint_every is not None else None
+        if args.resume is not None:
+            case, params, out, restart = _resumed_run(args, every)
+        else:
+            if args.case is None:
+                return _fail("the following arguments are required: case")
+            case = get_case(args.case)
+            params = case.resolve(overrides_from(case, args.config, args.set))
+            out = args.out or os.path.join("results", case.name)
+            if every is not None:
+                restart = ck.Restart(every=every)
+    except (ParameterError, ValueError) as e:
         return _fail(str(e))
-    out = args.out or os.path.join("results", case.name)
     try:
-        case.execute(params, out, args.quiet)
+        case.execute(params, out, args.quiet, restart=restart)
     except ParameterError as e:
         return _fail(str(e))
     except InstabilityError as e:
@@ -191,6 +204,25 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         print(f"{case.name}: results in {out}/ (summary.json, results.h5, results.xdmf, *.png)")
     return 0
+
+
+def _resumed_run(args, every):
+    """``run --resume DIR``: the case, parameters, directory and Restart of the checkpointed run."""
+    from . import checkpoint as ck
+    from .cases import ParameterError, get_case
+    if args.set or args.config:
+        raise ParameterError("--resume: the run keeps its parameters; --set and --config are not allowed with it")
+    if args.out is not None and os.path.abspath(args.out) != os.path.abspath(args.resume):
+        raise ParameterError("--out: a resumed run writes to its own directory (--resume DIR)")
+    path = os.path.join(args.resume, ck.FILE_NAME)
+    run = ck.read_run(path)
+    case = get_case(run["case"])
+    if args.case is not None and args.case != case.name:
+        raise ParameterError(f"case: the checkpoint in {args.resume} is of case {case.name!r}, not {args.case!r}")
+    params = case.resolve(run["params"])
+    if every is None and run.get("every"):
+        every = ck.parse_interval(run["every"])  # checkpoints go on as the run was started
+    return case, params, args.resume, ck.Restart(every=every, resume=path)
 
 
 def _many_runs(args) -> int:

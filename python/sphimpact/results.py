@@ -79,8 +79,11 @@ class ResultsWriter:
     """
 
     def __init__(self, path, dim: int, parameters: dict, units: dict | None = None, case: str = "",
-                 buffer_rows: int = 1, flush_seconds: float = math.inf, xdmf_seconds: float = 0.0):
-        """Create (truncate) the HDF5 file at `path`.
+                 buffer_rows: int = 1, flush_seconds: float = math.inf, xdmf_seconds: float = 0.0,
+                 resume_at: tuple[int, int] | None = None):
+        """Create (truncate) the HDF5 file at `path`; with ``resume_at = (frames, rows)`` open the
+        existing one instead and keep its first ``frames`` frames and ``rows`` time-series rows
+        (what a checkpoint had written: later ones are dropped), appending from there.
 
         dim: spatial dimension, 2 or 3. parameters: flat dict of run parameters (str/int/float/bool/None
         values), stored as attributes of "/parameters". units: optional field name -> unit string
@@ -117,6 +120,9 @@ class ResultsWriter:
         self._ts_keys = None  # set of keys fixed by the first append_timeseries call
         self._ts_rows = 0
         self._frame_xml_cache = []  # serialised XDMF Grid of each frame written
+        if resume_at is not None:
+            self._reopen(*resume_at)
+            return
 
         self._file = h5py.File(self._path, "w")  # default libver: see module docstring
         f = self._file
@@ -137,6 +143,42 @@ class ResultsWriter:
         f.create_group("timeseries")
         f.flush()
         # Write an empty collection now, so that a stale XDMF from an earlier run never outlives it.
+        self._write_xdmf()
+
+    def _reopen(self, frames: int, rows: int) -> None:
+        """The existing file cut back to its first ``frames`` frames and ``rows`` series rows."""
+        try:
+            self._file = h5py.File(self._path, "r+")
+        except OSError:
+            raise ValueError(f"results: cannot reopen {self._path} to append to it") from None
+        f = self._file
+        if f.attrs.get("format") != FORMAT_NAME:
+            f.close()
+            raise ValueError(f"results: {self._path} is not a sphimpact results file")
+        group, times = f["frames"], f["frames/times"]
+        series = f["timeseries"]
+        held = min((len(d) for d in series.values()), default=0)
+        if len(times) < frames or held < rows:
+            f.close()
+            raise ValueError(f"results: {self._path} holds {len(times)} frames and {held} series rows, fewer "
+                             f"than the checkpoint's {frames} and {rows}")
+        for name in [n for n in group if n != "times" and int(n) >= frames]:
+            del group[name]
+        times.resize((frames,))
+        for index in range(frames):
+            g = group[f"{index:06d}"]
+            fields = [(k, d.shape, d.dtype) for k, d in g.items() if isinstance(d, h5py.Dataset)]
+            fields.sort(key=lambda item: item[0] != "position")
+            self._frames.append((float(g.attrs["time"]), int(g.attrs["n_particles"]), fields))
+        if len(series):
+            for key, dset in series.items():
+                dset.resize((rows,) + dset.shape[1:])
+                self._ts_shapes[key] = dset.shape[1:]
+            self._ts_keys = set(series)
+        self._ts_rows = rows
+        if "summary" in f:
+            del f["summary"]  # the finished run's figures, if any: the resumed run writes its own
+        f.flush()
         self._write_xdmf()
 
     @property

@@ -24,6 +24,7 @@ from typing import Callable
 import numpy as np
 
 from . import _core
+from . import checkpoint as _checkpoint
 
 KINDS = {"free": 0, "fixed": 1, "prescribed": 2}
 
@@ -56,6 +57,17 @@ def set_num_threads(n: int) -> None:
 
 def get_max_threads() -> int:
     return _core.get_max_threads()
+
+
+def output_times(origin: float, t_end: float, every: float | None) -> list:
+    """The output times of ``Simulation.run``: every multiple of ``every`` after ``origin`` (s) and
+    t_end. A resumed run takes the same list from the same origin, so it lands on the same times."""
+    return [t_end] if every is None else list(np.arange(origin + every, t_end, every)) + [t_end]
+
+
+def reached(t: float, now: float) -> bool:
+    """Whether an output time t (s) is reached at time ``now`` (within round-off)."""
+    return t - now <= 1e-12 * max(abs(t), 1.0)
 
 
 @dataclass(frozen=True)
@@ -182,7 +194,7 @@ class Simulation:
             raise ValueError(f"t_end must be a finite time > the current time {self.time} s, got {t_end!r}")
         if every is not None and not (math.isfinite(every) and every > 0):
             raise ValueError(f"every must be a finite value > 0 s, got {every!r}")
-        times = [t_end] if every is None else list(np.arange(self.time + every, t_end, every)) + [t_end]
+        times = output_times(self.time, t_end, every)
         bar = None
         if progress:
             from tqdm import tqdm
@@ -192,7 +204,7 @@ class Simulation:
             if callback is not None:
                 callback(self)
             for t in times:
-                if t - self.time <= 1e-12 * max(abs(t), 1.0):
+                if reached(t, self.time):
                     continue
                 t0 = _time.perf_counter()
                 try:
@@ -210,6 +222,36 @@ class Simulation:
             if bar is not None:
                 bar.close()
         return stepping
+
+    # ------------------------------------------------------------------------------- checkpoints
+    def save_checkpoint(self, path: str, run: dict | None = None) -> None:
+        """The complete state (every particle field, the bonds and their damage, per-pair state,
+        contact, time, step, energy accumulators) to the HDF5 file ``path``, atomically (see
+        ``sphimpact.checkpoint``); ``run``: JSON-able data of the caller's loop, given back by
+        ``restore_checkpoint``. Continuing from it gives the same particle fields bit for bit as
+        never stopping (same thread count or not: results do not depend on it)."""
+        _checkpoint.write(path, self._core.save_state(), self.dim, run)
+
+    @classmethod
+    def load_checkpoint(cls, path: str) -> "Simulation":
+        """A Simulation continuing from the checkpoint at ``path`` (its options, bodies and
+        materials included)."""
+        state, _, dim = _checkpoint.read(path)
+        sim = cls.__new__(cls)
+        sim.dim = dim
+        sim._core = (_core.Simulation2D if dim == 2 else _core.Simulation3D).from_state(state)
+        sim._bodies = [Body(k, b["name"], b["begin"], b["end"], b["material"]) for k, b in enumerate(sim._core.bodies)]
+        return sim
+
+    def restore_checkpoint(self, path: str) -> dict:
+        """Continue this simulation from the checkpoint at ``path``: it must hold the bodies the
+        checkpoint was written with (as set up again from the same parameters). Returns the
+        ``run`` data saved with it."""
+        state, run, dim = _checkpoint.read(path)
+        if dim != self.dim:
+            raise ValueError(f"checkpoint: {path} is a {dim}D run, this simulation is {self.dim}D")
+        self._core.load_state(state)
+        return run
 
     # ------------------------------------------------------------------------------------ state
     @property

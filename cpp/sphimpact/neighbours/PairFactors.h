@@ -27,6 +27,11 @@ class PairFactors {
     return it == stored_.end() ? 1.0 : it->second;
   }
   std::size_t size() const { return stored_.size(); }
+  /// f(id_a, id_b, factor) for every remembered pair (in no particular order).
+  template <class F>
+  void for_each(F&& f) const {
+    for (const auto& [k, v] : stored_) f(static_cast<std::int64_t>(k >> 32), static_cast<std::int64_t>(k & 0xffffffffu), v);
+  }
 
   /// Fill `per_entry` (aligned with list.index) with the factor of every listed pair.
   void expand(const NeighbourList& list, const std::int64_t* ids, std::vector<double>& per_entry) const {

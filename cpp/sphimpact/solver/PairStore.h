@@ -22,6 +22,7 @@
 
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/solver/SolverState.h"
 
 namespace sphimpact {
 
@@ -130,6 +131,10 @@ class PairStore {
   /// Bulk read and write of state s by pair number (write: pairs() values; it allocates the
   /// array if it was not, which switches on what the passes do with it).
   void read_state(PairState s, std::vector<double>& out) const { out = state_[index(s)]; }
+  /// The records and every allocated state under prefix (Checkpoint.cpp); load_state needs the
+  /// same family built and refreshes the copies derived from f_ij.
+  void save_state(SolverState& s, const std::string& prefix) const;
+  void load_state(const SolverState& s, const std::string& prefix);
   void write_state(PairState s, const double* values) {
     std::vector<double>& a = state_[index(s)];
     a.assign(values, values + pairs_);

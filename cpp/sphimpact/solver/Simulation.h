@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -35,6 +36,7 @@
 #include "sphimpact/solver/Options.h"
 #include "sphimpact/solver/PhaseTimes.h"
 #include "sphimpact/solver/SolverContext.h"
+#include "sphimpact/solver/SolverState.h"
 #include "sphimpact/solver/TotalLagrangian.h"
 #include "sphimpact/solver/UpdatedLagrangian.h"
 
@@ -124,8 +126,18 @@ class Simulation {
   /// queries of the bonds and fragments before the first step.
   void set_up() { if (!initialised_) refresh(); }
 
+  /// The complete state of the run (Checkpoint.cpp): every particle field in storage order, the
+  /// schemes' per-pair and per-particle state, the bonds, the integrator's accumulators and counters.
+  SolverState save_state() const;
+  /// Continue from a saved state, bit for bit: this simulation must hold the bodies it was saved
+  /// with (the same names and particle counts, as added before the first step).
+  void load_state(const SolverState& s);
+  /// A simulation made from a saved state alone (options, bodies and materials from it).
+  static std::unique_ptr<Simulation> from_state(const SolverState& s);
+
  private:
   bool total_lagrangian() const { return c_.total_lagrangian(); }
+  static void check_layout(const SolverState& s);  // the checkpoint's format and this build's agree
   // A current-configuration list to keep up to date as particles move: the SPH list (updated-
   // Lagrangian) or the contact list (several bodies). A single total-Lagrangian body has neither.
   // A fracturing body needs one too: its broken bonds keep a compression-only contact.

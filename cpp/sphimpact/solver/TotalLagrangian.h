@@ -20,6 +20,7 @@
 #include "sphimpact/solver/Integrator.h"
 #include "sphimpact/solver/PairStore.h"
 #include "sphimpact/solver/SolverContext.h"
+#include "sphimpact/solver/SolverState.h"
 
 namespace sphimpact {
 
@@ -75,6 +76,10 @@ class TotalLagrangian {
   const PairStore<Dim>& pairs() const { return pairs_; }
   PairStore<Dim>& pairs() { return pairs_; }
   double hourglass_work() const { return hg_work_; }
+  /// The carried state for a checkpoint (Checkpoint.cpp); load_state follows a setup() of the
+  /// same particles in the same order.
+  void save_state(SolverState& s) const;
+  void load_state(const SolverState& s);
   std::size_t fused_step_count() const { return n_fused_steps_; }
 
  private:

@@ -11,6 +11,7 @@
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/neighbours/PairFactors.h"
 #include "sphimpact/solver/SolverContext.h"
+#include "sphimpact/solver/SolverState.h"
 
 namespace sphimpact {
 
@@ -46,6 +47,10 @@ class UpdatedLagrangian {
 
   const NeighbourList& list() const { return list_; }
   double artificial_stress_work() const { return as_work_; }
+  /// The carried state for a checkpoint (Checkpoint.cpp): forces of the last evaluation, work
+  /// accumulators, the bonds; the list is built again by the caller.
+  void save_state(SolverState& s) const;
+  void load_state(const SolverContext<Dim>& c, const SolverState& s);
 
   // --- Failure criteria (ULDamage.cpp) ---
   /// The bonds: each fracturing body's neighbour pairs within the kernel support now (call once,

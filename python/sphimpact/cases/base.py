@@ -17,6 +17,7 @@ resolved) under ``parameters``, the figures under ``results``.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -188,12 +189,14 @@ class Setup:
 
 @dataclass
 class Output:
-    """Where and how a run writes: the case's name (stored in results.h5), the directory, quiet;
+    """Where and how a run writes: the case's name (stored in results.h5), the directory, quiet,
+    its checkpoints (``restart``: a ``sphimpact.checkpoint.Restart`` or None);
     ``stats``: the run statistics (particles, steps, wall time) once the simulate stage is done."""
     case: str
     out_dir: str
     quiet: bool = True
     stats: dict = field(default_factory=dict)
+    restart: Any = None
 
 
 def write_summary(out_dir: str, case: str, params: dict, results: dict) -> dict:
@@ -237,14 +240,17 @@ class Case:
             values[key] = self.parameter(key).parse(raw)
         return values
 
-    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True) -> dict:
+    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True, restart=None) -> dict:
         """The template on resolved parameters: derive -> particles -> scheme -> simulate ->
         post-process, then summary.json (the run statistics of ``series["_stats"]`` join the
-        results)."""
+        results). ``restart``: checkpoints to write, and the one to continue from
+        (``sphimpact.checkpoint.Restart``)."""
         p = self.derive(params)
         setup = self.particles(p)
         solver = self.scheme(p, setup)
-        out = Output(self.name, out_dir, quiet)
+        if restart is not None:
+            restart = dataclasses.replace(restart, params=dict(params))
+        out = Output(self.name, out_dir, quiet, restart=restart)
         os.makedirs(out_dir, exist_ok=True)
         series = self.simulate(p, solver, setup, out)
         out.stats = {k: v for k, v in series.pop("_stats", {}).items() if k != "results"}

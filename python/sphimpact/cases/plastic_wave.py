@@ -95,7 +95,7 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
 
     probes = {f"sigma_xx_{k}": sxx(k) for k in st}
     return run_case(sim, out.case, p, out.out_dir, setup.info["t_end"], probes, out.quiet, series=600,
-                    units={f"sigma_xx_{k}": "Pa" for k in st})
+                    units={f"sigma_xx_{k}": "Pa" for k in st}, restart=out.restart)
 
 
 # --- 5. post-process ------------------------------------------------------------------------------

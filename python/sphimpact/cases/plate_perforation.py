@@ -207,6 +207,16 @@ class PerforationProbes:
         self._key = None
         self._values = {}
 
+    def checkpoint_state(self) -> dict:
+        """What ``decided`` remembers between samples, for a checkpoint."""
+        return {"through_since": self.through_since, "first_dt": self.first_dt, "collapsed": self.collapsed,
+                "eroded": self.eroded}
+
+    def restore_state(self, state: dict) -> None:
+        self.through_since, self.first_dt = state["through_since"], state["first_dt"]
+        self.collapsed, self.eroded = state["collapsed"], state["eroded"]
+        self._key = None
+
     def pieces(self) -> dict:
         """The pieces of the plate over its intact bonds, a bond stretched beyond ``stretch_limit``
         times its reference length counted as broken: labels, ids, masses, particle counts, which are
@@ -306,7 +316,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     # reaches ``decided`` within a bounded wall time.
     budget = int(math.ceil(STEP_BUDGET * p["t_end"] / p["series"] / sim.stable_dt())) + 10
     return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=UNITS, stop=probes.decided, max_steps_per_sample=budget)
+                    units=UNITS, stop=probes.decided, max_steps_per_sample=budget, restart=out.restart,
+                    carried=probes)
 
 
 # --- 5. post-process --------------------------------------------------------------------------------

@@ -8,6 +8,13 @@ the series are held in memory and written in blocks, and the XDMF rewritten, eve
 that is killed leaves a readable file with every frame and the series up to the last flush; one
 that goes unstable (InstabilityError) also gets its last state as a final frame before the error
 is passed on.
+
+Checkpoints (``restart.every``): at that interval of steps or wall time the run flushes results.h5
+and writes ``checkpoint.h5`` (``sphimpact.checkpoint``) with the solver's state and the loop's own
+(the next output time, the samples, frames and rows written, the case's carried probe state). A
+run resumed from it (``restart.resume``) cuts results.h5 back to what the checkpoint had written
+and continues on the same output times: its particle fields come out bit for bit as an
+uninterrupted run's. The checkpoint is removed when the run completes.
 """
 from __future__ import annotations
 
@@ -18,6 +25,7 @@ from typing import Callable
 
 import numpy as np
 
+from .. import checkpoint as _checkpoint
 from .. import solver as _solver
 from .._core import InstabilityError
 from ..results import ResultsWriter
@@ -25,6 +33,8 @@ from .base import SOLVER_OPTION_KEYS, Setup
 
 # Longest wall time (s) the recorded time-series rows stay in memory only (see the module docstring).
 FLUSH_SECONDS = 10.0
+# With checkpoints by wall time, the most steps taken before the clock is looked at again.
+CHECKPOINT_CLOCK_STEPS = 1000
 
 FRAME_FIELDS = ("velocity", "density", "pressure", "deviatoric_stress", "internal_energy", "plastic_strain",
                 "kind", "body")
@@ -72,14 +82,17 @@ class _Stopped(Exception):
 
 def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_end: float,
              probes: dict[str, Callable], quiet: bool, series: int = 1000, units: dict | None = None,
-             stop: Callable | None = None, max_steps_per_sample: int | None = None) -> dict:
+             stop: Callable | None = None, max_steps_per_sample: int | None = None,
+             restart: _checkpoint.Restart | None = None, carried=None) -> dict:
     """Run ``sim`` to ``t_end`` writing results; returns the recorded series as numpy arrays plus
     run statistics. ``probes`` maps a time-series name to f(sim) -> a float or a fixed-length 1-D
     array (e.g. a value per beam section); ``units`` names the probes' units. ``stop``: f(sim) ->
     bool, asked after every sample (the probes done); True ends the run there, its state the last
     frame (a case whose outcome is decided before t_end); ``max_steps_per_sample``: at most that
     many steps between samples, the sample then taken short of its time (so that ``stop`` sees a
-    collapsing time step within a bounded wall time).
+    collapsing time step within a bounded wall time). ``restart``: checkpoints to write and the one
+    to resume from (module docstring); ``carried``: an object whose ``checkpoint_state()`` (JSON-able)
+    and ``restore_state(data)`` carry the probes' or ``stop``'s own memory across a restart.
 
     The statistics (``_stats``; wall times in s, measured with time.perf_counter):
     - ``n_particles``, ``n_steps``: particles, and time steps taken by this run;
@@ -99,15 +112,23 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
     loop_start = _time.perf_counter()
     os.makedirs(out_dir, exist_ok=True)
     path = os.path.join(out_dir, "results.h5")
+    checkpoint_path = os.path.join(out_dir, _checkpoint.FILE_NAME)
     frames = int(params.get("frames", 40))
     frame_every = max(1, int(round(series / frames)))
     rows: list[dict] = []
+    restart = restart or _checkpoint.Restart()
+    resumed = _resume(sim, restart.resume, case, carried) if restart.resume else None
+    prior = {}
+    if resumed is not None:
+        from ..results import read_timeseries
+        prior = {k: v[:resumed["rows"]] for k, v in read_timeseries(path).items()} if os.path.isfile(path) else {}
     writer = ResultsWriter(path, dim=sim.dim, parameters=params, units={**UNITS, **(units or {})}, case=case,
                            buffer_rows=max(1, series + 2), flush_seconds=FLUSH_SECONDS,
-                           xdmf_seconds=FLUSH_SECONDS)
+                           xdmf_seconds=FLUSH_SECONDS,
+                           resume_at=(resumed["frames"], resumed["rows"]) if resumed else None)
     x0 = sim.get("reference_position")
-    count = {"samples": 0}
-    last_frame = {"step": None}
+    count = {"samples": resumed["samples"] if resumed else 0}
+    last_frame = {"step": resumed["last_frame_step"] if resumed else None}
 
     fracturing = sim.fracturing
 
@@ -145,46 +166,126 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
             frame(s)
         count["samples"] += 1
 
-    sampling = {"seconds": 0.0}
-
-    stepped = {"seconds": 0.0, "since": _time.perf_counter()}
+    # Seconds of the segments before a restart, added to this one's in the statistics.
+    before = resumed["seconds"] if resumed else {"stepping": 0.0, "sampling": 0.0, "run_loop": 0.0, "wall": 0.0}
+    timing = {"stepping": 0.0, "sampling": 0.0}
 
     def timed_sample(s: _solver.Simulation) -> None:
         t0 = _time.perf_counter()
-        stepped["seconds"] += t0 - stepped["since"]
         sample(s)
         done = stop is not None and stop(s)
         if done and last_frame["step"] != s.step_count:
             frame(s)
-        stepped["since"] = _time.perf_counter()
-        sampling["seconds"] += stepped["since"] - t0
+        timing["sampling"] += _time.perf_counter() - t0
         if done:
             raise _Stopped
 
-    steps0 = sim.step_count
+    origin = resumed["origin"] if resumed else sim.time
+    steps0 = resumed["steps0"] if resumed else sim.step_count
+    times = _solver.output_times(origin, t_end, t_end / series)
+    cursor = {"next": resumed["next_output"] if resumed else 0, "taken": resumed["taken"] if resumed else 0}
+    every = restart.every
+    last = {"step": sim.step_count, "wall": _time.perf_counter()}
+
+    def checkpoint_due() -> bool:
+        if every is None:
+            return False
+        if every.steps is not None:
+            return sim.step_count - last["step"] >= every.steps
+        return _time.perf_counter() - last["wall"] >= every.seconds
+
+    def steps_allowed() -> int:  # before the next checkpoint is due, and the output-time budget
+        room = 2**62
+        if every is not None:
+            room = every.steps - (sim.step_count - last["step"]) if every.steps is not None else CHECKPOINT_CLOCK_STEPS
+        if max_steps_per_sample is not None:
+            room = min(room, max_steps_per_sample - cursor["taken"])
+        return max(1, room)
+
+    def write_checkpoint() -> None:
+        t0 = _time.perf_counter()
+        writer.flush()  # results.h5 holds everything the checkpoint counts
+        now = _time.perf_counter()
+        run = {"case": case, "params": restart.params or params, "origin": origin, "steps0": steps0, "t_end": t_end,
+               "series": series, "next_output": cursor["next"], "taken": cursor["taken"],
+               "samples": count["samples"], "last_frame_step": last_frame["step"], "frames": writer.n_frames,
+               "rows": writer.n_timeseries_rows, "every": str(every) if every else None,
+               "carried": carried.checkpoint_state() if carried is not None else None,
+               "seconds": {"stepping": before["stepping"] + timing["stepping"],
+                           "sampling": before["sampling"] + timing["sampling"],
+                           "run_loop": before["run_loop"] + now - loop_start,
+                           "wall": before["wall"] + now - getattr(sim, "_setup_started", loop_start)}}
+        sim.save_checkpoint(checkpoint_path, run)
+        last["step"], last["wall"] = sim.step_count, _time.perf_counter()
+        timing["sampling"] += last["wall"] - t0
+
+    bar = None
+    if not quiet:
+        from tqdm import tqdm
+        bar = tqdm(total=len(times), initial=cursor["next"], unit="output", leave=False)
     try:
-        stepping = sim.run(t_end, every=t_end / series, callback=timed_sample, progress=not quiet,
-                           max_steps=max_steps_per_sample)
+        if resumed is None:
+            timed_sample(sim)
+        while cursor["next"] < len(times):
+            t = times[cursor["next"]]
+            if not _solver.reached(t, sim.time):
+                while True:
+                    t0 = _time.perf_counter()
+                    try:
+                        cursor["taken"] += sim.advance_to(t, steps_allowed())
+                    finally:
+                        timing["stepping"] += _time.perf_counter() - t0
+                    if _solver.reached(t, sim.time) or (max_steps_per_sample is not None
+                                                        and cursor["taken"] >= max_steps_per_sample):
+                        break
+                    if checkpoint_due():
+                        write_checkpoint()
+                timed_sample(sim)
+            cursor["next"] += 1
+            cursor["taken"] = 0
+            if bar is not None:
+                bar.update(1)
+            if checkpoint_due() and cursor["next"] < len(times):
+                write_checkpoint()
+        completed = True
     except _Stopped:
-        stepping = stepped["seconds"]
+        completed = True
     except InstabilityError:
         if last_frame["step"] != sim.step_count:
             frame(sim)  # the state the solver stopped at, for the diagnosis
         raise
     finally:
+        if bar is not None:
+            bar.close()
         writer.close()
         end = _time.perf_counter()
+    if completed and os.path.isfile(checkpoint_path):
+        os.remove(checkpoint_path)  # the run is done: results.h5 holds it
+    stepping = before["stepping"] + timing["stepping"]
     n_steps = sim.step_count - steps0
-    loop = end - loop_start
+    loop = before["run_loop"] + end - loop_start
     work = sim.n_particles * n_steps
     out = {k: np.asarray([r[k] for r in rows]) for k in (rows[0] if rows else {})}
+    if prior:
+        out = {k: np.concatenate([prior[k], out[k]]) if k in out else prior[k] for k in prior}
     out["_stats"] = {"n_particles": sim.n_particles, "n_steps": n_steps,
-                     "wall_seconds": end - getattr(sim, "_setup_started", loop_start),
-                     "run_loop_seconds": loop, "stepping_seconds": stepping, "sampling_seconds": sampling["seconds"],
+                     "wall_seconds": before["wall"] + end - getattr(sim, "_setup_started", loop_start),
+                     "run_loop_seconds": loop, "stepping_seconds": stepping,
+                     "sampling_seconds": before["sampling"] + timing["sampling"],
                      "particle_steps_per_second": work / loop if loop > 0 else math.nan,
                      "stepping_particle_steps_per_second": work / stepping if stepping > 0 else math.nan,
                      "results": path}
     return out
+
+
+def _resume(sim: _solver.Simulation, checkpoint_path: str, case: str, carried) -> dict:
+    """The solver continued from the checkpoint; the run loop's state saved with it."""
+    run = sim.restore_checkpoint(checkpoint_path)
+    if run.get("case") != case:
+        raise ValueError(f"checkpoint: {checkpoint_path} is of a run of case {run.get('case')!r}, not {case!r}")
+    if carried is not None and run.get("carried") is not None:
+        carried.restore_state(run["carried"])
+    return run
 
 
 def energy_error(series: dict) -> float:

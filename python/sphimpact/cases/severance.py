@@ -165,7 +165,7 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     """Run to t_end recording the pieces and the striker's velocity."""
     probes = setup.info["probes"] = SeveranceProbes(sim, p, setup.info)
     return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=UNITS)
+                    units=UNITS, restart=out.restart)
 
 
 # --- 5. post-process --------------------------------------------------------------------------------

@@ -209,7 +209,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     probes = {"free_surface_velocity": lambda s: float(s.get("velocity")[rear, 0].mean()),
               "centre_broken_particles": probe}
     return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=p["series"],
-                    units={"free_surface_velocity": "m/s", "centre_broken_particles": ""})
+                    units={"free_surface_velocity": "m/s", "centre_broken_particles": ""},
+                    restart=out.restart)
 
 
 # --- 5. post-process ------------------------------------------------------------------------------
