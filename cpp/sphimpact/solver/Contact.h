@@ -31,6 +31,7 @@ class BodyContact {
   static constexpr std::size_t kNoBond = ~std::size_t{0};
   double energy() const { return energy_; }
   std::size_t candidates() const { return list_.size(); }
+  const NeighbourList& list() const { return list_; }
 
  private:
   NeighbourList list_;       // pairs of particles of different bodies (or a fracturing one) within r_c + skin

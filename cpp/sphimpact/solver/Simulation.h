@@ -159,6 +159,14 @@ class Simulation {
     return d2;
   }
   void check_finite(const char* where) const;
+  // The diagnoses' words: "simulation unstable at step n, t = ... s", and a particle with its
+  // index, id, body and position.
+  std::string unstable_at() const;
+  std::string particle(std::size_t i) const;
+  // A list row longer than kNeighbourGrowth times a lattice particle's count within the list's
+  // radius (m) stops the run.
+  void check_neighbour_counts(const NeighbourList& list, const char* which, double radius) const;
+  static constexpr double kNeighbourGrowth = 4.0;
   // Contact with the scheme's bonds (a fracturing body's self-contact), and the build's lookup.
   void apply_contact();
   std::function<std::size_t(std::size_t, std::size_t)> bond_lookup() const;

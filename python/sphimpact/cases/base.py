@@ -145,6 +145,8 @@ NUMERICAL_PARAMETERS = (
     Parameter("hourglass_yield", True, doc="hourglass spring of plastic pairs yields at their flow stress"),
     Parameter("gradient_order", 1, doc="total-Lagrangian reference gradient: 1 corrected kernel gradient, "
               "2 quadratic-consistent (MLS) weights", low=1, high=2),
+    Parameter("speed_limit", 5.0, doc="a particle faster than this many times its sound speed stops the run as "
+              "unstable (exit status 3)", low=0.0, low_open=True),
     Parameter("threads", 0, doc="OpenMP threads (0 = all available)", low=0),
     Parameter("frames", 40, doc="particle-field frames written to results.h5", low=1),
 )
@@ -161,7 +163,7 @@ def numerical_parameters(**defaults) -> tuple:
 
 SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "xsph",
                       "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha", "hourglass_yield",
-                      "gradient_order")
+                      "gradient_order", "speed_limit")
 
 
 @dataclass
