@@ -25,3 +25,16 @@ def test_the_free_memory_is_read_and_a_bad_limit_names_itself(monkeypatch):
     monkeypatch.setenv("SPHIMPACT_MEMORY_LIMIT", "lots")
     with pytest.raises(memory.InsufficientMemory, match="SPHIMPACT_MEMORY_LIMIT"):
         memory.available_bytes()
+
+
+def test_a_body_of_arrays_beyond_the_limit_is_refused_naming_positions(monkeypatch):
+    import sphimpact as si
+    x = lattice.rectangle(0, 0.5, 0, 0.5, 0.01)  # 2500 particles, made before the limit is set
+    monkeypatch.setenv("SPHIMPACT_MEMORY_LIMIT", str(memory.predicted_bytes(1000, 2)))
+    sim = si.Simulation(dim=2, spacing=0.01)
+    rubber = si.ElasticMaterial(density=1000.0, youngs_modulus=1e6, poisson_ratio=0.3)
+    with pytest.raises(memory.InsufficientMemory, match=r"^positions: a body of 2.5e\+03 particles needs about"):
+        sim.add_body("big", x, rubber)
+    assert sim.n_particles == 0  # nothing allocated
+    sim.add_body("small", x[:900], rubber)
+    assert sim.n_particles == 900

@@ -146,6 +146,8 @@ class Simulation:
         if pos.ndim != 2 or pos.shape[1] != self.dim:
             raise ValueError(f"positions must have shape (n, {self.dim}), got {pos.shape}")
         n = pos.shape[0]
+        from .memory import check_body
+        check_body(n, self.dim)  # before the solver allocates the body's fields and pairs
         if kinds is not None:
             kinds = np.asarray(kinds)
             if kinds.ndim == 0:
