@@ -12,6 +12,8 @@ import time
 import h5py
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import sphimpact as si
 from sphimpact import checkpoint as ck
@@ -239,3 +241,16 @@ def test_bad_restart_options_give_one_line_and_status_2(args, message, capsys):
     assert main(["run", *args, "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.one_of(st.text(max_size=12), st.integers(-10, 10**9).map(str),
+                 st.tuples(st.floats(allow_nan=True, allow_infinity=True), st.sampled_from(["s", "min", "h", "d", ""]))
+                 .map(lambda t: f"{t[0]}{t[1]}")))
+def test_any_interval_text_is_an_interval_or_one_line_naming_the_option(text):
+    try:
+        every = ck.parse_interval(text)
+    except ValueError as e:
+        assert str(e).startswith("--checkpoint-every: expected") and "\n" not in str(e)
+    else:
+        assert (every.steps is not None and every.steps >= 1) != (every.seconds is not None and every.seconds > 0)
