@@ -11,7 +11,8 @@ CORE_SRC := $(shell find cpp -name '*.h' -o -name '*.cpp') CMakeLists.txt pyproj
 CPP_TEST_SRC := $(wildcard tests/cpp/*.cpp tests/cpp/*.h)
 BUILD_TOOLS := scikit-build-core pybind11 cmake ninja
 
-.PHONY: demo test test-cpp test-python validate bench clean install
+.PHONY: demo test test-cpp test-python validate bench sanitize sanitize-quick sanitize-cpp sanitize-cpp-quick \
+  sanitize-python sanitize-python-quick clean install
 
 demo: $(STAMP)/install
 	$(PY) -m sphimpact run parkes --out results/parkes
@@ -37,6 +38,37 @@ bench: $(STAMP)/install
 	OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/bench.py --reps 5 --out benchmarks/bench.json
 	$(PY) benchmarks/performance_table.py
 	OPENBLAS_NUM_THREADS=1 $(PY) benchmarks/sweep_bench.py --reps 3
+
+# `make sanitize`: the C++ tests and a short run of every case (tests/sanitize/run_cases.py) against
+# the core built with AddressSanitizer and UndefinedBehaviorSanitizer; any report fails the target
+# (the test binary also checks for leaks). `make sanitize-quick` is the subset meant for CI. One build
+# directory holds the test binary and the Python module, so the instrumented core compiles once.
+# Build time is most of the cost, hence -Og, line tables only (-g1) and -UEIGEN_STRONG_INLINE: CMake
+# puts the flags after the target's definitions, so this cancels CMakeLists.txt's forced inlining of
+# Eigen, which is there for speed and makes the instrumented translation units very slow to compile.
+SAN_BUILD := build/sanitize
+SAN_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+SAN_CXXFLAGS := $(SAN_FLAGS) -UEIGEN_STRONG_INLINE
+SAN_ENV := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 OMP_WAIT_POLICY=passive
+# Two tests at a time, with OpenMP threads that sleep rather than spin when they outnumber the cores.
+# Left out of the quick variant: the one long C++ test, a long run of beam code the others cover.
+SAN_CPP_SLOW := FibreBeam.FirstNaturalFrequencyWithAndWithoutTipMass
+
+sanitize: sanitize-cpp sanitize-python
+
+sanitize-quick: sanitize-cpp-quick sanitize-python-quick
+
+sanitize-cpp: $(STAMP)/sanitize-build
+	$(SAN_ENV) $(VENV)/bin/ctest --test-dir $(SAN_BUILD) --output-on-failure -j2
+
+sanitize-cpp-quick: $(STAMP)/sanitize-build
+	$(SAN_ENV) $(VENV)/bin/ctest --test-dir $(SAN_BUILD) --output-on-failure -j2 -E '^($(SAN_CPP_SLOW))$$'
+
+sanitize-python: $(STAMP)/sanitize-build $(STAMP)/install
+	$(PY) tests/sanitize/run_cases.py --build $(SAN_BUILD) --out $(SAN_BUILD)/cases
+
+sanitize-python-quick: $(STAMP)/sanitize-build $(STAMP)/install
+	$(PY) tests/sanitize/run_cases.py --build $(SAN_BUILD) --out $(SAN_BUILD)/cases --quick
 
 install: $(STAMP)/install
 
@@ -69,6 +101,14 @@ $(STAMP)/cpp-tests: $(STAMP)/sysdeps $(STAMP)/build-tools $(CORE_SRC) $(CPP_TEST
 	$(VENV)/bin/cmake -S . -B build/cpp-tests -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja) \
 	  -DSPHIMPACT_BUILD_TESTS=ON -DSPHIMPACT_ARCH_NATIVE=ON -DCMAKE_BUILD_TYPE=Release > /dev/null
 	$(VENV)/bin/cmake --build build/cpp-tests
+	@touch $@
+
+$(STAMP)/sanitize-build: $(STAMP)/sysdeps $(STAMP)/build-tools $(CORE_SRC) $(CPP_TEST_SRC) Makefile
+	$(VENV)/bin/cmake -S . -B $(SAN_BUILD) -G Ninja -DCMAKE_MAKE_PROGRAM=$(abspath $(VENV)/bin/ninja) \
+	  -DSPHIMPACT_BUILD_TESTS=ON -DSPHIMPACT_BUILD_PYTHON=ON -DPython_EXECUTABLE=$(abspath $(PY)) \
+	  -Dpybind11_DIR="$$($(PY) -m pybind11 --cmakedir)" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  "-DCMAKE_CXX_FLAGS=$(SAN_CXXFLAGS)" "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-Og -g1 -DNDEBUG" > /dev/null
+	$(VENV)/bin/cmake --build $(SAN_BUILD)
 	@touch $@
 
 clean:
