@@ -80,18 +80,24 @@ def write(path: str, state: dict, dim: int, run: dict | None = None) -> None:
         pass
 
 
-def read(path: str) -> tuple[dict, dict, int]:
-    """(solver state, run-loop state, dim) of a checkpoint; ValueError naming the file if it is
-    not one."""
+def _open(path: str) -> h5py.File:
+    """The checkpoint at path, open for reading; ValueError naming the file if it is not one."""
     if not os.path.isfile(path):
-        raise ValueError(f"checkpoint: no file {path}")
+        raise ValueError(f"checkpoint: no file {path} (the run finished, or wrote no checkpoint yet)")
     try:
         f = h5py.File(path, "r")
     except OSError:
         raise ValueError(f"checkpoint: {path} is not an HDF5 file") from None
-    with f:
-        if f.attrs.get("format") != FORMAT_NAME:
-            raise ValueError(f"checkpoint: {path} is not a sphimpact checkpoint")
+    if f.attrs.get("format") != FORMAT_NAME:
+        f.close()
+        raise ValueError(f"checkpoint: {path} is not a sphimpact checkpoint")
+    return f
+
+
+def read(path: str) -> tuple[dict, dict, int]:
+    """(solver state, run-loop state, dim) of a checkpoint; ValueError naming the file if it is
+    not one."""
+    with _open(path) as f:
         if int(f.attrs.get("format_version", -1)) != FORMAT_VERSION:
             raise ValueError(f"checkpoint: {path} has format version {f.attrs.get('format_version')}, "
                              f"this sphimpact reads {FORMAT_VERSION}")
@@ -112,13 +118,5 @@ class Restart:
 def read_run(path: str) -> dict:
     """The run-loop state of a checkpoint alone (its case, parameters, interval), without the
     solver's arrays; ValueError naming the file if it is not a checkpoint."""
-    if not os.path.isfile(path):
-        raise ValueError(f"checkpoint: no file {path} (the run finished, or wrote no checkpoint yet)")
-    try:
-        f = h5py.File(path, "r")
-    except OSError:
-        raise ValueError(f"checkpoint: {path} is not an HDF5 file") from None
-    with f:
-        if f.attrs.get("format") != FORMAT_NAME:
-            raise ValueError(f"checkpoint: {path} is not a sphimpact checkpoint")
+    with _open(path) as f:
         return json.loads(f.attrs["run"])

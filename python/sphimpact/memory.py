@@ -49,22 +49,24 @@ def predicted_bytes(n_particles: int, dim: int) -> int:
     return int(n_particles) * BYTES_PER_PARTICLE[3 if dim == 3 else 2]
 
 
-def check(n_particles: int, dim: int, spacing: float) -> None:
-    """InsufficientMemory (one line, naming dx) if n_particles would not fit."""
+def _refuse_beyond_free(n_particles: int, dim: int, message) -> None:
+    """InsufficientMemory with message(need, free) (bytes) if n_particles would not fit."""
     free = available_bytes()
     need = predicted_bytes(n_particles, dim)
     if free is not None and need > free:
-        raise InsufficientMemory(
-            f"dx: {n_particles:.3g} particles at dx = {spacing:g} m need about {need / GIB:.3g} GiB, more than the "
-            f"{free / GIB:.3g} GiB free on this machine; use a larger dx")
+        raise InsufficientMemory(message(need, free))
+
+
+def check(n_particles: int, dim: int, spacing: float) -> None:
+    """InsufficientMemory (one line, naming dx) if n_particles would not fit."""
+    _refuse_beyond_free(n_particles, dim, lambda need, free: (
+        f"dx: {n_particles:.3g} particles at dx = {spacing:g} m need about {need / GIB:.3g} GiB, more than the "
+        f"{free / GIB:.3g} GiB free on this machine; use a larger dx"))
 
 
 def check_body(n_particles: int, dim: int) -> None:
     """InsufficientMemory (one line, naming positions) if a body of n_particles given as arrays
     (``Simulation.add_body``) would not fit beside what is already allocated."""
-    free = available_bytes()
-    need = predicted_bytes(n_particles, dim)
-    if free is not None and need > free:
-        raise InsufficientMemory(
-            f"positions: a body of {n_particles:.3g} particles needs about {need / GIB:.3g} GiB in the solver, more "
-            f"than the {free / GIB:.3g} GiB free on this machine")
+    _refuse_beyond_free(n_particles, dim, lambda need, free: (
+        f"positions: a body of {n_particles:.3g} particles needs about {need / GIB:.3g} GiB in the solver, more "
+        f"than the {free / GIB:.3g} GiB free on this machine"))
