@@ -294,7 +294,9 @@ void Simulation<Dim>::load_state(const SolverState& s) {
     contact_.build(c_, c_.opt.skin_factor * radius, bond_lookup());
     restore(c_.p.position, now);
   }
-  load_particles(c_.p, s);  // after everything above that derives particle outputs
+  // The set-up and the list's expansion above write derived outputs (B0, per-particle damage, the
+  // broken count): the saved values go over them, so nothing depends on those being reproduced.
+  load_particles(c_.p, s);
   if (!total_lagrangian()) ul_.load_state(c_, s);
   restore(c_.tau_B, s.real("context/tau_B", c_.tau_B.size()));
   restore(c_.art_stress, s.real("context/artificial_stress", c_.art_stress.size()));
