@@ -77,6 +77,40 @@ def _cut(make, x0: float, reach: float):
     return run
 
 
+def _notched_strip(formulation: str, criterion: str = "principal_stress"):
+    """A small notched strip pulled apart by its grips past the onset of its crack: bonds soften,
+    break, degenerate families fall away and the crack faces meet in self-contact."""
+    from sphimpact import fracture as fr
+    dx, L, H = 0.5e-3, 0.02, 0.005
+    if criterion == "principal_stress":
+        crit = fr.FailureCriterion("principal_stress", failure_stress=3e8, fracture_energy=2e2)
+    else:
+        crit = fr.FailureCriterion("plastic_strain", failure_strain=0.02)
+    steel = si.J2Material(7850.0, 200e9, 0.3, yield_stress=2.5e8, failure=crit) if criterion != "principal_stress" \
+        else si.ElasticMaterial(density=7850.0, youngs_modulus=200e9, poisson_ratio=0.3, failure=crit)
+    sim = si.Simulation(dim=2, spacing=dx, formulation=formulation, plane="strain")
+    x = si.lattice.rectangle(0, L, 0, H, dx)
+    x = x[~((np.abs(x[:, 0] - L / 2) < 1.01 * dx) & (x[:, 1] < H / 4))]
+    v = np.zeros_like(x)
+    v[:, 0] = 400.0 * (x[:, 0] - L / 2)
+    kinds = np.where((x[:, 0] < 2 * dx) | (x[:, 0] > L - 2 * dx), 2, 0)
+    sim.add_body("strip", x, steel, velocities=v, kinds=kinds)
+    return sim
+
+
+def _rod_on_anvil(geometry: str):
+    """A plastic rod striking an elastic anvil body: contact between bodies; axisymmetric or plane."""
+    dx = 0.5e-3
+    rod = si.lattice.rectangle(0.0, 0.003, 0.0005, 0.0105, dx)
+    anvil = si.lattice.rectangle(0.0, 0.008, -0.003, 0.0, dx)
+    copper = si.J2Material(8960.0, 124e9, 0.34, yield_stress=9e7, hardening_modulus=3e8)
+    steel = si.ElasticMaterial(density=7850.0, youngs_modulus=210e9, poisson_ratio=0.3)
+    sim = si.Simulation(dim=2, spacing=dx, formulation="total", plane="strain", geometry=geometry)
+    sim.add_body("rod", rod, copper, velocities=np.tile([0.0, -150.0], (len(rod), 1)))
+    sim.add_body("anvil", anvil, steel, kinds=np.where(anvil[:, 1] < -0.0025, "fixed", "free"))
+    return sim
+
+
 # name: (set-up, steps, fields)
 RUNS = {
     "plate-10": (lambda: WORKLOADS["plate-10"]()[0], 200, ("position", "velocity", "internal_energy")),
@@ -94,6 +128,14 @@ RUNS = {
     "strip-cut": (_cut(_strip, 1.0, 2.6 * 0.0025), 60, ("position", "velocity", "internal_energy", "plastic_strain")),
     "rubber-2-cut": (_cut(lambda: _rubber(2), 0.5, 2.6 * 0.01), 30, ("position", "velocity", "internal_energy")),
     "block3d-1-cut": (_cut(lambda: _block3d(1), 0.02, 2.6 * 0.002), 15, ("position", "velocity", "internal_energy")),
+    # Fracture evolving (TL and UL), contact between bodies, axisymmetric.
+    "crack-tl": (lambda: _notched_strip("total"), 300, ("position", "velocity", "internal_energy", "damage")),
+    "crack-ul": (lambda: _notched_strip("updated"), 300, ("position", "velocity", "internal_energy", "damage")),
+    "ductile-tl": (lambda: _notched_strip("total", "plastic_strain"), 300,
+                   ("position", "velocity", "internal_energy", "plastic_strain", "damage")),
+    "rod-plane": (lambda: _rod_on_anvil("planar"), 200, ("position", "velocity", "internal_energy", "plastic_strain")),
+    "rod-axisymmetric": (lambda: _rod_on_anvil("axisymmetric"), 200,
+                         ("position", "velocity", "internal_energy", "plastic_strain")),
 }
 
 
