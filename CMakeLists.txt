@@ -25,15 +25,15 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/neighbours/CellList.cpp
   cpp/sphimpact/solver/Simulation.cpp
   cpp/sphimpact/solver/Checkpoint.cpp
-  cpp/sphimpact/solver/Contact.cpp
-  cpp/sphimpact/solver/UpdatedLagrangian.cpp
-  cpp/sphimpact/solver/PairStore.cpp
-  cpp/sphimpact/solver/TotalLagrangian.cpp
-  cpp/sphimpact/solver/QuadraticWeights.cpp
-  cpp/sphimpact/solver/TLForcePass.cpp
-  cpp/sphimpact/solver/TLFusedStep.cpp
-  cpp/sphimpact/solver/TLDamage.cpp
-  cpp/sphimpact/solver/ULDamage.cpp
+  cpp/sphimpact/contact/BodyContact.cpp
+  cpp/sphimpact/solver/updated_lagrangian/UpdatedLagrangian.cpp
+  cpp/sphimpact/solver/total_lagrangian/PairStore.cpp
+  cpp/sphimpact/solver/total_lagrangian/TotalLagrangian.cpp
+  cpp/sphimpact/solver/total_lagrangian/QuadraticWeights.cpp
+  cpp/sphimpact/solver/total_lagrangian/TLForcePass.cpp
+  cpp/sphimpact/solver/total_lagrangian/TLFusedStep.cpp
+  cpp/sphimpact/fracture/TotalLagrangianDamage.cpp
+  cpp/sphimpact/fracture/UpdatedLagrangianDamage.cpp
   cpp/sphimpact/beam/FibreBeam.cpp)
 target_include_directories(sphimpact_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(sphimpact_core PUBLIC Eigen3::Eigen)

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "sphimpact/neighbours/CellList.h"
-#include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/fracture/PairFactors.h"
 #include "sphimpact/neighbours/SpatialOrder.h"
 
 using namespace sphimpact;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "sphimpact/solver/PairStore.h"
+#include "sphimpact/solver/total_lagrangian/PairStore.h"
 #include "sphimpact/solver/Simulation.h"
 
 using namespace sphimpact;

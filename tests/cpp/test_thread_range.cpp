@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "sphimpact/solver/ThreadRange.h"
+#include "sphimpact/parallel/ThreadRange.h"
 
 #ifdef _OPENMP
 #include <omp.h>

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "sphimpact/solver/Wavefront.h"
+#include "sphimpact/parallel/Wavefront.h"
 
 #ifdef _OPENMP
 #include <omp.h>

@@ -9,7 +9,7 @@
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/materials/MaterialUpdate.h"
 #include "sphimpact/solver/SolverContext.h"
-#include "sphimpact/solver/ThreadRange.h"
+#include "sphimpact/parallel/ThreadRange.h"
 
 namespace sphimpact {
 

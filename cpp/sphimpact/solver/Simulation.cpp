@@ -12,7 +12,7 @@
 #include "sphimpact/fracture/Fragments.h"
 #include "sphimpact/neighbours/SpatialOrder.h"
 #include "sphimpact/solver/Integrator.h"
-#include "sphimpact/solver/ThreadRange.h"
+#include "sphimpact/parallel/ThreadRange.h"
 
 namespace sphimpact {
 using namespace detail;

@@ -19,7 +19,7 @@
 //
 // Simulation is the driver (this file and Simulation.cpp). The updated-Lagrangian passes are in
 // UpdatedLagrangian.cpp, the total-Lagrangian scheme's files are listed in TotalLagrangian.h (the
-// pair force: PairForce.h), the contact pass in Contact.cpp.
+// pair force: PairForce.h), the contact pass in contact/BodyContact.cpp.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -29,16 +29,16 @@
 #include <vector>
 
 #include "sphimpact/neighbours/CellList.h"
-#include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/fracture/PairFactors.h"
 #include "sphimpact/particles/ParticleStore.h"
-#include "sphimpact/solver/Contact.h"
+#include "sphimpact/contact/BodyContact.h"
 #include "sphimpact/solver/Integrator.h"
 #include "sphimpact/solver/Options.h"
 #include "sphimpact/solver/PhaseTimes.h"
 #include "sphimpact/solver/SolverContext.h"
 #include "sphimpact/solver/SolverState.h"
-#include "sphimpact/solver/TotalLagrangian.h"
-#include "sphimpact/solver/UpdatedLagrangian.h"
+#include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
+#include "sphimpact/solver/updated_lagrangian/UpdatedLagrangian.h"
 
 namespace sphimpact {
 

@@ -13,7 +13,7 @@
 #include "sphimpact/particles/ParticleStore.h"
 #include "sphimpact/solver/Options.h"
 #include "sphimpact/solver/PhaseTimes.h"
-#include "sphimpact/solver/ThreadRange.h"
+#include "sphimpact/parallel/ThreadRange.h"
 
 namespace sphimpact {
 

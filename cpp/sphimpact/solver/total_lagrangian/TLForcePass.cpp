@@ -13,9 +13,9 @@
 // for any number of threads.
 #include <algorithm>
 
-#include "sphimpact/solver/PairForce.h"
-#include "sphimpact/solver/ThreadRange.h"
-#include "sphimpact/solver/TotalLagrangian.h"
+#include "sphimpact/solver/total_lagrangian/PairForce.h"
+#include "sphimpact/parallel/ThreadRange.h"
+#include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 namespace sphimpact {
 using namespace detail;

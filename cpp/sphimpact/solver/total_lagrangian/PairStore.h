@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "sphimpact/neighbours/CellList.h"
-#include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/fracture/PairFactors.h"
 #include "sphimpact/solver/SolverState.h"
 
 namespace sphimpact {

@@ -3,8 +3,8 @@
 // of the run; pairs that become neighbours later are never cohesive (f = 0: they meet only in the
 // compression-only contact). Each bond's damage D never decreases and f_ij = 1 - D_ij scales every
 // pair term of both passes (B and L, stress, viscosity, artificial stress). Once per step, from the
-// state at its end, the same as the total-Lagrangian pass (TLDamage.cpp) on the bonds the current
-// list holds: onset and cohesive softening (BondDamage.h), the fracture work, degenerate families
+// state at its end, the same as the total-Lagrangian pass (TotalLagrangianDamage.cpp) on the bonds the current
+// list holds: onset and cohesive softening (BondLaw.h), the fracture work, degenerate families
 // broken, the per-particle outputs; where bonds changed the passes run again (no time passing) so
 // that the next opening kick pushes with the forces of the new f. A bond whose ends left each
 // other's support is broken (it no longer interacts). Bonds are kept by id pair, so re-sorting the
@@ -13,9 +13,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sphimpact/solver/BondDamage.h"
+#include "sphimpact/fracture/BondLaw.h"
 #include "sphimpact/solver/FieldAccess.h"
-#include "sphimpact/solver/UpdatedLagrangian.h"
+#include "sphimpact/solver/updated_lagrangian/UpdatedLagrangian.h"
 
 namespace sphimpact {
 using namespace detail;
@@ -140,7 +140,7 @@ bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
                                                BondState{bonds_.damage[b], bonds_.onset_length[b], bonds_.onset_traction[b]});
           if (d == bonds_.damage[b]) continue;
           const double r = xij.norm();
-          if (softening && r > 0.0) {  // cohesive work, as in TLDamage.cpp: the pair's stress force
+          if (softening && r > 0.0) {  // cohesive work, as in TotalLagrangianDamage.cpp: the pair's stress force
             const Vec<Dim> gradW = (pair_f_[q] * kernel.dW(r, h) / r) * xij;
             const Vec<Dim> force = (volume_[i] * volume_[j]) * ((Pi + load_mat<Dim>(c.tau_B, N, j)) * gradW);
             power -= force.dot(vi - load_vec<Dim>(p.velocity, N, j));
@@ -159,7 +159,7 @@ bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
   fracture_work_ += dt * fixed_order_sum(fracture_power_.data(), N);
   if (!changed) return false;
 
-  // Degenerate families (as in TLDamage.cpp), on the current configuration's moment matrix.
+  // Degenerate families (as in TotalLagrangianDamage.cpp), on the current configuration's moment matrix.
   const double min_det = std::pow(c.opt.correction_threshold, Dim);
   with_kernel<Dim>(c.opt.kernel, [&](auto kernel) {
     break_degenerate_families(

@@ -1,5 +1,5 @@
 #pragma once
-// One bond's damage in a step, shared by both schemes' damage passes (TLDamage.cpp, ULDamage.cpp;
+// One bond's damage in a step, shared by both schemes' damage passes (TotalLagrangianDamage.cpp, UpdatedLagrangianDamage.cpp;
 // internal to the solver): the per-particle inputs (Johnson-Cook damage, the indicator bound) and
 // the bond's onset and cohesive softening. How a criterion reads a bond:
 //   principal_stress  the normal stress n . sigma n of the mean Cauchy stress of its two ends along

@@ -30,7 +30,7 @@
 #include <algorithm>
 #include <cstddef>
 
-#include "sphimpact/solver/ThreadRange.h"
+#include "sphimpact/parallel/ThreadRange.h"
 
 namespace sphimpact::detail {
 

@@ -1,4 +1,4 @@
-#include "sphimpact/solver/PairStore.h"
+#include "sphimpact/solver/total_lagrangian/PairStore.h"
 
 #include <algorithm>
 #include <stdexcept>

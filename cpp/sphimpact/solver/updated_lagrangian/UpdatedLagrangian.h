@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "sphimpact/neighbours/CellList.h"
-#include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/fracture/PairFactors.h"
 #include "sphimpact/solver/SolverContext.h"
 #include "sphimpact/solver/SolverState.h"
 
@@ -31,7 +31,7 @@ class UpdatedLagrangian {
     build_neighbour_list<Dim>(c.p.position.data(), c.p.n, radius, c.p.body.data(), GroupMode::Same, list_);
   }
   /// f_ij of every list entry from the id-keyed store (nothing to do while no list was built); in
-  /// a fracturing run 1 - D of the entry's bond, 0 for a pair that is no bond (ULDamage.cpp).
+  /// a fracturing run 1 - D of the entry's bond, 0 for a pair that is no bond (UpdatedLagrangianDamage.cpp).
   void expand_factors(SolverContext<Dim>& c, const PairFactors& factors);
   /// The state carried from one step to the next moves with its particles (a re-sort).
   void permute(const SolverContext<Dim>& c, const std::vector<std::uint32_t>& order) {
@@ -52,7 +52,7 @@ class UpdatedLagrangian {
   void save_state(SolverState& s) const;
   void load_state(const SolverContext<Dim>& c, const SolverState& s);
 
-  // --- Failure criteria (ULDamage.cpp) ---
+  // --- Failure criteria (UpdatedLagrangianDamage.cpp) ---
   /// The bonds: each fracturing body's neighbour pairs within the kernel support now (call once,
   /// with the first list), by id pair; a pair cut from outside starts with damage 1 - f.
   void start_bonds(const SolverContext<Dim>& c, const PairFactors& factors);

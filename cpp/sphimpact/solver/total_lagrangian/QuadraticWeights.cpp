@@ -12,7 +12,7 @@
 #include <cmath>
 
 #include "sphimpact/solver/FieldAccess.h"
-#include "sphimpact/solver/TotalLagrangian.h"
+#include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 namespace sphimpact {
 using namespace detail;

@@ -5,7 +5,7 @@
 //
 // Where things are:
 //   TotalLagrangian.cpp  set-up (reference records, B0), evaluation, hourglass work
-//   TLDamage.cpp         pair damage of failure criteria, once per step
+//   TotalLagrangianDamage.cpp         pair damage of failure criteria, once per step
 //   QuadraticWeights.cpp gradient_order 2's weights omega
 //   TLGradient.h         per particle F, Fdot and L (the rates pass's gather)
 //   PairForce.h          the pair physics (stress, viscosity, hourglass) and each particle's gather
@@ -16,9 +16,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "sphimpact/neighbours/PairFactors.h"
+#include "sphimpact/fracture/PairFactors.h"
 #include "sphimpact/solver/Integrator.h"
-#include "sphimpact/solver/PairStore.h"
+#include "sphimpact/solver/total_lagrangian/PairStore.h"
 #include "sphimpact/solver/SolverContext.h"
 #include "sphimpact/solver/SolverState.h"
 
@@ -61,7 +61,7 @@ class TotalLagrangian {
   /// does damage); order 2's weights keep the factors of the set-up (they replace the gradients).
   void set_factors(SolverContext<Dim>& c, const PairFactors& factors);
 
-  /// Failure criteria: the bonds' damage from the state at the end of a step of dt (TLDamage.cpp):
+  /// Failure criteria: the bonds' damage from the state at the end of a step of dt (TotalLagrangianDamage.cpp):
   /// onset, cohesive softening, f_ij = 1 - D_ij with B0 recomputed where bonds changed, and the
   /// work the softening bonds took. Nothing when no body has a criterion.
   /// Returns whether any bond changed; then reforce() must follow before the next step.

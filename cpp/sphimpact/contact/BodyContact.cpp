@@ -1,4 +1,4 @@
-#include "sphimpact/solver/Contact.h"
+#include "sphimpact/contact/BodyContact.h"
 
 #include <Eigen/Dense>
 #include <algorithm>

@@ -22,7 +22,7 @@
 #include <type_traits>
 
 #include "sphimpact/solver/FieldAccess.h"
-#include "sphimpact/solver/TotalLagrangian.h"
+#include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 namespace sphimpact {
 

@@ -3,7 +3,7 @@
 // and f_ij = 1 - D_ij scales every pair term (F, Fdot and B0; stress, viscosity and hourglass
 // forces). Once per step, from the state at its end:
 //   1. Johnson-Cook damage of the particles, sum d eps_p / eps_f;
-//   2. each bond, by its owner: onset by its criterion and cohesive softening (BondDamage.h). The
+//   2. each bond, by its owner: onset by its criterion and cohesive softening (BondLaw.h). The
 //      work its stress force does on its ends while it opens further is the fracture work (a part
 //      of the internal energy, as plastic work is);
 //   3. B0 of every particle with a changed bond, from its f-weighted family. A family that no
@@ -17,11 +17,11 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sphimpact/solver/BondDamage.h"
+#include "sphimpact/fracture/BondLaw.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
-#include "sphimpact/solver/TLGradient.h"
-#include "sphimpact/solver/TotalLagrangian.h"
+#include "sphimpact/solver/total_lagrangian/TLGradient.h"
+#include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 namespace sphimpact {
 using namespace detail;

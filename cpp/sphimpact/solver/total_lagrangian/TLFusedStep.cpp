@@ -8,10 +8,10 @@
 
 #include "sphimpact/solver/Integrator.h"
 #include "sphimpact/solver/MaterialPass.h"
-#include "sphimpact/solver/PairForce.h"
-#include "sphimpact/solver/TLGradient.h"
-#include "sphimpact/solver/TotalLagrangian.h"
-#include "sphimpact/solver/Wavefront.h"
+#include "sphimpact/solver/total_lagrangian/PairForce.h"
+#include "sphimpact/solver/total_lagrangian/TLGradient.h"
+#include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
+#include "sphimpact/parallel/Wavefront.h"
 
 namespace sphimpact {
 using namespace detail;

@@ -1,13 +1,13 @@
 // The updated-Lagrangian passes (formulas in Simulation.h): pass 1 fused with the material
 // update, pass 2 the forces, each particle gathering over its current neighbours.
-#include "sphimpact/solver/UpdatedLagrangian.h"
+#include "sphimpact/solver/updated_lagrangian/UpdatedLagrangian.h"
 
 #include <Eigen/Dense>
 #include <cmath>
 
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
-#include "sphimpact/solver/ThreadRange.h"
+#include "sphimpact/parallel/ThreadRange.h"
 
 namespace sphimpact {
 using namespace detail;
@@ -155,7 +155,7 @@ void UpdatedLagrangian<Dim>::forces(SolverContext<Dim>& c, const K& kernel, doub
   });
 }
 
-// After bonds changed (ULDamage.cpp): the passes again, no time passing.
+// After bonds changed (UpdatedLagrangianDamage.cpp): the passes again, no time passing.
 template <int Dim>
 void UpdatedLagrangian<Dim>::reforce(SolverContext<Dim>& c) {
   const std::int64_t NN = static_cast<std::int64_t>(c.p.n);

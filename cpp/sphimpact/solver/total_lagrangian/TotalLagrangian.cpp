@@ -38,14 +38,14 @@
 // equilibrium. Images of the rings across the axis were tried and left out: kept as the exact
 // transpose they make that worse, and as the odd extension of r P (which removes it) they give up
 // the exact energy balance and axial momentum (docs/validation.md#axisymmetric-geometry).
-#include "sphimpact/solver/TotalLagrangian.h"
+#include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 #include <Eigen/Dense>
 #include <cmath>
 
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
-#include "sphimpact/solver/TLGradient.h"
+#include "sphimpact/solver/total_lagrangian/TLGradient.h"
 
 namespace sphimpact {
 using namespace detail;
