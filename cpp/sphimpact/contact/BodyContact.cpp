@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
 
 namespace sphimpact {
@@ -52,44 +53,45 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
   const PenaltyContact law = this->law(c);
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
-  const bool axisymmetric = c.axisymmetric();
   std::vector<double>& pot = pot_;
   pot.assign(N, 0.0);
+  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
 #pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
-    const std::size_t i = static_cast<std::size_t>(ii);
-    const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
-    Vec<Dim> F = Vec<Dim>::Zero();
-    double u = 0.0;
-    for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
-      const std::size_t j = list_.index[q];
-      const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
-      const double r = xij.norm();
-      if (r >= law.distance || r == 0.0) continue;
-      PenaltyContact pair_law = law;
-      if (damage) {
-        const std::size_t b = candidate_bond_[q];
-        if (b != kNoBond) {
-          if (damage[b] < 1.0) continue;  // still bonded: the bond holds the pair
-          // A broken bond's contact starts at its length when it broke, so that breaking stores
-          // no contact energy (a bond may break shorter than r_c, e.g. across a Poisson contraction).
-          pair_law.distance = std::min(law.distance, break_length[b]);
-          if (r >= pair_law.distance) continue;
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
+      Vec<Dim> F = Vec<Dim>::Zero();
+      double u = 0.0;
+      for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
+        const std::size_t j = list_.index[q];
+        const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
+        const double r = xij.norm();
+        if (r >= law.distance || r == 0.0) continue;
+        PenaltyContact pair_law = law;
+        if (damage) {
+          const std::size_t b = candidate_bond_[q];
+          if (b != kNoBond) {
+            if (damage[b] < 1.0) continue;  // still bonded: the bond holds the pair
+            // A broken bond's contact starts at its length when it broke, so that breaking stores
+            // no contact energy (a bond may break shorter than r_c, e.g. across a Poisson contraction).
+            pair_law.distance = std::min(law.distance, break_length[b]);
+            if (r >= pair_law.distance) continue;
+          }
         }
+        // A body of revolution: the rings' contact per radian, over the arc of their mean radius.
+        const double arc = geometry.contact_arc(xi(0), p.position[j]);
+        F += (arc * pair_law.force(r) / r) * xij;
+        u += 0.5 * arc * pair_law.potential(r);  // half: the pair is met again from j
       }
-      // A body of revolution: the rings' contact per radian, over the arc of their mean radius.
-      const double arc = axisymmetric ? 0.5 * (xi(0) + p.position[j]) : 1.0;
-      F += (arc * pair_law.force(r) / r) * xij;
-      u += 0.5 * arc * pair_law.potential(r);  // half: the pair is met again from j
+      if (u == 0.0) continue;
+      const double inertia = p.mass[i] + p.added_mass[i];
+      for (int a = 0; a < Dim; ++a) {
+        p.force[a * N + i] += F(a);
+        p.acceleration[a * N + i] += F(a) / inertia;
+      }
+      pot[i] = u;
     }
-    if (u == 0.0) continue;
-    const double inertia = p.mass[i] + p.added_mass[i];
-    for (int a = 0; a < Dim; ++a) {
-      p.force[a * N + i] += F(a);
-      p.acceleration[a * N + i] += F(a) / inertia;
-    }
-    pot[i] = u;
-  }
+  });
   for (std::size_t i = 0; i < N; ++i) energy_ += pot[i];  // serial: thread-independent sum
 }
 

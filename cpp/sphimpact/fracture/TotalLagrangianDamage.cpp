@@ -154,17 +154,18 @@ void TotalLagrangian<Dim>::reforce(SolverContext<Dim>& c) {
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   const bool identity = c.identity_correction();
-  with_gradient(c, [&](const auto& gradient) {
+  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
+    with_gradient(c, [&](const auto& gradient) {
 #pragma omp parallel for schedule(static)
-    for (std::int64_t ii = 0; ii < NN; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      if (!row_changed_[i]) continue;
-      gradient(i);
-      const Mat<Dim> sigma = load_sym<Dim>(p.deviatoric_stress, N, i).template topLeftCorner<Dim, Dim>() -
-                             p.pressure[i] * Mat<Dim>::Identity();
-      store_mat<Dim>(c.tau_B, N, i, piola_input<Dim>(p, i, Mat<Dim>(p.thickness_ratio[i] * sigma), identity,
-                                                     c.axisymmetric()));
-    }
+      for (std::int64_t ii = 0; ii < NN; ++ii) {
+        const std::size_t i = static_cast<std::size_t>(ii);
+        if (!row_changed_[i]) continue;
+        gradient(i);
+        const Mat<Dim> sigma = load_sym<Dim>(p.deviatoric_stress, N, i).template topLeftCorner<Dim, Dim>() -
+                               p.pressure[i] * Mat<Dim>::Identity();
+        store_mat<Dim>(c.tau_B, N, i, piola_input<Dim>(p, i, Mat<Dim>(p.thickness_ratio[i] * sigma), identity, geometry));
+      }
+    });
   });
   forces(c, 0.0);  // no time passes: no viscous heat, and the hourglass work is not summed
 }

@@ -6,6 +6,7 @@
 // fork/join) per step.
 #include <Eigen/Dense>
 
+#include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/materials/MaterialUpdate.h"
 #include "sphimpact/solver/SolverContext.h"
@@ -17,16 +18,17 @@ namespace sphimpact {
 // times the reference correction, J tau F^-T B0 (B0 = I where order 2 folds it into its weights),
 // from its stored F. An inverted or collapsed neighbourhood carries none (the finite-state check
 // reports a blow-up). A body of revolution's input is R P B0 (R the reference radius) with
-// J = det(F) r / R its full Jacobian, so R J = r det(F) of the meridian-plane F (TotalLagrangian.cpp).
-template <int Dim>
-SPHIMPACT_INLINE Eigen::Matrix<double, Dim, Dim> piola_input(const ParticleStore<Dim>& p, std::size_t i,
-                                                             const Eigen::Matrix<double, Dim, Dim>& tau,
-                                                             bool identity_correction, bool axisymmetric) {
+// J = det(F) r / R its full Jacobian, so R J = r det(F) of the meridian-plane F (TotalLagrangian.cpp):
+// G::piola_radius (Geometry.h).
+template <int Dim, class G>
+SPHIMPACT_INLINE inline Eigen::Matrix<double, Dim, Dim> piola_input(const ParticleStore<Dim>& p, std::size_t i,
+                                                                    const Eigen::Matrix<double, Dim, Dim>& tau,
+                                                                    bool identity_correction, G) {
   using M = Eigen::Matrix<double, Dim, Dim>;
   const M F = detail::load_mat<Dim>(p.deformation_gradient, p.n, i);
   double J = F.determinant();
   if (!detail::usable_jacobian(J)) return M::Zero();
-  if (axisymmetric) J *= p.position[i];  // r: component 0 of particle i
+  J *= G::piola_radius(p, i);
   if (identity_correction) return M(J * tau * F.inverse().transpose());
   return M(J * tau * F.inverse().transpose() * detail::load_mat<Dim>(p.correction, p.n, i));
 }
@@ -39,9 +41,10 @@ SPHIMPACT_INLINE Eigen::Matrix<double, Dim, Dim> piola_input(const ParticleStore
 // material_pass hands each body and its per-particle step point(i) (gradient, then update; it
 // returns gradient's fallback count) to sweep(body, point), which runs point over the body's
 // particles and returns the fallbacks it counted: update_materials' parallel loop below, or the
-// fused total-Lagrangian step's schedule (Wavefront.h).
-template <int Dim, class Gradient, class Sweep>
-std::size_t material_pass(SolverContext<Dim>& c, double dt, const Gradient& gradient, const Sweep& sweep) {
+// fused total-Lagrangian step's schedule (Wavefront.h). G: the geometry policy (Geometry.h), the
+// hoop rate, hoop power and stress input's radius of a body of revolution.
+template <int Dim, class G, class Gradient, class Sweep>
+std::size_t material_pass(SolverContext<Dim>& c, double dt, G geometry, const Gradient& gradient, const Sweep& sweep) {
   using detail::load_mat;
   using detail::load_sym;
   using detail::store_mat;
@@ -55,18 +58,14 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, const Gradient& grad
   const int dim = Dim;
   const bool tl = c.total_lagrangian();
   const bool identity_correction = c.identity_correction();
-  const bool axisymmetric = c.axisymmetric();
+  const PlaneKind plane = G::material_plane(opt.plane);
   std::size_t fallbacks = 0;
   for (const Body& body : c.bodies) {
     with_eos(body.material, [&](const auto& eos) {
       auto update = [&](std::size_t i) {
         Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
         L.template topLeftCorner<Dim, Dim>() = load_mat<Dim>(p.velocity_gradient, N, i);
-        // The hoop rate v_r / r. A particle whose family no longer gives a deformation gradient
-        // (debris of fracture) has no hoop force either (PairForce.h): its state stays frozen, as
-        // in plane strain, or its ring would store work that no force did.
-        if (axisymmetric && detail::usable_jacobian(load_mat<Dim>(p.deformation_gradient, N, i).determinant()))
-          L(2, 2) = p.velocity[i] / p.position[i];
+        G::hoop_rate(L, p, i);  // v_r / r of a body of revolution
         MaterialPoint mp;
         mp.S = load_sym<Dim>(p.deviatoric_stress, N, i);
         mp.density = p.density[i];
@@ -80,9 +79,9 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, const Gradient& grad
         // no array of it to stream and carry (2 Dim^2 doubles per particle-step). Rounding alone
         // can differ from a stored copy, where -ffp-contract fuses the sum below otherwise.
         const M tau_old = mp.thickness_ratio * M(mp.S.template topLeftCorner<Dim, Dim>() - p.pressure[i] * M::Identity());
-        const double tau_old_hoop = mp.S(2, 2) - p.pressure[i];  // axisymmetric: thickness_ratio is 1
+        const double tau_old_hoop = mp.S(2, 2) - p.pressure[i];  // read by G::hoop_power only
         MaterialResponse r = dt > 0.0
-            ? material_update(body.material, eos, dim, opt.material_plane(), L, dt, mp)
+            ? material_update(body.material, eos, dim, plane, L, dt, mp)
             : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
         // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
         const M sigma = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * M::Identity();
@@ -93,7 +92,7 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, const Gradient& grad
           const M D = 0.5 * (Lp + Lp.transpose());
           const double rho_mid = 0.5 * (rho_old + mp.density);
           double power = (0.5 * (tau_old + tau)).cwiseProduct(D).sum();
-          if (axisymmetric) power += 0.5 * (tau_old_hoop + mp.S(2, 2) - r.pressure) * L(2, 2);
+          G::hoop_power(power, tau_old_hoop, mp.S(2, 2), r.pressure, L(2, 2));
           p.internal_energy[i] += dt * power / rho_mid;
         }
         store_sym<Dim>(p.deviatoric_stress, N, i, mp.S);
@@ -108,7 +107,7 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, const Gradient& grad
           p.plastic_strain_rate[i] = mp.plastic_strain_rate;
         }
         if (tl) {
-          store_mat<Dim>(tau_B, N, i, piola_input<Dim>(p, i, tau, identity_correction, axisymmetric));
+          store_mat<Dim>(tau_B, N, i, piola_input<Dim>(p, i, tau, identity_correction, geometry));
         } else {
           const M B = load_mat<Dim>(p.correction, N, i);
           store_mat<Dim>(tau_B, N, i, tau * B);
@@ -138,10 +137,10 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, const Gradient& grad
 }
 
 // material_pass with every body's particles shared out in one parallel loop each.
-template <int Dim, class Gradient>
-std::size_t update_materials(SolverContext<Dim>& c, double dt, const Gradient& gradient) {
+template <int Dim, class G, class Gradient>
+std::size_t update_materials(SolverContext<Dim>& c, double dt, G geometry, const Gradient& gradient) {
   detail::StealingLoop& loop = c.particle_loop;
-  return material_pass(c, dt, gradient, [&loop](const Body& body, const auto& point) {
+  return material_pass(c, dt, geometry, gradient, [&loop](const Body& body, const auto& point) {
     std::size_t fallbacks = 0;
     // Each particle's update is independent, so the schedule cannot change the results. Shared
     // out with stealing (ThreadRange.h): each thread keeps mostly its particles (and their cache

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "sphimpact/fracture/Fragments.h"
+#include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/neighbours/SpatialOrder.h"
 #include "sphimpact/solver/Integrator.h"
 #include "sphimpact/parallel/ThreadRange.h"
@@ -77,7 +78,9 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
     }
     c_.p.density[i] = material.density;
     // Axisymmetric: per radian, the default volume dx^2 r of a ring of one spacing square.
-    c_.p.mass[i] = material.density * (volumes ? volumes[k] : axisymmetric ? vol0 * positions[k * Dim] : vol0);
+    const double r = positions[k * Dim];
+    c_.p.mass[i] = material.density *
+                   (volumes ? volumes[k] : with_geometry<Dim>(c_.opt.geometry, [&](auto g) { return g.volume(vol0, r); }));
     c_.p.thickness_ratio[i] = 1.0;
     c_.p.sound_speed[i] = c0;
     c_.p.kind[i] = kinds ? kinds[k] : 0;

@@ -7,10 +7,11 @@
 // arithmetic and each particle gathers in its fixed order whatever the policy, so the results
 // are the same bits under every policy and thread count.
 //
-// A body of revolution (axisymmetric): ref_volume_ holds the reference area A (V0 = R A per
-// radian) and tau_B_ holds R P B0, so the stress term is the planar one as written; the hourglass
-// spring takes the pair's mean reference radius and the viscosity the mean current radius (masses
-// are per radian), and each particle's gather adds its hoop force, -A P_hoop along r with
+// The geometry G (Geometry.h) is a type: a planar run's pairs carry no axisymmetric branch. A body
+// of revolution (Axisymmetric): ref_volume_ holds the reference area A (V0 = R A per radian) and
+// tau_B_ holds R P B0, so the stress term is the planar one as written; the hourglass spring takes
+// the pair's mean reference radius and the viscosity the mean current radius (masses are per
+// radian), and each particle's gather adds its hoop force, -A P_hoop along r with
 // P_hoop = det(F) sigma_hoop (the transpose of Fdot_hoop = v_r / R).
 //
 // Both stages are forced inline (SPHIMPACT_INLINE) into each policy's loops: left to g++ they
@@ -21,12 +22,13 @@
 #include <cstddef>
 #include <type_traits>
 
+#include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 namespace sphimpact {
 
-template <int Dim, class K>
+template <int Dim, class K, class G>
 struct PairForce {
   using Vec = detail::Vec<Dim>;
   using Mat = detail::Mat<Dim>;
@@ -34,14 +36,14 @@ struct PairForce {
   static constexpr int kPairRecord = TotalLagrangian<Dim>::kPairRecord, kHg = TotalLagrangian<Dim>::kHg,
                        kF = TotalLagrangian<Dim>::kF;
 
-  PairForce(SolverContext<Dim>& c, TotalLagrangian<Dim>& tl, const K& kernel_, double dt_)
+  PairForce(SolverContext<Dim>& c, TotalLagrangian<Dim>& tl, const K& kernel_, G, double dt_)
       : p(c.p), tau_B_(c.tau_B), bodies_(c.bodies), pairs(tl.pairs_), list(tl.pairs_.list()),
         split(tl.pairs_.splits()), pair_of(tl.pairs_.entry_pairs()), records(tl.pairs_.records()),
         omega_back(tl.pairs_.omega_back().data()), unit_rows(tl.pairs_.unit_rows()), ref_volume_(tl.ref_volume_),
         hg_force_(tl.hg_force_), hg_power_(tl.hg_power_), kernel(kernel_), N(c.p.n), h(c.opt.h()),
         rs2(std::pow(K::support() * h, 2)), eta2(c.opt.av_eta * c.opt.av_eta * h * h), alpha(c.opt.av_alpha),
         beta(c.opt.av_beta), hg(c.opt.hourglass_alpha), quadratic(c.opt.gradient_order == 2),
-        slip(tl.pairs_.state(PairState::HourglassSlip)), dt(dt_), axisymmetric(c.axisymmetric()) {}
+        slip(tl.pairs_.state(PairState::HourglassSlip)), dt(dt_) {}
 
   // 1. Each pair once, by its owner i < j, for the owner's entries [q0, q1): the force on i (j gets
   //    minus it), the hourglass part's coefficient c (force c x_ij on i) and the viscous heating
@@ -113,7 +115,7 @@ struct PairForce {
             }
           }
           c_hg = hg_scale * f * V0j * rec[S - 2] * d * (inv_r * inv_r);
-          if (axisymmetric) c_hg *= 0.5 * (Xi(0) + p.reference_position[j]);
+          c_hg *= G::pair_radius(Xi(0), p.reference_position[j]);
         }
         // Monaghan viscosity on the current geometry, between approaching particles in the support
         // (evaluated for every pair: Pi = 0 for receding ones, cheaper than a branch on it).
@@ -123,7 +125,7 @@ struct PairForce {
           const double PI = detail::monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p.sound_speed[j],
                                                rhoi, p.density[j]);
           double gw = f * kernel.dW(r, h) * inv_r;  // f grad W = gw x_ij
-          if (axisymmetric) gw /= 0.5 * (xi(0) + p.position[j]);
+          gw /= G::pair_radius(xi(0), p.position[j]);
           c_visc = -mi * p.mass[j] * PI * gw;
           heat = 0.5 * PI * gw * vij.dot(xij);
         }
@@ -183,11 +185,7 @@ struct PairForce {
     };
     sum(list.offset[i], split[i], -1.0);  // pairs owned by lower neighbours: minus their force
     sum(split[i], list.offset[i + 1], 1.0);
-    if (axisymmetric) {
-      const double det = detail::load_mat<Dim>(p.deformation_gradient, N, i).determinant();
-      if (detail::usable_jacobian(det))
-        F(0) -= ref_volume_[i] * det * (p.deviatoric_stress[2 * N + i] - p.pressure[i]);
-    }
+    G::hoop_force(F, p, i, ref_volume_[i]);
     const double inertia = p.mass[i] + p.added_mass[i];
     double hg_power = 0.0;  // v is still the half-step velocity: the closing kick comes after
     for (int a = 0; a < Dim; ++a) {
@@ -222,7 +220,6 @@ struct PairForce {
   const bool quadratic;
   double* const slip;  // hourglass_yield, plastic bodies; nullptr otherwise
   const double dt;
-  const bool axisymmetric;
 };
 
 }  // namespace sphimpact

@@ -59,9 +59,11 @@ void TotalLagrangian<Dim>::reserve_rings() {
 template <int Dim>
 void TotalLagrangian<Dim>::forces(SolverContext<Dim>& c, double dt) {
   with_kernel<Dim>(c.opt.kernel, [&](auto kernel) {
-    PhaseTimer timer(c.times.forces);
-    const PairForce<Dim, decltype(kernel)> eval(c, *this, kernel, dt);
-    force_sweeps(c, eval);
+    with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
+      PhaseTimer timer(c.times.forces);
+      const PairForce<Dim, decltype(kernel), decltype(geometry)> eval(c, *this, kernel, geometry, dt);
+      force_sweeps(c, eval);
+    });
   });
 }
 

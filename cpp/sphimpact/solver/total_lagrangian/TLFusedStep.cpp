@@ -2,7 +2,8 @@
 // as one wavefront over memory (Wavefront.h): the stages of the separate passes (the opening
 // kick and drift, the rates pass, the force pass, the closing kick), each particle's in the same
 // order and by the same arithmetic, so the results are those of the separate passes bit for bit.
-// The phase timers take thread 0's time in the rate and force stages.
+// The phase timers take thread 0's time in the rate and force stages. A body of revolution does not
+// take this step (fusable): its geometry is Planar.
 #include <array>
 #include <chrono>
 
@@ -72,8 +73,8 @@ MotionStats TotalLagrangian<Dim>::fused_advance(SolverContext<Dim>& c, double dt
   };
   with_kernel<Dim>(c.opt.kernel, [&](auto kernel) {
     with_gradient(c, [&](const auto& gradient) {
-      material_pass(c, dt, gradient, [&](const Body&, const auto& point) {
-        const PairForce<Dim, decltype(kernel)> eval(c, *this, kernel, dt);
+      material_pass(c, dt, Planar{}, gradient, [&](const Body&, const auto& point) {
+        const PairForce<Dim, decltype(kernel), Planar> eval(c, *this, kernel, Planar{}, dt);
 #pragma omp parallel reduction(max : smax, amax, over) reduction(&& : finite)
         {
           double* const ring = pair_ring_.data() + thread_index() * ring_size_ * kPairRecord;

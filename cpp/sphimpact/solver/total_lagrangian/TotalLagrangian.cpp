@@ -38,11 +38,14 @@
 // equilibrium. Images of the rings across the axis were tried and left out: kept as the exact
 // transpose they make that worse, and as the odd extension of r P (which removes it) they give up
 // the exact energy balance and axial momentum (docs/validation.md#axisymmetric-geometry).
+// The geometry is a compile-time policy (geometry/Geometry.h: Planar, Axisymmetric) chosen once per
+// pass, so a planar run's loops carry none of these terms.
 #include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
 #include "sphimpact/solver/total_lagrangian/TLGradient.h"
@@ -59,10 +62,11 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
   pairs_.build(p.reference_position, N, c.support_radius(), p.body.data());
   const std::size_t U = pairs_.pairs();
   ref_volume_.assign(N, 0.0);
-  const bool axisymmetric = c.axisymmetric();
-  for (const Body& b : c.bodies)
-    for (std::size_t i = b.begin; i < b.end; ++i)
-      ref_volume_[i] = p.mass[i] / b.material.density / (axisymmetric ? p.reference_position[i] : 1.0);
+  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
+    for (const Body& b : c.bodies)
+      for (std::size_t i = b.begin; i < b.end; ++i)
+        ref_volume_[i] = geometry.reference_volume(p.mass[i] / b.material.density, p.reference_position[i]);
+  });
   // Order 2's omega needs Dim slots. Order 1 keeps grad_0 W as Dim doubles too while the records
   // fit in a core's cache, where rebuilding s X_ij at every use costs more than the bytes it
   // saves; beyond, it keeps the scalar s (less memory to stream per pair).
@@ -157,7 +161,9 @@ void TotalLagrangian<Dim>::set_factors(SolverContext<Dim>& c, const PairFactors&
 template <int Dim>
 void TotalLagrangian<Dim>::rates(SolverContext<Dim>& c, double dt) {
   PhaseTimer timer(c.times.rates);
-  with_gradient(c, [&](const auto& gradient) { update_materials(c, dt, gradient); });
+  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
+    with_gradient(c, [&](const auto& gradient) { update_materials(c, dt, geometry, gradient); });
+  });
 }
 
 template <int Dim>

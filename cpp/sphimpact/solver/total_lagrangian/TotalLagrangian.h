@@ -100,7 +100,7 @@ class TotalLagrangian {
   template <class Then> void with_gradient(SolverContext<Dim>& c, const Then& then) const;
   // The force pass's loop policies (TLForcePass.cpp), given the pair evaluator (PairForce.h).
   template <class Eval> void force_sweeps(SolverContext<Dim>& c, const Eval& eval);
-  template <int, class> friend struct PairForce;
+  template <int, class, class> friend struct PairForce;
 
   PairStore<Dim> pairs_;
   std::vector<double> ref_volume_;  // per particle V_0 (axisymmetric: the reference area A, V_0 = R A)

@@ -78,7 +78,7 @@ std::size_t UpdatedLagrangian<Dim>::rates(SolverContext<Dim>& c, const K& kernel
     for (int a = 0; a < Dim; ++a) p.xsph_velocity[a * N + i] = opt.xsph_epsilon * xsph(a);
     return fallback;
   };
-  return update_materials(c, dt, gradient);
+  return update_materials(c, dt, Planar{}, gradient);  // the options refuse an updated-Lagrangian body of revolution
 }
 
 // Pass 2: internal forces, accelerations, viscous heating and artificial-stress work.
