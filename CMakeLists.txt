@@ -83,6 +83,7 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_materials.cpp
     tests/cpp/test_strength.cpp
     tests/cpp/test_contact.cpp
+    tests/cpp/test_geometry.cpp
     tests/cpp/test_solver.cpp
     tests/cpp/test_checkpoint.cpp
     tests/cpp/test_pair_store.cpp
