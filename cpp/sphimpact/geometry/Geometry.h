@@ -18,6 +18,7 @@ namespace sphimpact {
 
 struct Planar {
   static constexpr Geometry kind = Geometry::Planar;
+  static constexpr bool kHoop = false;  // the material update's zz slot is out of plane (MaterialUpdate.h)
   /// The volume of a particle of the default lattice cell (dx^Dim) at radius r: the cell.
   static double volume(double cell, double /*r*/) { return cell; }
   /// What the TL pair sums weight a particle of volume V at reference radius R by: V.
@@ -41,6 +42,7 @@ struct Planar {
 
 struct Axisymmetric {
   static constexpr Geometry kind = Geometry::Axisymmetric;
+  static constexpr bool kHoop = true;  // the material update's zz slot is the hoop direction
   /// Per radian: a ring of the default lattice cell dx^2 at radius r, r dx^2.
   static double volume(double cell, double r) { return cell * r; }
   /// The meridian-plane area A = V0 / R (V0 per radian): the R comes back in the stress input R P B0.

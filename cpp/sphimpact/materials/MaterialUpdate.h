@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "sphimpact/materials/Material.h"
 
@@ -37,9 +38,12 @@ struct MaterialResponse {
 
 /// Advance one material point by dt under the velocity gradient L (3x3; in 2D the z row and
 /// column are zero on input but for L_zz = v_r / r of an axisymmetric body). Pure: depends on nothing but its arguments.
-template <class Eos>
+/// This form takes whether zz is a body of revolution's hoop direction at compile time
+/// (std::true_type with plane PlaneKind::Axisymmetric, else std::false_type), so that the solver's
+/// material pass, which knows its geometry as a type (Geometry.h), carries no hoop branch in a planar run.
+template <class Eos, bool kHoop>
 MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, int dim, PlaneKind plane,
-                                 const Eigen::Matrix3d& L, double dt, MaterialPoint& mp) {
+                                 const Eigen::Matrix3d& L, double dt, MaterialPoint& mp, std::bool_constant<kHoop>) {
   const double G = mat.shear_modulus();
   const StrengthParameters& str = mat.strength;
   const Eigen::Matrix3d D = 0.5 * (L + L.transpose());
@@ -49,7 +53,8 @@ MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, 
 
   // In-plane (SPH) density follows the in-plane dilatation; true density also sees d_zz. A body of
   // revolution's density is the true one: it sees the hoop rate.
-  const bool hoop = dim == 2 && plane == PlaneKind::Axisymmetric;
+  // kHoop first: without it hoop is a constant expression, which the lambda below uses without a capture.
+  const bool hoop = kHoop && dim == 2;
   const double tr_plane = dim == 2 && !hoop ? D(0, 0) + D(1, 1) : D.trace();
   const double rho = rho_n * std::exp(-dt * tr_plane);
 
@@ -118,6 +123,15 @@ MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, 
   const double K_eff = std::max(eos.dp_drho(rho_t, mp.internal_energy) * rho_t, 0.0);
   out.sound_speed = std::sqrt((K_eff + 4.0 / 3.0 * G) / rho_t);
   return out;
+}
+
+/// The same with the hoop direction read from plane at run time (PlaneKind::Axisymmetric in 2D).
+template <class Eos>
+MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, int dim, PlaneKind plane,
+                                 const Eigen::Matrix3d& L, double dt, MaterialPoint& mp) {
+  if (dim == 2 && plane == PlaneKind::Axisymmetric)
+    return material_update(mat, eos, dim, plane, L, dt, mp, std::true_type{});
+  return material_update(mat, eos, dim, plane, L, dt, mp, std::false_type{});
 }
 
 }  // namespace sphimpact

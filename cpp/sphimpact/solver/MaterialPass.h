@@ -81,8 +81,8 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, G geometry, const Gr
         const M tau_old = mp.thickness_ratio * M(mp.S.template topLeftCorner<Dim, Dim>() - p.pressure[i] * M::Identity());
         const double tau_old_hoop = mp.S(2, 2) - p.pressure[i];  // read by G::hoop_power only
         MaterialResponse r = dt > 0.0
-            ? material_update(body.material, eos, dim, plane, L, dt, mp)
-            : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp);
+            ? material_update(body.material, eos, dim, plane, L, dt, mp, std::bool_constant<G::kHoop>{})
+            : material_update(body.material, eos, dim, PlaneKind::Strain, Eigen::Matrix3d::Zero(), 0.0, mp, std::false_type{});
         // tau = thickness_ratio * sigma (in-plane block), sigma = -p I + S.
         const M sigma = mp.S.template topLeftCorner<Dim, Dim>() - r.pressure * M::Identity();
         const M tau = mp.thickness_ratio * M(sigma);
