@@ -46,53 +46,58 @@ PenaltyContact BodyContact<Dim>::law(const SolverContext<Dim>& c) const {
 // Gathered per particle over its contact candidates.
 template <int Dim>
 void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const double* break_length) {
-  ParticleStore<Dim>& p = c.p;
   energy_ = 0.0;
   if (list_.size() == 0) return;
   PhaseTimer timer(c.times.forces);
   const PenaltyContact law = this->law(c);
+  pot_.assign(c.p.n, 0.0);
+  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) { apply_pairs(c, damage, break_length, law, geometry); });
+  for (std::size_t i = 0; i < c.p.n; ++i) energy_ += pot_[i];  // serial: thread-independent sum
+}
+
+template <int Dim>
+template <class G>
+void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length,
+                                   const PenaltyContact law, G) {
+  ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   std::vector<double>& pot = pot_;
-  pot.assign(N, 0.0);
-  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
 #pragma omp parallel for schedule(static)
-    for (std::int64_t ii = 0; ii < NN; ++ii) {
-      const std::size_t i = static_cast<std::size_t>(ii);
-      const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
-      Vec<Dim> F = Vec<Dim>::Zero();
-      double u = 0.0;
-      for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
-        const std::size_t j = list_.index[q];
-        const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
-        const double r = xij.norm();
-        if (r >= law.distance || r == 0.0) continue;
-        PenaltyContact pair_law = law;
-        if (damage) {
-          const std::size_t b = candidate_bond_[q];
-          if (b != kNoBond) {
-            if (damage[b] < 1.0) continue;  // still bonded: the bond holds the pair
-            // A broken bond's contact starts at its length when it broke, so that breaking stores
-            // no contact energy (a bond may break shorter than r_c, e.g. across a Poisson contraction).
-            pair_law.distance = std::min(law.distance, break_length[b]);
-            if (r >= pair_law.distance) continue;
-          }
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
+    Vec<Dim> F = Vec<Dim>::Zero();
+    double u = 0.0;
+    for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
+      const std::size_t j = list_.index[q];
+      const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
+      const double r = xij.norm();
+      if (r >= law.distance || r == 0.0) continue;
+      PenaltyContact pair_law = law;
+      if (damage) {
+        const std::size_t b = candidate_bond_[q];
+        if (b != kNoBond) {
+          if (damage[b] < 1.0) continue;  // still bonded: the bond holds the pair
+          // A broken bond's contact starts at its length when it broke, so that breaking stores
+          // no contact energy (a bond may break shorter than r_c, e.g. across a Poisson contraction).
+          pair_law.distance = std::min(law.distance, break_length[b]);
+          if (r >= pair_law.distance) continue;
         }
-        // A body of revolution: the rings' contact per radian, over the arc of their mean radius.
-        const double arc = geometry.contact_arc(xi(0), p.position[j]);
-        F += (arc * pair_law.force(r) / r) * xij;
-        u += 0.5 * arc * pair_law.potential(r);  // half: the pair is met again from j
       }
-      if (u == 0.0) continue;
-      const double inertia = p.mass[i] + p.added_mass[i];
-      for (int a = 0; a < Dim; ++a) {
-        p.force[a * N + i] += F(a);
-        p.acceleration[a * N + i] += F(a) / inertia;
-      }
-      pot[i] = u;
+      // A body of revolution: the rings' contact per radian, over the arc of their mean radius.
+      const double arc = G::contact_arc(xi(0), p.position[j]);
+      F += (arc * pair_law.force(r) / r) * xij;
+      u += 0.5 * arc * pair_law.potential(r);  // half: the pair is met again from j
     }
-  });
-  for (std::size_t i = 0; i < N; ++i) energy_ += pot[i];  // serial: thread-independent sum
+    if (u == 0.0) continue;
+    const double inertia = p.mass[i] + p.added_mass[i];
+    for (int a = 0; a < Dim; ++a) {
+      p.force[a * N + i] += F(a);
+      p.acceleration[a * N + i] += F(a) / inertia;
+    }
+    pot[i] = u;
+  }
 }
 
 template class BodyContact<2>;

@@ -34,6 +34,10 @@ class BodyContact {
   const NeighbourList& list() const { return list_; }
 
  private:
+  // apply's loop over the candidates in the geometry G (Geometry.h: the contact arc of a pair).
+  template <class G>
+  void apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length, PenaltyContact law, G);
+
   NeighbourList list_;       // pairs of particles of different bodies (or a fracturing one) within r_c + skin
   std::vector<std::int32_t> group_;  // the candidates' grouping: the body, or each particle its own
   std::vector<std::size_t> candidate_bond_;  // per candidate entry its bond, or kNoBond
