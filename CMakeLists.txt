@@ -27,8 +27,10 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/solver/Checkpoint.cpp
   cpp/sphimpact/contact/BodyContact.cpp
   cpp/sphimpact/solver/updated_lagrangian/UpdatedLagrangian.cpp
+  cpp/sphimpact/solver/updated_lagrangian/UpdatedLagrangianState.cpp
   cpp/sphimpact/solver/total_lagrangian/PairStore.cpp
   cpp/sphimpact/solver/total_lagrangian/TotalLagrangian.cpp
+  cpp/sphimpact/solver/total_lagrangian/TotalLagrangianState.cpp
   cpp/sphimpact/solver/total_lagrangian/QuadraticWeights.cpp
   cpp/sphimpact/solver/total_lagrangian/TLForcePass.cpp
   cpp/sphimpact/solver/total_lagrangian/TLFusedStep.cpp

@@ -125,7 +125,7 @@ TEST(PairStore, TotalLagrangianRunSetsUpItsStore) {
   sim.add_body("b", N, x.data(), nullptr, nullptr, nullptr, m);
   sim.set_pair_factor(0, 1, 0.25);
   sim.refresh();
-  const PairStore<2>& s = sim.reference_pairs();
+  const PairStore<2>& s = sim.scheme<TotalLagrangian<2>>()->pairs();
   EXPECT_EQ(s.particles(), N);
   EXPECT_EQ(sim.pair_count(), s.entries());
   // Ids 0 and 1 are neighbours; their storage indices follow the re-sort.
@@ -160,16 +160,16 @@ TEST(PairStore, WithDamageAFactorFromOutsideIsDamageThatNeverDecreases) {
   Built b = build();
   PairStore<2>& s = b.store;
   s.allocate_records(PairStore<2>::kVectorRecord);
-  s.allocate_state(PairState::Damage, true);
+  std::vector<double> D(s.pairs(), 0.0);  // the bonds' damage, by pair number
   const std::size_t u = s.find(3, 4), w = s.find(20, 21);
-  s.state(PairState::Damage)[u] = 0.6;  // damage of the run
+  D[u] = 0.6;  // damage of the run
   PairFactors factors;
   factors.set(b.ids[20], b.ids[21], 0.5);  // a cut from outside
   factors.set(b.ids[3], b.ids[4], 0.9);    // weaker than the run's damage: the damage stays
-  s.set_factors(factors, b.ids.data());
-  EXPECT_DOUBLE_EQ(s.state(PairState::Damage)[u], 0.6);
+  s.set_factors(factors, b.ids.data(), D.data());
+  EXPECT_DOUBLE_EQ(D[u], 0.6);
   EXPECT_DOUBLE_EQ(s.factor(u), 0.4);
-  EXPECT_DOUBLE_EQ(s.state(PairState::Damage)[w], 0.5);
+  EXPECT_DOUBLE_EQ(D[w], 0.5);
   EXPECT_DOUBLE_EQ(s.factor(w), 0.5);
   EXPECT_EQ(s.unit_rows()[3], 0);
   EXPECT_EQ(s.unit_rows()[21], 0);

@@ -28,16 +28,10 @@ using namespace detail;
 
 template <int Dim>
 void TotalLagrangian<Dim>::start_damage(SolverContext<Dim>& c) {
-  fracturing_ = false;
-  for (const Body& b : c.bodies) fracturing_ = fracturing_ || b.material.failure.active();
-  for (PairState s : {PairState::Damage, PairState::OnsetLength, PairState::OnsetTraction, PairState::BreakLength})
-    pairs_.allocate_state(s, fracturing_);
-  fracture_work_ = 0.0;
-  n_broken_ = 0;
-  if (!fracturing_) return;
-  const std::size_t U = pairs_.pairs();
-  double* D = pairs_.state(PairState::Damage);
-  double* const break_length = pairs_.state(PairState::BreakLength);
+  bonds_.start(c.fracturing(), pairs_.pairs(), c.p.n);
+  if (!bonds_.fracturing()) return;
+  double* const D = bonds_.damage.data();
+  double* const break_length = bonds_.break_length.data();
   const std::size_t N = c.p.n;
   const NeighbourList& list = pairs_.list();
   for (std::size_t i = 0; i < N; ++i)  // pairs cut from outside are broken bonds
@@ -47,29 +41,27 @@ void TotalLagrangian<Dim>::start_damage(SolverContext<Dim>& c) {
       if (D[u] >= 1.0)
         break_length[u] = (load_vec<Dim>(c.p.position, N, i) - load_vec<Dim>(c.p.position, N, list.index[q])).norm();
     }
-  bond_changed_.assign(U, 0);
-  point_indicator_.assign(c.p.n, 0.0);
-  fracture_power_.assign(c.p.n, 0.0);
   damage_outputs(c);
 }
 
 template <int Dim>
 bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
-  if (!fracturing_ || !(dt > 0.0)) return false;
+  if (!bonds_.fracturing() || !(dt > 0.0)) return false;
   PhaseTimer timer(c.times.damage);
   ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
-  double* const D = pairs_.state(PairState::Damage);
-  double* const onset_length = pairs_.state(PairState::OnsetLength);
-  double* const onset_traction = pairs_.state(PairState::OnsetTraction);
-  double* const break_length = pairs_.state(PairState::BreakLength);
-  std::fill(bond_changed_.begin(), bond_changed_.end(), std::uint8_t{0});
+  double* const D = bonds_.damage.data();
+  const double* const onset_length = bonds_.onset_length.data();
+  double* const break_length = bonds_.break_length.data();
+  std::vector<std::uint8_t>& bond_changed = bonds_.changed;
+  std::vector<double>& point_indicator = bonds_.point_indicator;
+  bonds_.clear_changed();
 
   // 1. Per particle: Johnson-Cook damage and the bound of its bonds' indicators.
-  particle_failure_inputs(c, dt, point_indicator_);
+  particle_failure_inputs(c, dt, point_indicator);
 
   // 2. Each bond by its owner.
   bool changed = false;
@@ -86,31 +78,30 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
         const std::size_t j = list.index[q];
         const std::size_t u = pair_of[q];
         const bool softening = onset_length[u] > 0.0;
-        if (D[u] >= 1.0 || !bond_may_fail(f, softening, point_indicator_[i], point_indicator_[j]) ||
+        if (D[u] >= 1.0 || !bond_may_fail(f, softening, point_indicator[i], point_indicator[j]) ||
             !bond_can_fail(p, i, j))
           continue;
         const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
         const Vec<Dim> Xij = Xi - load_vec<Dim>(p.reference_position, N, j);
-        const double d = bond_damage(f, p, i, j, xij, Xij.norm(), Xij, BondState{D[u], onset_length[u], onset_traction[u]});
+        const double d = bond_damage(f, p, i, j, xij, Xij.norm(), Xij, bonds_.state(u));
         if (d == D[u]) continue;
         if (softening) {
           // Opening further: the power its stress force takes from its ends is cohesive work (not
           // while the crack stands or closes, when a part-damaged bond only passes elastic waves).
           const Vec<Dim> g = pairs_.gradient(p.reference_position, i, j, u);
-          const Vec<Dim> force = (pairs_.factor(u) * ref_volume_[i] * ref_volume_[j]) *
-                                 ((PBi + load_mat<Dim>(c.tau_B, N, j)) * g);
-          power -= force.dot(vi - load_vec<Dim>(p.velocity, N, j));
+          power += Bonds::cohesive_power<Dim>(pairs_.factor(u) * ref_volume_[i] * ref_volume_[j], PBi,
+                                              load_mat<Dim>(c.tau_B, N, j), g, vi - load_vec<Dim>(p.velocity, N, j));
         }
         D[u] = d;
         if (d >= 1.0) break_length[u] = xij.norm();
         pairs_.set_factor(u, 1.0 - d);
-        bond_changed_[u] = 1;
+        bond_changed[u] = 1;
         changed = true;
       }
     }
-    fracture_power_[i] = power;
+    bonds_.fracture_power[i] = power;
   }
-  fracture_work_ += dt * fixed_order_sum(fracture_power_.data(), N);
+  bonds_.add_fracture_work(dt);
   if (!changed) return false;
 
   // 3. B0 of the particles whose bonds changed; a degenerate family breaks its remaining bonds,
@@ -118,10 +109,10 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
   row_changed_.assign(N, 0);
   const double min_det = std::pow(c.opt.correction_threshold, Dim);
   break_degenerate_families(
-      N, degenerate_,
+      N, bonds_.degenerate,
       [&](std::size_t i) {
         for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q)
-          if (bond_changed_[pair_of[q]]) return true;
+          if (bond_changed[pair_of[q]]) return true;
         return false;
       },
       [&](std::size_t i) {
@@ -132,7 +123,7 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
         for (std::size_t q = list.offset[i]; q < list.offset[i + 1] && !intact; ++q) intact = D[pair_of[q]] < 1.0;
         return intact && !(std::isfinite(det) && det > min_det);
       },
-      [&] { std::fill(bond_changed_.begin(), bond_changed_.end(), std::uint8_t{0}); },
+      [&] { bonds_.clear_changed(); },
       [&](std::size_t i) {
         for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q) {
           const std::size_t u = pair_of[q];
@@ -140,7 +131,7 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
           D[u] = 1.0;
           break_length[u] = (load_vec<Dim>(p.position, N, i) - load_vec<Dim>(p.position, N, list.index[q])).norm();
           pairs_.set_factor(u, 0.0);
-          bond_changed_[u] = 1;
+          bond_changed[u] = 1;
         }
       });
   pairs_.rows_not_unit(row_changed_);  // a changed bond's f is below 1 for good
@@ -174,7 +165,7 @@ void TotalLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c, const std::vect
   ParticleStore<Dim>& p = c.p;
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
-  const double* const D = pairs_.state(PairState::Damage);
+  const double* const D = bonds_.damage.data();
   const std::int64_t NN = static_cast<std::int64_t>(p.n);
   double ends = 0.0;  // each broken bond counted at both ends: whole numbers, exact in any order
 #pragma omp parallel for schedule(static) reduction(+ : ends)
@@ -192,7 +183,7 @@ void TotalLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c, const std::vect
     }
     ends += p.broken_bonds[i];
   }
-  n_broken_ = static_cast<std::size_t>(std::llround(0.5 * ends));
+  bonds_.set_broken(static_cast<std::size_t>(std::llround(0.5 * ends)));
 }
 
 template void TotalLagrangian<2>::start_damage(SolverContext<2>&);

@@ -23,9 +23,8 @@ using namespace detail;
 template <int Dim>
 void UpdatedLagrangian<Dim>::start_bonds(const SolverContext<Dim>& c, const PairFactors& factors) {
   bonds_started_ = true;
-  fracturing_ = c.fracturing();
-  bonds_ = Bonds{};
-  if (!fracturing_) return;
+  bond_ends_ = BondEnds{};
+  std::vector<double> damage, break_length;
   const ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
   const double support = c.support_radius();
@@ -36,38 +35,35 @@ void UpdatedLagrangian<Dim>::start_bonds(const SolverContext<Dim>& c, const Pair
       if (j < i) continue;
       const double r = (load_vec<Dim>(p.position, N, i) - load_vec<Dim>(p.position, N, j)).norm();
       if (!(r < support)) continue;
-      const auto b = static_cast<std::uint32_t>(bonds_.id_a.size());
-      bonds_.index.emplace(PairFactors::key(p.id[i], p.id[j]), b);
-      bonds_.id_a.push_back(p.id[i]);
-      bonds_.id_b.push_back(p.id[j]);
-      bonds_.length.push_back(r);
+      const auto b = static_cast<std::uint32_t>(bond_ends_.id_a.size());
+      bond_ends_.index.emplace(PairFactors::key(p.id[i], p.id[j]), b);
+      bond_ends_.id_a.push_back(p.id[i]);
+      bond_ends_.id_b.push_back(p.id[j]);
+      bond_ends_.length.push_back(r);
       const double d = 1.0 - factors.get(p.id[i], p.id[j]);
-      bonds_.damage.push_back(d);
-      bonds_.onset_length.push_back(0.0);
-      bonds_.onset_traction.push_back(0.0);
-      bonds_.break_length.push_back(d >= 1.0 ? r : 0.0);
+      damage.push_back(d);
+      break_length.push_back(d >= 1.0 ? r : 0.0);
     }
   }
-  bond_changed_.assign(bonds_.id_a.size(), 0);
-  point_indicator_.assign(N, 0.0);
-  fracture_power_.assign(N, 0.0);
-  fracture_work_ = 0.0;
+  bonds_.start(c.fracturing(), bond_ends_.id_a.size(), N);
+  bonds_.damage = std::move(damage);
+  bonds_.break_length = std::move(break_length);
 }
 
 template <int Dim>
 void UpdatedLagrangian<Dim>::expand_factors(SolverContext<Dim>& c, const PairFactors& factors) {
   const std::int64_t* ids = c.p.id.data();
   factors.expand(list_, ids, pair_f_);
-  if (!fracturing_) return;
+  if (!bonds_.fracturing()) return;
   const ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
   entry_bond_.assign(list_.size(), -1);
-  std::vector<std::uint8_t> listed(bonds_.id_a.size(), 0);
+  std::vector<std::uint8_t> listed(bonds_.size(), 0);
   for (std::size_t i = 0; i < N; ++i) {
     if (!c.bodies[p.body[i]].material.failure.active()) continue;
     for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
-      const auto it = bonds_.index.find(PairFactors::key(ids[i], ids[list_.index[q]]));
-      if (it == bonds_.index.end()) {
+      const auto it = bond_ends_.index.find(PairFactors::key(ids[i], ids[list_.index[q]]));
+      if (it == bond_ends_.index.end()) {
         pair_f_[q] = 0.0;  // became neighbours in the run: never cohesive
         continue;
       }
@@ -88,17 +84,17 @@ void UpdatedLagrangian<Dim>::expand_factors(SolverContext<Dim>& c, const PairFac
 
 template <int Dim>
 std::size_t UpdatedLagrangian<Dim>::bond_of(const SolverContext<Dim>& c, std::size_t i, std::size_t j) const {
-  const auto it = bonds_.index.find(PairFactors::key(c.p.id[i], c.p.id[j]));
-  return it == bonds_.index.end() ? npos : it->second;
+  const auto it = bond_ends_.index.find(PairFactors::key(c.p.id[i], c.p.id[j]));
+  return it == bond_ends_.index.end() ? npos : it->second;
 }
 
 template <int Dim>
 void UpdatedLagrangian<Dim>::merge_factor(SolverContext<Dim>& c, std::int64_t id_a, std::int64_t id_b, double f) {
-  const auto it = bonds_.index.find(PairFactors::key(id_a, id_b));
-  if (it == bonds_.index.end()) return;  // not a bond: already without cohesion
+  const auto it = bond_ends_.index.find(PairFactors::key(id_a, id_b));
+  if (it == bond_ends_.index.end()) return;  // not a bond: already without cohesion
   double& d = bonds_.damage[it->second];
   d = std::max(d, 1.0 - f);
-  if (d >= 1.0 && bonds_.break_length[it->second] == 0.0) bonds_.break_length[it->second] = bonds_.length[it->second];
+  if (d >= 1.0 && bonds_.break_length[it->second] == 0.0) bonds_.break_length[it->second] = bond_ends_.length[it->second];
   damage_outputs(c);
 }
 
@@ -106,18 +102,19 @@ template <int Dim>
 void UpdatedLagrangian<Dim>::set_bond(std::size_t q, std::size_t b, double d) {
   bonds_.damage[b] = d;
   pair_f_[q] = 1.0 - d;
-  bond_changed_[b] = 1;
+  bonds_.changed[b] = 1;
 }
 
 template <int Dim>
 bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
-  if (!fracturing_ || !(dt > 0.0)) return false;
+  if (!bonds_.fracturing() || !(dt > 0.0)) return false;
   PhaseTimer timer(c.times.damage);
   ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
-  std::fill(bond_changed_.begin(), bond_changed_.end(), std::uint8_t{0});
-  particle_failure_inputs(c, dt, point_indicator_);
+  bonds_.clear_changed();
+  std::vector<double>& point_indicator = bonds_.point_indicator;
+  particle_failure_inputs(c, dt, point_indicator);
   const double h = c.opt.h();
   bool changed = false;
   with_kernel<Dim>(c.opt.kernel, [&](auto kernel) {
@@ -134,16 +131,16 @@ bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
           const std::int64_t b = entry_bond_[q];
           if (j < i || b < 0 || bonds_.damage[b] >= 1.0) continue;
           const bool softening = bonds_.onset_length[b] > 0.0;
-          if (!bond_may_fail(f, softening, point_indicator_[i], point_indicator_[j]) || !bond_can_fail(p, i, j)) continue;
+          if (!bond_may_fail(f, softening, point_indicator[i], point_indicator[j]) || !bond_can_fail(p, i, j)) continue;
           const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
-          const double d = detail::bond_damage(f, p, i, j, xij, bonds_.length[b], Vec<Dim>(Vec<Dim>::Zero()),
-                                               BondState{bonds_.damage[b], bonds_.onset_length[b], bonds_.onset_traction[b]});
+          const double d = detail::bond_damage(f, p, i, j, xij, bond_ends_.length[b], Vec<Dim>(Vec<Dim>::Zero()),
+                                               bonds_.state(static_cast<std::size_t>(b)));
           if (d == bonds_.damage[b]) continue;
           const double r = xij.norm();
           if (softening && r > 0.0) {  // cohesive work, as in TotalLagrangianDamage.cpp: the pair's stress force
             const Vec<Dim> gradW = (pair_f_[q] * kernel.dW(r, h) / r) * xij;
-            const Vec<Dim> force = (volume_[i] * volume_[j]) * ((Pi + load_mat<Dim>(c.tau_B, N, j)) * gradW);
-            power -= force.dot(vi - load_vec<Dim>(p.velocity, N, j));
+            power += Bonds::cohesive_power<Dim>(volume_[i] * volume_[j], Pi, load_mat<Dim>(c.tau_B, N, j), gradW,
+                                                vi - load_vec<Dim>(p.velocity, N, j));
           }
           if (d >= 1.0) bonds_.break_length[b] = r;
           set_bond(q, static_cast<std::size_t>(b), d);
@@ -153,20 +150,20 @@ bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
           changed = true;
         }
       }
-      fracture_power_[i] = power;
+      bonds_.fracture_power[i] = power;
     }
   });
-  fracture_work_ += dt * fixed_order_sum(fracture_power_.data(), N);
+  bonds_.add_fracture_work(dt);
   if (!changed) return false;
 
   // Degenerate families (as in TotalLagrangianDamage.cpp), on the current configuration's moment matrix.
   const double min_det = std::pow(c.opt.correction_threshold, Dim);
   with_kernel<Dim>(c.opt.kernel, [&](auto kernel) {
     break_degenerate_families(
-        N, degenerate_,
+        N, bonds_.degenerate,
         [&](std::size_t i) {
           for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q)
-            if (entry_bond_[q] >= 0 && bond_changed_[entry_bond_[q]]) return true;
+            if (entry_bond_[q] >= 0 && bonds_.changed[entry_bond_[q]]) return true;
           return false;
         },
         [&](std::size_t i) {
@@ -186,7 +183,7 @@ bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
           const double det = Km.determinant();
           return !(std::isfinite(det) && det > min_det);
         },
-        [&] { std::fill(bond_changed_.begin(), bond_changed_.end(), std::uint8_t{0}); },
+        [&] { bonds_.clear_changed(); },
         [&](std::size_t i) {
           for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
             const std::int64_t b = entry_bond_[q];
@@ -211,16 +208,16 @@ void UpdatedLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c) {
   std::fill(p.damage.begin(), p.damage.end(), 0.0);
   std::fill(p.broken_bonds.begin(), p.broken_bonds.end(), 0.0);
   std::size_t broken = 0;
-  for (std::size_t b = 0; b < bonds_.id_a.size(); ++b) {
+  for (std::size_t b = 0; b < bonds_.size(); ++b) {
     const double d = bonds_.damage[b];
-    for (std::int64_t id : {bonds_.id_a[b], bonds_.id_b[b]}) {
+    for (std::int64_t id : {bond_ends_.id_a[b], bond_ends_.id_b[b]}) {
       const std::size_t i = static_cast<std::size_t>(row[static_cast<std::size_t>(id)]);
       p.damage[i] = std::max(p.damage[i], d);
       p.broken_bonds[i] += d >= 1.0 ? 1.0 : 0.0;
     }
     broken += d >= 1.0 ? 1 : 0;
   }
-  n_broken_ = broken;
+  bonds_.set_broken(broken);
 }
 
 template void UpdatedLagrangian<2>::start_bonds(const SolverContext<2>&, const PairFactors&);

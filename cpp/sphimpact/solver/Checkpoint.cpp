@@ -13,19 +13,9 @@ namespace sphimpact {
 
 namespace {
 
-// Changed whenever what a checkpoint holds changes; a reader refuses any other.
-constexpr std::int64_t kCheckpointFormat = 1;
-
-const char* const kPairStateNames[] = {"hourglass_slip", "damage", "onset_length", "onset_traction", "break_length"};
-static_assert(sizeof(kPairStateNames) / sizeof(kPairStateNames[0]) == static_cast<std::size_t>(PairState::Count),
-              "one name per pair state");
-
-template <class T>
-void restore(std::vector<T>& into, const std::vector<T>& from) {
-  // Same buffer when the size agrees (a pinned view of it stays valid).
-  if (into.size() == from.size()) std::copy(from.begin(), from.end(), into.begin());
-  else into = from;
-}
+// Changed whenever what a checkpoint holds changes; a reader refuses any other. 2: the schemes and
+// the bonds save their own state (the bonds under tl/bonds/ or ul/bonds/).
+constexpr std::int64_t kCheckpointFormat = 2;
 
 template <int Dim>
 void save_particles(const ParticleStore<Dim>& p, SolverState& s) {
@@ -41,7 +31,7 @@ template <int Dim>
 void load_particles(ParticleStore<Dim>& p, const SolverState& s) {
   const std::size_t n = p.n;
   p.for_each_field([&](const char* name, std::vector<double>& v, int c) {
-    restore(v, s.real(std::string("particles/") + name, static_cast<std::size_t>(c) * n));
+    detail::restore(v, s.real(std::string("particles/") + name, static_cast<std::size_t>(c) * n));
   });
   auto ints = [&](const char* key, auto& v) {
     const std::vector<std::int64_t>& from = s.integer(key, n);
@@ -54,108 +44,6 @@ void load_particles(ParticleStore<Dim>& p, const SolverState& s) {
 }
 
 }  // namespace
-
-// --- PairStore: the records (reference data and f_ij) and the per-pair state ---------------------
-
-template <int Dim>
-void PairStore<Dim>::save_state(SolverState& s, const std::string& prefix) const {
-  s.put(prefix + "records", records_);
-  s.put(prefix + "omega_back", omega_back_);
-  for (int k = 0; k < static_cast<int>(PairState::Count); ++k)
-    if (!state_[k].empty()) s.put(prefix + "state/" + kPairStateNames[k], state_[k]);
-}
-
-template <int Dim>
-void PairStore<Dim>::load_state(const SolverState& s, const std::string& prefix) {
-  restore(records_, s.real(prefix + "records", records_.size()));
-  restore(omega_back_, s.real(prefix + "omega_back", omega_back_.size()));
-  for (int k = 0; k < static_cast<int>(PairState::Count); ++k) {
-    const std::string key = prefix + "state/" + kPairStateNames[k];
-    if (state_[k].empty() != !s.has(key))
-      throw std::invalid_argument("checkpoint: pair state '" + key + "' does not match this run's set-up");
-    if (!state_[k].empty()) restore(state_[k], s.real(key, pairs_));
-  }
-  refresh_factors();
-}
-
-// --- TotalLagrangian ---------------------------------------------------------------------------------
-
-template <int Dim>
-void TotalLagrangian<Dim>::save_state(SolverState& s) const {
-  s.put_count("tl/ready", ready_ ? 1 : 0);
-  if (!ready_) return;
-  pairs_.save_state(s, "tl/pairs/");
-  s.put("tl/ref_volume", ref_volume_);
-  s.put("tl/hourglass_force", hg_force_);
-  s.put("tl/hourglass_power", hg_power_);
-  s.put("tl/hourglass_work", hg_work_);
-  s.put("tl/fracture_work", fracture_work_);
-  s.put_count("tl/broken_bonds", static_cast<std::int64_t>(n_broken_));
-  s.put_count("tl/fused_steps", static_cast<std::int64_t>(n_fused_steps_));
-}
-
-template <int Dim>
-void TotalLagrangian<Dim>::load_state(const SolverState& s) {
-  if (!ready_) return;
-  pairs_.load_state(s, "tl/pairs/");
-  restore(ref_volume_, s.real("tl/ref_volume", ref_volume_.size()));
-  restore(hg_force_, s.real("tl/hourglass_force", hg_force_.size()));
-  restore(hg_power_, s.real("tl/hourglass_power", hg_power_.size()));
-  hg_work_ = s.scalar("tl/hourglass_work");
-  fracture_work_ = s.scalar("tl/fracture_work");
-  n_broken_ = static_cast<std::size_t>(s.count("tl/broken_bonds"));
-  n_fused_steps_ = static_cast<std::size_t>(s.count("tl/fused_steps"));
-}
-
-// --- UpdatedLagrangian -------------------------------------------------------------------------------
-
-template <int Dim>
-void UpdatedLagrangian<Dim>::save_state(SolverState& s) const {
-  s.put("ul/artificial_stress_force", art_force_);
-  s.put("ul/artificial_stress_power", as_power_);
-  s.put("ul/volume", volume_);
-  s.put("ul/artificial_stress_work", as_work_);
-  s.put("ul/fracture_work", fracture_work_);
-  s.put_count("ul/broken_bonds", static_cast<std::int64_t>(n_broken_));
-  s.put_count("ul/bonds_started", bonds_started_ ? 1 : 0);
-  s.put_count("ul/fracturing", fracturing_ ? 1 : 0);
-  s.put_int("ul/bonds/id_a", bonds_.id_a);
-  s.put_int("ul/bonds/id_b", bonds_.id_b);
-  s.put("ul/bonds/length", bonds_.length);
-  s.put("ul/bonds/damage", bonds_.damage);
-  s.put("ul/bonds/onset_length", bonds_.onset_length);
-  s.put("ul/bonds/onset_traction", bonds_.onset_traction);
-  s.put("ul/bonds/break_length", bonds_.break_length);
-}
-
-template <int Dim>
-void UpdatedLagrangian<Dim>::load_state(const SolverContext<Dim>& c, const SolverState& s) {
-  const std::size_t N = c.p.n;
-  restore(art_force_, s.real("ul/artificial_stress_force", art_force_.size()));
-  restore(as_power_, s.real("ul/artificial_stress_power", as_power_.size()));
-  restore(volume_, s.real("ul/volume", volume_.size()));
-  as_work_ = s.scalar("ul/artificial_stress_work");
-  fracture_work_ = s.scalar("ul/fracture_work");
-  n_broken_ = static_cast<std::size_t>(s.count("ul/broken_bonds"));
-  bonds_started_ = s.count("ul/bonds_started") != 0;
-  fracturing_ = s.count("ul/fracturing") != 0;
-  bonds_ = Bonds{};
-  bonds_.id_a = s.integer("ul/bonds/id_a");
-  const std::size_t B = bonds_.id_a.size();
-  bonds_.id_b = s.integer("ul/bonds/id_b", B);
-  bonds_.length = s.real("ul/bonds/length", B);
-  bonds_.damage = s.real("ul/bonds/damage", B);
-  bonds_.onset_length = s.real("ul/bonds/onset_length", B);
-  bonds_.onset_traction = s.real("ul/bonds/onset_traction", B);
-  bonds_.break_length = s.real("ul/bonds/break_length", B);
-  for (std::size_t b = 0; b < B; ++b)
-    bonds_.index.emplace(PairFactors::key(bonds_.id_a[b], bonds_.id_b[b]), static_cast<std::uint32_t>(b));
-  if (fracturing_) {
-    bond_changed_.assign(B, 0);
-    point_indicator_.assign(N, 0.0);
-    fracture_power_.assign(N, 0.0);
-  }
-}
 
 // --- Simulation --------------------------------------------------------------------------------------
 
@@ -194,12 +82,12 @@ SolverState Simulation<Dim>::save_state() const {
   s.put("run/external_work", external_work_);
   s.put_count("run/steps", static_cast<std::int64_t>(n_steps_));
   s.put_count("run/rebuilds", static_cast<std::int64_t>(n_rebuilds_));
-  s.put_count("run/fallbacks", static_cast<std::int64_t>(n_fallbacks_));
   s.put_count("run/reorders", static_cast<std::int64_t>(n_reorders_));
   s.put_count("run/initialised", initialised_ ? 1 : 0);
   s.put_count("run/list_valid", list_valid_ ? 1 : 0);
-  tl_.save_state(s);
-  ul_.save_state(s);
+  const std::string scheme = with_scheme([](const auto& sc) { return std::decay_t<decltype(sc)>::kName; });
+  s.bytes["scheme"].assign(scheme.begin(), scheme.end());
+  with_scheme([&](const auto& sc) { sc.save_state(s); });
   return s;
 }
 
@@ -271,55 +159,40 @@ void Simulation<Dim>::load_state(const SolverState& s) {
   const std::vector<std::int64_t>& fb = s.integer("factors/id_b", fa.size());
   const std::vector<double>& ff = s.real("factors/f", fa.size());
   for (std::size_t k = 0; k < fa.size(); ++k) factors_.set(fa[k], fb[k], ff[k]);
-  // Total-Lagrangian: the pair family from the reference positions in the saved order (as the
-  // original set-up did), then its saved records and state; the set-up's writes to the particles
-  // (B0, damage outputs) are replaced by the saved ones below.
-  tl_.invalidate();
-  if (total_lagrangian() && s.count("tl/ready")) {
-    tl_.setup(c_, factors_);
-    tl_.load_state(s);
-  }
-  if (!total_lagrangian()) ul_.load_state(c_, s);
+  // The scheme's own state (total-Lagrangian: the pair family from the reference positions in the
+  // saved order, as the original set-up did, then its saved records and state); its writes to the
+  // particles (B0, damage outputs) are replaced by the saved ones below.
+  with_scheme([&](auto& sc) { sc.load_state(c_, s, factors_); });
   x_at_build_ = s.real("run/x_at_build");
   list_valid_ = s.count("run/list_valid") != 0;
   if (list_valid_) {
     // The lists as they were built: at the positions of the last build, in this storage order.
     const std::vector<double> now = c_.p.position;
-    if (!x_at_build_.empty()) restore(c_.p.position, x_at_build_);
+    if (!x_at_build_.empty()) detail::restore(c_.p.position, x_at_build_);
     const double radius = c_.support_radius();
-    if (!total_lagrangian()) {
-      ul_.build_list(c_, radius * (1.0 + c_.opt.skin_factor));
-      ul_.expand_factors(c_, factors_);
-    }
+    with_scheme([&](auto& sc) { sc.rebuild_saved_lists(c_, factors_, radius * (1.0 + c_.opt.skin_factor)); });
     contact_.build(c_, c_.opt.skin_factor * radius, bond_lookup());
-    restore(c_.p.position, now);
+    detail::restore(c_.p.position, now);
   }
   // The set-up and the list's expansion above write derived outputs (B0, per-particle damage, the
   // broken count): the saved values go over them, so nothing depends on those being reproduced.
   load_particles(c_.p, s);
-  if (!total_lagrangian()) ul_.load_state(c_, s);
-  restore(c_.tau_B, s.real("context/tau_B", c_.tau_B.size()));
-  restore(c_.art_stress, s.real("context/artificial_stress", c_.art_stress.size()));
-  restore(prescribed_power_, s.real("run/prescribed_power", prescribed_power_.size()));
+  with_scheme([&](auto& sc) { sc.restore_after_lists(c_, s); });
+  detail::restore(c_.tau_B, s.real("context/tau_B", c_.tau_B.size()));
+  detail::restore(c_.art_stress, s.real("context/artificial_stress", c_.art_stress.size()));
+  detail::restore(prescribed_power_, s.real("run/prescribed_power", prescribed_power_.size()));
   time_ = s.scalar("run/time");
   last_dt_ = s.scalar("run/last_dt");
   first_dt_ = s.scalar("run/first_dt");
   external_work_ = s.scalar("run/external_work");
   n_steps_ = static_cast<std::size_t>(s.count("run/steps"));
   n_rebuilds_ = static_cast<std::size_t>(s.count("run/rebuilds"));
-  n_fallbacks_ = static_cast<std::size_t>(s.count("run/fallbacks"));
   n_reorders_ = static_cast<std::size_t>(s.count("run/reorders"));
   initialised_ = s.count("run/initialised") != 0;
   motion_valid_ = false;  // measured afresh: a maximum, the same whichever loop takes it
 }
 
 #define SPHIMPACT_CHECKPOINT(D)                                                         \
-  template void PairStore<D>::save_state(SolverState&, const std::string&) const;      \
-  template void PairStore<D>::load_state(const SolverState&, const std::string&);      \
-  template void TotalLagrangian<D>::save_state(SolverState&) const;                    \
-  template void TotalLagrangian<D>::load_state(const SolverState&);                    \
-  template void UpdatedLagrangian<D>::save_state(SolverState&) const;                  \
-  template void UpdatedLagrangian<D>::load_state(const SolverContext<D>&, const SolverState&); \
   template SolverState Simulation<D>::save_state() const;                              \
   template void Simulation<D>::check_layout(const SolverState&);                       \
   template std::unique_ptr<Simulation<D>> Simulation<D>::from_state(const SolverState&);                \

@@ -1,6 +1,6 @@
 // The driver of a run: bodies, neighbour-list upkeep and storage order, the time step and its
-// checks, kick-drift-kick integration and the energy balance. The passes are the schemes' own
-// (UpdatedLagrangian, TotalLagrangian) and the contact pass's (BodyContact).
+// checks, kick-drift-kick integration and the energy balance. The passes are the scheme's own
+// (UpdatedLagrangian or TotalLagrangian, held in scheme_) and the contact pass's (BodyContact).
 #include "sphimpact/solver/Simulation.h"
 
 #include <Eigen/Dense>
@@ -18,7 +18,13 @@ namespace sphimpact {
 using namespace detail;
 
 template <int Dim>
-Simulation<Dim>::Simulation(const SolverOptions& options) {
+typename Simulation<Dim>::Scheme Simulation<Dim>::make_scheme(const SolverOptions& options) {
+  if (options.formulation == Formulation::TotalLagrangian) return Scheme(std::in_place_type<TotalLagrangian<Dim>>);
+  return Scheme(std::in_place_type<UpdatedLagrangian<Dim>>);
+}
+
+template <int Dim>
+Simulation<Dim>::Simulation(const SolverOptions& options) : scheme_(make_scheme(options)) {
   static_assert(Dim == 2 || Dim == 3, "the solver is 2D or 3D");
   c_.opt = options;
   c_.opt.validate();
@@ -27,11 +33,20 @@ Simulation<Dim>::Simulation(const SolverOptions& options) {
 }
 
 template <int Dim>
+std::size_t Simulation<Dim>::fused_step_count() const {
+  return with_scheme([](const auto& s) -> std::size_t {
+    if constexpr (std::decay_t<decltype(s)>::kFusedStep) return s.fused_step_count();
+    else return 0;
+  });
+}
+
+template <int Dim>
 int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const double* positions,
                               const double* volumes, const double* velocities,
                               const std::int32_t* kinds, const MaterialParameters& material) {
   material.validate();
-  if (material.failure.kind == FailureKind::PrincipalStrain && !total_lagrangian())
+  const bool has_F = with_scheme([](const auto& s) { return std::decay_t<decltype(s)>::kHasDeformationGradient; });
+  if (material.failure.kind == FailureKind::PrincipalStrain && !has_F)
     throw std::invalid_argument("body '" + name + "': failure criterion principal_strain needs formulation 'total' "
                                 "(the updated-Lagrangian scheme has no deformation gradient), got 'updated'");
   if (material.failure.active() && c_.opt.gradient_order != 1)
@@ -90,81 +105,47 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
   c_.bodies.push_back(Body{name, old, N, material});
   c_.tau_B.assign(static_cast<std::size_t>(Dim * Dim) * N, 0.0);
   prescribed_power_.assign(N, 0.0);
-  if (!total_lagrangian()) ul_.allocate(c_);  // updated-Lagrangian state only: no memory for it in a TL run
+  with_scheme([&](auto& s) { s.particles_added(c_); });  // its per-particle state, or a set-up again
   initialised_ = false;
   list_valid_ = false;
-  tl_.invalidate();
   return b;
 }
 
 template <int Dim>
 void Simulation<Dim>::set_pair_factor(std::int64_t id_a, std::int64_t id_b, double f) {
   factors_.set(id_a, id_b, f);
-  if (list_valid_) {
-    if (ul_.fracturing()) ul_.merge_factor(c_, id_a, id_b, f);
-    ul_.expand_factors(c_, factors_);
-  }
-  if (tl_.ready()) {
-    tl_.set_factors(c_, factors_);
-    initialised_ = false;  // the forces of the next step's opening kick follow the new f
-  }
+  // Where the scheme's forces hold the old f, the next step's opening kick needs them again.
+  if (with_scheme([&](auto& s) { return s.set_pair_factor(c_, factors_, id_a, id_b, f, list_valid_); }))
+    initialised_ = false;
 }
 
 template <int Dim>
 std::function<std::size_t(std::size_t, std::size_t)> Simulation<Dim>::bond_lookup() const {
   if (!c_.fracturing()) return {};
-  if (total_lagrangian())
-    return [this](std::size_t i, std::size_t j) {
-      const std::size_t u = tl_.ready() ? tl_.pairs().find(i, j) : PairStore<Dim>::npos;
-      return u == PairStore<Dim>::npos ? BodyContact<Dim>::kNoBond : u;
+  return with_scheme([this](const auto& s) -> std::function<std::size_t(std::size_t, std::size_t)> {
+    using S = std::decay_t<decltype(s)>;
+    return [this, &s](std::size_t i, std::size_t j) {
+      const std::size_t b = s.bond_of(c_, i, j);
+      return b == S::npos ? BodyContact<Dim>::kNoBond : b;
     };
-  return [this](std::size_t i, std::size_t j) {
-    const std::size_t b = ul_.bond_of(c_, i, j);
-    return b == UpdatedLagrangian<Dim>::npos ? BodyContact<Dim>::kNoBond : b;
-  };
+  });
 }
 
 template <int Dim>
 void Simulation<Dim>::apply_contact() {
-  if (total_lagrangian() && tl_.fracturing()) {
-    const PairStore<Dim>& ps = tl_.pairs();
-    contact_.apply(c_, ps.state_values(PairState::Damage), ps.state_values(PairState::BreakLength));
-  } else if (!total_lagrangian() && ul_.fracturing()) {
-    contact_.apply(c_, ul_.bond_damage().data(), ul_.bond_break_length().data());
-  } else {
-    contact_.apply(c_, nullptr, nullptr);
-  }
+  with_scheme([&](const auto& s) { contact_.apply(c_, s.bonds().damage_values(), s.bonds().break_length_values()); });
 }
 
 template <int Dim>
 void Simulation<Dim>::bonds(std::vector<std::int64_t>& id_a, std::vector<std::int64_t>& id_b,
                             std::vector<double>& damage) const {
-  id_a.clear(); id_b.clear(); damage.clear();
-  if (!total_lagrangian()) {
-    id_a = ul_.bond_ids_a();
-    id_b = ul_.bond_ids_b();
-    damage = ul_.bond_damage();
-    return;
-  }
-  if (!tl_.ready()) return;
-  const PairStore<Dim>& ps = tl_.pairs();
-  id_a.resize(ps.pairs()); id_b.resize(ps.pairs());
-  for (std::size_t i = 0; i < ps.particles(); ++i)
-    for (std::size_t q = ps.split(i); q < ps.end(i); ++q) {
-      const std::size_t u = ps.entry_pairs()[q];
-      id_a[u] = c_.p.id[i];
-      id_b[u] = c_.p.id[ps.list().index[q]];
-    }
-  std::vector<double> f;
-  ps.read_factors(f);
-  damage.resize(f.size());
-  for (std::size_t u = 0; u < f.size(); ++u) damage[u] = 1.0 - f[u];
+  with_scheme([&](const auto& s) { s.bond_list(c_, id_a, id_b, damage); });
 }
 
 template <int Dim>
 std::vector<int> Simulation<Dim>::fragment_labels() const {
   const std::size_t N = c_.p.n;
-  if (!total_lagrangian() && !ul_.fracturing()) {  // no bonds kept, none broken: each body is one piece
+  if (!with_scheme([](const auto& s) { return s.tracks_bonds(); })) {  // no bonds kept: each body is one piece
     std::vector<int> label(N), of_body(c_.bodies.size(), -1);
     int next = 0;
     for (std::size_t i = 0; i < N; ++i) {
@@ -195,7 +176,7 @@ void Simulation<Dim>::reorder_particles() {
   // in cache; Morton order has seams where neighbours lie up to a quarter of the body apart. A
   // compact body (a block in 3D: any order's reach grows like its cross-section) keeps Morton.
   std::vector<std::uint32_t> order;
-  if (total_lagrangian()) {
+  if (with_scheme([](const auto& s) { return std::decay_t<decltype(s)>::kSweepOrder; })) {
     SweepOrder sweep = sweep_order<Dim>(c_.p.position.data(), c_.p.n, 0.5 * c_.opt.spacing, c_.support_radius(), c_.p.body.data());
     if (sweep.reach <= kSweepReach) order = std::move(sweep.order);
   }
@@ -206,7 +187,7 @@ void Simulation<Dim>::reorder_particles() {
   c_.p.permute(order);
   // Solver state carried from one step to the next moves with its particles; everything else is
   // recomputed before it is read.
-  ul_.permute(c_, order);
+  with_scheme([&](auto& s) { s.permute(c_, order); });
   std::vector<double> tmp;
   c_.p.permute_field(prescribed_power_, 1, order, tmp);
   list_valid_ = false;  // the lists hold indices
@@ -217,19 +198,16 @@ template <int Dim>
 void Simulation<Dim>::rebuild_neighbours() {
   PhaseTimer timer(c_.times.neighbour_search);
   const double radius = c_.support_radius();
-  // Updated-Lagrangian: re-sort as the particles move, then build the SPH list. Total-Lagrangian:
-  // the reference list holds indices for the whole run (the order was fixed once, in refresh()
-  // before TotalLagrangian::setup), and its sums need no current-configuration list: only the contact list below.
-  if (!total_lagrangian()) {
-    reorder_particles();
-    ul_.build_list(c_, radius * (1.0 + c_.opt.skin_factor));
-    check_neighbour_counts(ul_.list(), "SPH", radius * (1.0 + c_.opt.skin_factor));
-  }
+  // Updated-Lagrangian: re-sort as the particles move, then build the SPH list (and at the first,
+  // the bonds). Total-Lagrangian: the reference list holds indices for the whole run (the order was
+  // fixed once, in refresh() before its set-up), and its sums need no current-configuration list:
+  // only the contact list below.
+  with_scheme([&](auto& s) {
+    if constexpr (std::decay_t<decltype(s)>::kReordersAtRebuild) reorder_particles();
+    s.build_lists(c_, factors_, radius * (1.0 + c_.opt.skin_factor));
+    if (const NeighbourList* list = s.current_list()) check_neighbour_counts(*list, "SPH", radius * (1.0 + c_.opt.skin_factor));
+  });
   // Contact candidates: other bodies within r_c plus the same skin (rebuilt on the same trigger).
-  if (!total_lagrangian()) {
-    if (!ul_.bonds_started()) ul_.start_bonds(c_, factors_);  // the first list: a fracturing body's bonds
-    ul_.expand_factors(c_, factors_);
-  }
   contact_.build(c_, c_.opt.skin_factor * radius, bond_lookup());
   check_neighbour_counts(contact_.list(), "contact",
                          std::max(c_.opt.contact_distance_factor * c_.opt.spacing, radius) + c_.opt.skin_factor * radius);
@@ -368,48 +346,49 @@ void Simulation<Dim>::check_finite(const char* where) const {
 }
 
 template <int Dim>
-void Simulation<Dim>::evaluate(double dt) {
-  if (total_lagrangian()) {
-    if (!tl_.ready()) {
-      n_fallbacks_ += tl_.setup(c_, factors_);
-      // The contact candidates were listed before the bonds existed: list them again with them.
-      if (tl_.fracturing()) contact_.build(c_, c_.opt.skin_factor * c_.support_radius(), bond_lookup());
-    }
-    tl_.evaluate(c_, dt);
-  } else {
-    n_fallbacks_ = ul_.evaluate(c_, dt);
+void Simulation<Dim>::prescribed_power(double& power_old, double& power_new) {
+  const std::size_t N = c_.p.n;
+  for (std::size_t i = 0; i < N; ++i) {  // a serial scan of every particle: callers skip it when there are none
+    if (c_.p.kind[i] != static_cast<int>(ParticleKind::PrescribedVelocity)) continue;
+    double pw = 0.0;
+    for (int a = 0; a < Dim; ++a) pw -= c_.p.force[a * N + i] * c_.p.velocity[a * N + i];
+    power_old += prescribed_power_[i];
+    power_new += pw;
+    prescribed_power_[i] = pw;
   }
+}
+
+template <int Dim>
+void Simulation<Dim>::evaluate(double dt) {
+  with_scheme([&](auto& s) {
+    // The contact candidates were listed before the bonds existed: list them again with them.
+    if (s.prepare(c_, factors_) && s.bonds().fracturing())
+      contact_.build(c_, c_.opt.skin_factor * c_.support_radius(), bond_lookup());
+    s.evaluate(c_, dt);
+  });
   apply_contact();
   // Prescribed particles: power fed in by whatever keeps their velocity, -F.v (trapezoidal).
-  const std::size_t N = c_.p.n;
   double power_new = 0.0, power_old = 0.0;
-  if (has_prescribed_) {  // a serial scan of every particle: skipped when there are none
-    for (std::size_t i = 0; i < N; ++i) {
-      if (c_.p.kind[i] != static_cast<int>(ParticleKind::PrescribedVelocity)) continue;
-      double pw = 0.0;
-      for (int a = 0; a < Dim; ++a) pw -= c_.p.force[a * N + i] * c_.p.velocity[a * N + i];
-      power_old += prescribed_power_[i];
-      power_new += pw;
-      prescribed_power_[i] = pw;
-    }
-  }
+  if (has_prescribed_) prescribed_power(power_old, power_new);
   external_work_ += 0.5 * dt * (power_old + power_new);
 }
 
 template <int Dim>
 void Simulation<Dim>::refresh() {
   if (c_.p.n == 0) throw std::runtime_error("the simulation has no particles; add a body first");
-  if (total_lagrangian() && !tl_.ready()) {
+  if (with_scheme([](const auto& s) { return s.orders_storage_now(); })) {
     // The reference list built next keeps its indices for the whole run: fix the order now.
     PhaseTimer timer(c_.times.neighbour_search);
     reorder_particles();
   }
   maybe_rebuild();
-  if (!total_lagrangian()) {
-    const std::int64_t NN = static_cast<std::int64_t>(c_.p.n);
+  with_scheme([&](auto& s) {
+    if constexpr (std::decay_t<decltype(s)>::kStepVolumes) {
+      const std::int64_t NN = static_cast<std::int64_t>(c_.p.n);
 #pragma omp parallel for schedule(static)
-    for (std::int64_t ii = 0; ii < NN; ++ii) ul_.store_volume(c_, static_cast<std::size_t>(ii));
-  }
+      for (std::int64_t ii = 0; ii < NN; ++ii) s.store_volume(c_, static_cast<std::size_t>(ii));
+    }
+  });
   // Stored tau of the start of the next step must match the state: one dt = 0 evaluation.
   evaluate(0.0);
   motion_valid_ = false;  // new accelerations
@@ -460,22 +439,26 @@ double Simulation<Dim>::checked_dt() {
 
 template <int Dim>
 void Simulation<Dim>::advance(double dt) {
-  if (fusable(dt)) {
-    motion_ = tl_.fused_advance(c_, dt);  // the same step as one wavefront over memory (TLFusedStep.cpp)
-  } else {
+  with_scheme([&](auto& s) {
+    using S = std::decay_t<decltype(s)>;
+    if constexpr (S::kFusedStep) {
+      if (fusable(s, dt)) {
+        motion_ = s.fused_advance(c_, dt);  // the same step as one wavefront over memory (TLFusedStep.cpp)
+        return;
+      }
+    }
     const std::int64_t NN = static_cast<std::int64_t>(c_.p.n);
     const double half = 0.5 * dt;
     // Opening kick and drift in one loop, which on the way stores the step's volumes (updated-
     // Lagrangian: density is not changed before the material pass) and measures the skin check's
     // largest displacement: one thread-team start and one pass over memory for the three.
-    const bool volumes = !total_lagrangian();
-    const bool check = list_valid_ && keeps_current_list();
+    const bool check = list_valid_ && s.keeps_current_list(c_);
     double max2 = 0.0;
 #pragma omp parallel for schedule(static) reduction(max : max2)
     for (std::int64_t ii = 0; ii < NN; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       open_point(c_.p, i, half, dt);
-      if (volumes) ul_.store_volume(c_, i);
+      if constexpr (S::kStepVolumes) s.store_volume(c_, i);
       if (check) max2 = std::max(max2, displacement2(i));
     }
     if (!list_valid_) rebuild_neighbours();  // (a rebuild's re-sort carries the volumes along)
@@ -492,20 +475,18 @@ void Simulation<Dim>::advance(double dt) {
       measure_point(c_.p, i, limit, smax, amax, over, finite);
     }
     motion_ = MotionStats{smax, amax, over, finite};
-  }
+  });
   motion_valid_ = true;
   // Failure criteria: damage from the state at the end of the step (nothing otherwise), then the
   // forces of the changed bonds for the next opening kick.
-  if (total_lagrangian() ? tl_.damage(c_, dt) : ul_.damage(c_, dt)) {
-    if (total_lagrangian()) tl_.reforce(c_); else ul_.reforce(c_);
+  if (with_scheme([&](auto& s) {
+        if (!s.damage(c_, dt)) return false;
+        s.reforce(c_);
+        return true;
+      })) {
     apply_contact();
-    if (has_prescribed_)  // the power of the forces the next step starts with (trapezoidal work)
-      for (std::size_t i = 0; i < c_.p.n; ++i) {
-        if (c_.p.kind[i] != static_cast<int>(ParticleKind::PrescribedVelocity)) continue;
-        double pw = 0.0;
-        for (int a = 0; a < Dim; ++a) pw -= c_.p.force[a * c_.p.n + i] * c_.p.velocity[a * c_.p.n + i];
-        prescribed_power_[i] = pw;
-      }
+    double power_old = 0.0, power_new = 0.0;  // the power of the forces the next step starts with (trapezoidal work)
+    if (has_prescribed_) prescribed_power(power_old, power_new);
     motion_valid_ = false;  // new accelerations
   }
   time_ += dt;
@@ -546,10 +527,8 @@ Energies Simulation<Dim>::energies() const {
     e.viscous_heat += c_.p.mass[i] * c_.p.viscous_heat[i];
     e.plastic_work += c_.p.mass[i] * c_.p.plastic_work[i];
   }
-  e.artificial_stress_work = ul_.artificial_stress_work();
+  with_scheme([&](const auto& s) { s.add_energies(e); });
   e.contact = contact_.energy();
-  e.hourglass_work = tl_.hourglass_work();
-  e.fracture_work = total_lagrangian() ? tl_.fracture_work() : ul_.fracture_work();
   e.external_work = external_work_;
   return e;
 }

@@ -1,31 +1,25 @@
 #pragma once
-// Updated-Lagrangian SPH for elastic solids (Libersky & Petschek 1991; Gray, Monaghan & Swift 2001),
-// in the variationally consistent form of Bonet & Lok (1999):
-//   velocity gradient  L_i = sum_j f_ij V_j (v_j - v_i) (x) G_ij,  G_ij = B_i grad_i W_ij,
-//   B_i = [ sum_j f_ij V_j (x_j - x_i) (x) grad_i W_ij ]^-1   (identity when correction is off),
-//   internal force     F_i = sum_j f_ij V_i V_j (tau_i B_i + tau_j B_j) grad_i W_ij
-//                             + f_ij m_i m_j ((R_i + R_j) phi_ij^n - Pi_ij I) grad_i W_ij,
-//   internal energy    m_i de_i/dt = V_i tau_i : D_i + viscous heating,
-// with tau = (current / initial thickness) sigma (plane stress; 1 otherwise). Because the force is
-// minus the derivative of the stress power with respect to the velocities, sum F.v + sum m de/dt = 0
-// exactly: energy is conserved up to time integration, linear momentum exactly, and angular
-// momentum exactly where the correction holds (the artificial stress is not central and breaks it
-// at the discretisation level only). The artificial stress's work is tracked as work fed in.
+// The driver of a run: bodies, neighbour-list upkeep and storage order, the time step and its
+// checks, kick-drift-kick integration and the energy balance, over one scheme chosen when the
+// simulation is made: updated-Lagrangian SPH (updated_lagrangian/UpdatedLagrangian.h; Libersky &
+// Petschek 1991, Gray, Monaghan & Swift 2001, in the variationally consistent form of Bonet & Lok
+// 1999) or total-Lagrangian SPH (total_lagrangian/TotalLagrangian.h). Either scheme's force is
+// minus the derivative of its stress power with respect to the velocities, so sum F.v + sum m de/dt
+// = 0 exactly: energy is conserved up to time integration, linear momentum exactly.
 //
 // Time integration (second order, one rate evaluation per step; kick-drift-kick):
 //   v^{n+1/2} = v^n + dt/2 a^n;  x^{n+1} = x^n + dt (v^{n+1/2} + xsph);  rebuild neighbours if needed;
-//   pass 1 at x^{n+1}, v^{n+1/2}: B, L -> rho, S, e advanced by dt (stress power trapezoidal);
-//   pass 2 at x^{n+1}: forces, viscous heat -> a^{n+1};  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
+//   the scheme's rates at x^{n+1}, v^{n+1/2} (gradient, material update: rho, S, e advanced by dt),
+//   its forces at x^{n+1} -> a^{n+1};  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1};  then the bonds' damage.
 //
-// Simulation is the driver (this file and Simulation.cpp). The updated-Lagrangian passes are in
-// UpdatedLagrangian.cpp, the total-Lagrangian scheme's files are listed in TotalLagrangian.h (the
-// pair force: PairForce.h), the contact pass in contact/BodyContact.cpp.
+// The contact pass is contact/BodyContact.cpp, the bonds fracture/Bonds.h.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "sphimpact/neighbours/CellList.h"
@@ -33,6 +27,7 @@
 #include "sphimpact/particles/ParticleStore.h"
 #include "sphimpact/contact/BodyContact.h"
 #include "sphimpact/solver/Integrator.h"
+#include "sphimpact/solver/Energies.h"
 #include "sphimpact/solver/Options.h"
 #include "sphimpact/solver/PhaseTimes.h"
 #include "sphimpact/solver/SolverContext.h"
@@ -41,23 +36,6 @@
 #include "sphimpact/solver/updated_lagrangian/UpdatedLagrangian.h"
 
 namespace sphimpact {
-
-/// Global energies (J; in 2D J per metre of depth).
-struct Energies {
-  double kinetic = 0.0;
-  double internal = 0.0;        // sum m e: stored elastic energy + all heat
-  double viscous_heat = 0.0;    // part of internal from artificial viscosity
-  double plastic_work = 0.0;    // part of internal dissipated by plastic flow
-  double artificial_stress_work = 0.0;  // work done by the artificial-stress forces (numerical)
-  double external_work = 0.0;   // work done on the system by prescribed-velocity particles
-  double contact = 0.0;         // energy stored in the contact springs between bodies
-  double hourglass_work = 0.0;  // work done by the total-Lagrangian hourglass forces (numerical)
-  double fracture_work = 0.0;   // part of internal taken by softening bonds (failure criteria)
-  /// Conserved: kinetic + internal + contact - work fed in (prescribed particles, numerical forces).
-  double total() const {
-    return kinetic + internal + contact - external_work - artificial_stress_work - hourglass_work;
-  }
-};
 
 /// Thrown when the run goes unstable; the message says where and when.
 struct InstabilityError : std::runtime_error {
@@ -87,10 +65,12 @@ class Simulation {
   std::size_t step_count() const { return n_steps_; }
   std::size_t rebuild_count() const { return n_rebuilds_; }
   std::size_t reorder_count() const { return n_reorders_; }
-  std::size_t fused_step_count() const { return tl_.fused_step_count(); }  // steps run by the fused TL step
-  std::size_t correction_fallbacks() const { return n_fallbacks_; }
+  std::size_t fused_step_count() const;  // steps run by the fused total-Lagrangian step
+  std::size_t correction_fallbacks() const {
+    return std::visit([](const auto& s) { return s.correction_fallbacks(); }, scheme_);
+  }
   /// Pairs in the neighbour list the SPH sums use (the reference list in total-Lagrangian runs).
-  std::size_t pair_count() const { return total_lagrangian() ? tl_.pairs().entries() : ul_.list().size(); }
+  std::size_t pair_count() const { return std::visit([](const auto& s) { return s.pair_count(); }, scheme_); }
   std::size_t contact_candidate_count() const { return contact_.candidates(); }
   /// Wall time per phase since the start (or the last reset_timings()).
   const PhaseTimes& timings() const { return c_.times; }
@@ -99,14 +79,15 @@ class Simulation {
   const std::vector<Body>& bodies() const { return c_.bodies; }
   ParticleStore<Dim>& particles() { return c_.p; }
   const ParticleStore<Dim>& particles() const { return c_.p; }
-  const NeighbourList& neighbours() const { return ul_.list(); }
-  /// The total-Lagrangian reference pairs (set up at the first evaluation of a TL run).
-  const PairStore<Dim>& reference_pairs() const { return tl_.pairs(); }
+  /// The run's scheme if it is an S (UpdatedLagrangian<Dim> or TotalLagrangian<Dim>), else null:
+  /// for tests and tools that look at a scheme's own data (the reference pairs of a TL run).
+  template <class S>
+  const S* scheme() const { return std::get_if<S>(&scheme_); }
 
   /// Bonds of a fracturing total-Lagrangian run: particle ids of each reference pair's ends (by
   /// pair number), the pair's damage D (0 intact, 1 broken), and how many are broken.
   void bonds(std::vector<std::int64_t>& id_a, std::vector<std::int64_t>& id_b, std::vector<double>& damage) const;
-  std::size_t broken_bond_count() const { return total_lagrangian() ? tl_.broken_bonds() : ul_.broken_bonds(); }
+  std::size_t broken_bond_count() const { return std::visit([](const auto& s) { return s.bonds().broken(); }, scheme_); }
   /// Fragment label of every particle (storage order): the components over the reference pairs
   /// with D = 1 - f_ij below 1, numbered by lowest index (bodies share no pair: never one fragment).
   std::vector<int> fragment_labels() const;
@@ -136,12 +117,18 @@ class Simulation {
   static std::unique_ptr<Simulation> from_state(const SolverState& s);
 
  private:
-  bool total_lagrangian() const { return c_.total_lagrangian(); }
+  using Scheme = std::variant<UpdatedLagrangian<Dim>, TotalLagrangian<Dim>>;
+  static Scheme make_scheme(const SolverOptions& options);
+  // f(scheme): the one dispatch on the scheme, per call of a pass (never per particle or pair).
+  template <class F>
+  decltype(auto) with_scheme(F&& f) { return std::visit(std::forward<F>(f), scheme_); }
+  template <class F>
+  decltype(auto) with_scheme(F&& f) const { return std::visit(std::forward<F>(f), scheme_); }
   static void check_layout(const SolverState& s);  // the checkpoint's format and this build's agree
   // A current-configuration list to keep up to date as particles move: the SPH list (updated-
   // Lagrangian) or the contact list (several bodies). A single total-Lagrangian body has neither.
   // A fracturing body needs one too: its broken bonds keep a compression-only contact.
-  bool keeps_current_list() const { return !(total_lagrangian() && c_.bodies.size() == 1 && !c_.fracturing()); }
+  bool keeps_current_list() const { return with_scheme([&](const auto& s) { return s.keeps_current_list(c_); }); }
   void reorder_particles();  // re-sort storage along a space-filling curve (options: reorder)
   void evaluate(double dt);
   void advance(double dt);  // one kick-drift-kick step of exactly dt
@@ -171,16 +158,22 @@ class Simulation {
   void apply_contact();
   std::function<std::size_t(std::size_t, std::size_t)> bond_lookup() const;
   detail::MotionStats measure_motion() const;
-  // Whether advance(dt) may run as the fused total-Lagrangian step: a single elastic body in ring
-  // mode (TotalLagrangian::fusable), nothing summed over other bodies or prescribed particles, and
-  // a real step.
-  bool fusable(double dt) const {
-    return total_lagrangian() && !keeps_current_list() && list_valid_ && !has_prescribed_ && dt > 0.0 && tl_.fusable(c_);
+  // The prescribed particles' power -F.v, per particle: into prescribed_power_, returning the sums
+  // of the old and the new (the trapezoidal external work).
+  void prescribed_power(double& power_old, double& power_new);
+  // Whether advance(dt) may run as the scheme's fused step (total-Lagrangian: a single elastic body
+  // in ring mode, TotalLagrangian::fusable): nothing summed over other bodies or prescribed
+  // particles, and a real step.
+  template <class S>
+  bool fusable(const S& s, double dt) const {
+    if constexpr (S::kFusedStep)
+      return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && dt > 0.0 && s.fusable(c_);
+    else
+      return false;
   }
 
-  SolverContext<Dim> c_;       // options, particles, bodies, stress inputs, timers
-  UpdatedLagrangian<Dim> ul_;  // the scheme of an updated-Lagrangian run
-  TotalLagrangian<Dim> tl_;    // the scheme of a total-Lagrangian run
+  SolverContext<Dim> c_;  // options, particles, bodies, stress inputs, timers
+  Scheme scheme_;         // the run's scheme (updated- or total-Lagrangian), fixed when it is made
   BodyContact<Dim> contact_;
   PairFactors factors_;        // f_ij by id pair: the source the schemes' per-pair copies follow
   std::vector<double> x_at_build_;        // positions when the current list was built
@@ -195,7 +188,7 @@ class Simulation {
   bool list_valid_ = false;
   double time_ = 0.0, last_dt_ = 0.0, external_work_ = 0.0;
   double first_dt_ = 0.0;
-  std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_fallbacks_ = 0, n_reorders_ = 0;
+  std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_reorders_ = 0;
 };
 
 }  // namespace sphimpact

@@ -3,6 +3,7 @@
 // continues bit for bit as if never stopped. Reals and integers by name, and the byte images of the
 // parameter structs (options, materials), valid for the build that wrote them only: `layout`
 // records their sizes and the format, and a reader refuses another.
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <map>
@@ -73,5 +74,15 @@ struct SolverState {
     return sized(v, key, 1).front();
   }
 };
+
+namespace detail {
+// Read a saved array into a part's own: the same buffer when the size agrees (a pinned view of it
+// stays valid).
+template <class T>
+void restore(std::vector<T>& into, const std::vector<T>& from) {
+  if (into.size() == from.size()) std::copy(from.begin(), from.end(), into.begin());
+  else into = from;
+}
+}  // namespace detail
 
 }  // namespace sphimpact

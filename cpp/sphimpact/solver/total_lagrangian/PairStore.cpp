@@ -70,16 +70,14 @@ std::size_t PairStore<Dim>::find(std::size_t i, std::size_t j) const {
 }
 
 template <int Dim>
-void PairStore<Dim>::set_factors(const PairFactors& factors, const std::int64_t* ids) {
+void PairStore<Dim>::set_factors(const PairFactors& factors, const std::int64_t* ids, double* D) {
   const std::size_t N = particles();
   for (std::size_t u = 0; u * record_ < records_.size(); ++u) records_[u * record_ + f_slot()] = 1.0;
   if (factors.size() > 0)
     for (std::size_t i = 0; i < N; ++i)
       for (std::size_t q = split_[i]; q < list_.offset[i + 1]; ++q)
         records_[entry_pair_[q] * record_ + f_slot()] = factors.get(ids[i], ids[list_.index[q]]);
-  // With damage, a factor set from outside is damage 1 - f on top of what the run broke: D never
-  // decreases, and f_ij = 1 - D_ij.
-  if (double* D = state(PairState::Damage))
+  if (D)
     for (std::size_t u = 0; u < pairs_; ++u) {
       double& f = records_[u * record_ + f_slot()];
       D[u] = std::max(D[u], 1.0 - f);
@@ -153,6 +151,36 @@ void PairStore<Dim>::refresh_lower_copy() {
       out[len - 1] = rec[f_slot()];
     }
   }
+}
+
+namespace {
+// A checkpoint's name of each per-pair state.
+const char* const kPairStateNames[] = {"hourglass_slip"};
+static_assert(sizeof(kPairStateNames) / sizeof(kPairStateNames[0]) == static_cast<std::size_t>(PairState::Count),
+              "one name per pair state");
+}  // namespace
+
+// A checkpoint's part: the records (reference data and f_ij) and the per-pair state.
+
+template <int Dim>
+void PairStore<Dim>::save_state(SolverState& s, const std::string& prefix) const {
+  s.put(prefix + "records", records_);
+  s.put(prefix + "omega_back", omega_back_);
+  for (int k = 0; k < static_cast<int>(PairState::Count); ++k)
+    if (!state_[k].empty()) s.put(prefix + "state/" + kPairStateNames[k], state_[k]);
+}
+
+template <int Dim>
+void PairStore<Dim>::load_state(const SolverState& s, const std::string& prefix) {
+  detail::restore(records_, s.real(prefix + "records", records_.size()));
+  detail::restore(omega_back_, s.real(prefix + "omega_back", omega_back_.size()));
+  for (int k = 0; k < static_cast<int>(PairState::Count); ++k) {
+    const std::string key = prefix + "state/" + kPairStateNames[k];
+    if (state_[k].empty() != !s.has(key))
+      throw std::invalid_argument("checkpoint: pair state '" + key + "' does not match this run's set-up");
+    if (!state_[k].empty()) detail::restore(state_[k], s.real(key, pairs_));
+  }
+  refresh_factors();
 }
 
 template class PairStore<2>;

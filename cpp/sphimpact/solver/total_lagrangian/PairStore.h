@@ -29,10 +29,6 @@ namespace sphimpact {
 /// Per-pair arrays that evolve in a run, one double per pair each, allocated only when used.
 enum class PairState : int {
   HourglassSlip = 0,  // hourglass_yield: the slipped part of the pair's hourglass strain
-  Damage,             // failure criteria: the bond's damage D in [0, 1], never decreasing (f = 1 - D)
-  OnsetLength,        // failure criteria: the bond's length at the onset of failure (0 before onset), m
-  OnsetTraction,      // failure criteria: the normal traction across the bond at onset, Pa
-  BreakLength,        // failure criteria: the bond's length when it broke (its contact starts there), m
   Count
 };
 
@@ -102,8 +98,9 @@ class PairStore {
 
   // --- f_ij, the damage factor of each pair (1 intact, 0 broken) ---
   /// Every pair's f_ij from the id-keyed store (ids: particle id by storage index); refreshes the
-  /// unit-row flags and the lower-entry copy.
-  void set_factors(const PairFactors& factors, const std::int64_t* ids);
+  /// unit-row flags and the lower-entry copy. With damage (the bonds' D by pair number, or null), a
+  /// factor from outside is damage 1 - f on top of what the run broke: D never decreases, f = 1 - D.
+  void set_factors(const PairFactors& factors, const std::int64_t* ids, double* damage = nullptr);
   /// f_ij of every pair, by pair number.
   void read_factors(std::vector<double>& out) const;
   /// f_ij of pair u alone; refresh_factors() must follow before the passes read the derived copies.

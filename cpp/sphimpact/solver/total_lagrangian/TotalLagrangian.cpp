@@ -139,7 +139,7 @@ Mat<Dim> TotalLagrangian<Dim>::correction_of(const SolverContext<Dim>& c, std::s
 
 template <int Dim>
 void TotalLagrangian<Dim>::set_factors(SolverContext<Dim>& c, const PairFactors& factors) {
-  pairs_.set_factors(factors, c.p.id.data());
+  pairs_.set_factors(factors, c.p.id.data(), bonds_.fracturing() ? bonds_.damage.data() : nullptr);
   const std::size_t N = c.p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   if (c.opt.gradient_order == 1) {
@@ -150,7 +150,7 @@ void TotalLagrangian<Dim>::set_factors(SolverContext<Dim>& c, const PairFactors&
       store_mat<Dim>(c.p.correction, N, i, correction_of(c, i, det));
     }
   }
-  if (fracturing_) damage_outputs(c);
+  if (bonds_.fracturing()) damage_outputs(c);
 }
 
 // F, Fdot and L = Fdot F^-1 of each particle, fused with its material update (MaterialPass.h).

@@ -16,7 +16,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "sphimpact/fracture/Bonds.h"
 #include "sphimpact/fracture/PairFactors.h"
+#include "sphimpact/solver/Energies.h"
 #include "sphimpact/solver/Integrator.h"
 #include "sphimpact/solver/total_lagrangian/PairStore.h"
 #include "sphimpact/solver/SolverContext.h"
@@ -24,9 +26,56 @@
 
 namespace sphimpact {
 
+// The scheme interface (what Simulation asks of either scheme) is listed in
+// updated_lagrangian/UpdatedLagrangian.h; this class gives the same members.
 template <int Dim>
 class TotalLagrangian {
  public:
+  // --- The scheme interface ---
+  static constexpr const char* kName = "total";
+  static constexpr bool kHasDeformationGradient = true;  // F per particle (principal_strain needs it)
+  static constexpr bool kStepVolumes = false;            // sums over reference volumes: none to store per step
+  static constexpr bool kReordersAtRebuild = false;      // storage order fixed once, before set-up
+  static constexpr bool kSweepOrder = true;              // a long body takes the sweep order
+  static constexpr bool kFusedStep = true;               // has fused_advance
+  void particles_added(SolverContext<Dim>&) { invalidate(); }
+  /// Whether the run needs a current-configuration list: only for contact (between bodies, or a
+  /// fracturing body's broken bonds); a single intact body has none.
+  bool keeps_current_list(const SolverContext<Dim>& c) const { return c.bodies.size() != 1 || c.fracturing(); }
+  /// Whether storage must be put in order now: once, before the reference family is built.
+  bool orders_storage_now() const { return !ready_; }
+  void permute(const SolverContext<Dim>&, const std::vector<std::uint32_t>&) {}
+  void store_volume(const SolverContext<Dim>&, std::size_t) {}
+  const NeighbourList* current_list() const { return nullptr; }  // no SPH list in the current configuration
+  void build_lists(SolverContext<Dim>&, const PairFactors&, double) {}
+  /// Set up before the first evaluation (or after particles were added); true if it did now.
+  bool prepare(SolverContext<Dim>& c, const PairFactors& factors) {
+    if (ready_) return false;
+    fallbacks_ += setup(c, factors);
+    return true;
+  }
+  std::size_t correction_fallbacks() const { return fallbacks_; }  // of the quadratic fits' set-ups
+  std::size_t pair_count() const { return pairs_.entries(); }
+  /// Bond number of the pair of storage indices (i, j), or npos.
+  std::size_t bond_of(const SolverContext<Dim>&, std::size_t i, std::size_t j) const {
+    return ready_ ? pairs_.find(i, j) : npos;
+  }
+  static constexpr std::size_t npos = PairStore<Dim>::npos;
+  /// Every bond: its ends' ids and damage (1 - f_ij: also cuts set from outside in an intact run).
+  void bond_list(const SolverContext<Dim>& c, std::vector<std::int64_t>& id_a, std::vector<std::int64_t>& id_b,
+                 std::vector<double>& damage) const;
+  bool tracks_bonds() const { return true; }  // the reference pairs are bonds in any run
+  /// A factor set from outside; returns whether the forces must be evaluated again.
+  bool set_pair_factor(SolverContext<Dim>& c, const PairFactors& factors, std::int64_t, std::int64_t, double, bool) {
+    if (!ready_) return false;
+    set_factors(c, factors);
+    return true;
+  }
+  void add_energies(Energies& e) const {
+    e.hourglass_work = hg_work_;
+    e.fracture_work = bonds_.fracture_work();
+  }
+
   // The per-step pair output, kPairRecord doubles per pair: the force on the owner (Dim), the
   // hourglass coefficient at kHg, the viscous heat at kF.
   static constexpr int kPairRecord = Dim + 2, kHg = Dim, kF = Dim + 1;
@@ -52,7 +101,7 @@ class TotalLagrangian {
   /// Whether the whole step may run as fused_advance: ring mode and an elastic body (a plastic
   /// body's hourglass slips need the separate passes' barrier between reads and writes).
   bool fusable(const SolverContext<Dim>& c) const {
-    return c.opt.fused_step && ready_ && ring_size_ > 0 && !c.bodies.front().material.strength.plastic() && !fracturing_ &&
+    return c.opt.fused_step && ready_ && ring_size_ > 0 && !c.bodies.front().material.strength.plastic() && !bonds_.fracturing() &&
            !c.opt.axisymmetric();
   }
   /// One kick-drift-kick step of a single body as one wavefront (TLFusedStep.cpp).
@@ -70,17 +119,18 @@ class TotalLagrangian {
   /// with the new f_ij, so that the next opening kick pushes with the forces whose transpose the
   /// next stress power is: without it each break would put the step's pair power out of balance.
   void reforce(SolverContext<Dim>& c);
-  bool fracturing() const { return fracturing_; }
-  double fracture_work() const { return fracture_work_; }  // J (2D: J/m), the softening bonds' work
-  std::size_t broken_bonds() const { return n_broken_; }    // bonds with D = 1
+  /// The bonds (by pair number) and the damage pass's bookkeeping.
+  const Bonds& bonds() const { return bonds_; }
 
   const PairStore<Dim>& pairs() const { return pairs_; }
   PairStore<Dim>& pairs() { return pairs_; }
   double hourglass_work() const { return hg_work_; }
-  /// The carried state for a checkpoint (Checkpoint.cpp); load_state follows a setup() of the
-  /// same particles in the same order.
+  /// The carried state for a checkpoint (TotalLagrangianState.cpp); load_state derives the family
+  /// again by a setup() of the particles in their saved order, then reads the saved data over it.
   void save_state(SolverState& s) const;
-  void load_state(const SolverState& s);
+  void load_state(SolverContext<Dim>& c, const SolverState& s, const PairFactors& factors);
+  void rebuild_saved_lists(SolverContext<Dim>&, const PairFactors&, double) {}  // none to rebuild
+  void restore_after_lists(SolverContext<Dim>&, const SolverState&) {}
   std::size_t fused_step_count() const { return n_fused_steps_; }
 
  private:
@@ -115,14 +165,11 @@ class TotalLagrangian {
   std::vector<double> hg_force_, hg_power_;
   double hg_work_ = 0.0;
   bool ready_ = false;
-  std::size_t n_fused_steps_ = 0;
-  // Failure criteria: whether any body has one, per pair whether its damage changed this step, per
-  // particle the upper bound of its bonds' indicators and the softening bonds' power it owns.
-  bool fracturing_ = false;
-  std::vector<std::uint8_t> bond_changed_, degenerate_, row_changed_;
-  std::vector<double> point_indicator_, fracture_power_;
-  double fracture_work_ = 0.0;
-  std::size_t n_broken_ = 0;
+  std::size_t n_fused_steps_ = 0, fallbacks_ = 0;
+  // Failure criteria: the bonds (one per reference pair), and per particle whether a bond of its
+  // row changed this step (B0 and the forces are computed again there).
+  Bonds bonds_;
+  std::vector<std::uint8_t> row_changed_;
 };
 
 }  // namespace sphimpact

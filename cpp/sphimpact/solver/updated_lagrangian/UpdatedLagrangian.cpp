@@ -13,10 +13,9 @@ namespace sphimpact {
 using namespace detail;
 
 template <int Dim>
-std::size_t UpdatedLagrangian<Dim>::evaluate(SolverContext<Dim>& c, double dt) {
-  std::size_t fallbacks = 0;
+void UpdatedLagrangian<Dim>::evaluate(SolverContext<Dim>& c, double dt) {
   with_kernel<Dim>(c.opt.kernel, [&](auto k) {
-    fallbacks = rates(c, k, dt);
+    fallbacks_ = rates(c, k, dt);
     forces(c, k, dt);
   });
   // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
@@ -24,7 +23,6 @@ std::size_t UpdatedLagrangian<Dim>::evaluate(SolverContext<Dim>& c, double dt) {
   // the half-step velocity, 0.5 dt sum v . (f_old + f_new). The force pass forms each particle's
   // integrand; summed here in a fixed order (fixed_order_sum), so thread-independent.
   if (c.opt.as_epsilon > 0.0 && dt > 0.0) as_work_ += 0.5 * dt * fixed_order_sum(as_power_.data(), as_power_.size());
-  return fallbacks;
 }
 
 // Pass 1, fused with the material update (MaterialPass.h): per particle the kernel-correction

@@ -3,13 +3,26 @@
 // header comment): its current-configuration neighbour list with the damage factor of each entry,
 // the start-of-step volumes and the artificial stress's force and work. Simulation owns one and
 // hands it the shared SolverContext.
+//
+// The scheme interface: what Simulation asks of either scheme (this one and TotalLagrangian),
+// which it holds one of, chosen once when it is made (a std::variant: one dispatch per call of a
+// whole pass, none per particle or pair):
+//   kName, kHasDeformationGradient, kStepVolumes (store_volume in the opening kick),
+//   kReordersAtRebuild, kSweepOrder, kFusedStep (fusable / fused_advance / fused_step_count);
+//   particles_added, keeps_current_list, orders_storage_now, permute, store_volume;
+//   current_list, build_lists (at each rebuild), prepare (before an evaluation), evaluate, damage,
+//   reforce; bonds, bond_of, bond_list, tracks_bonds, set_pair_factor; pair_count,
+//   correction_fallbacks, add_energies; save_state, load_state, rebuild_saved_lists,
+//   restore_after_lists (the checkpoint).
 #include <cstddef>
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
 
 #include "sphimpact/neighbours/CellList.h"
+#include "sphimpact/fracture/Bonds.h"
 #include "sphimpact/fracture/PairFactors.h"
+#include "sphimpact/solver/Energies.h"
 #include "sphimpact/solver/SolverContext.h"
 #include "sphimpact/solver/SolverState.h"
 
@@ -18,6 +31,49 @@ namespace sphimpact {
 template <int Dim>
 class UpdatedLagrangian {
  public:
+  // --- The scheme interface (above) ---
+  static constexpr const char* kName = "updated";
+  static constexpr bool kHasDeformationGradient = false;
+  static constexpr bool kStepVolumes = true;        // V = m / rho of the step, stored by the opening kick
+  static constexpr bool kReordersAtRebuild = true;  // storage re-sorted as the particles move
+  static constexpr bool kSweepOrder = false;
+  static constexpr bool kFusedStep = false;
+  void particles_added(SolverContext<Dim>& c) { allocate(c); }
+  bool keeps_current_list(const SolverContext<Dim>&) const { return true; }  // its sums use it
+  bool orders_storage_now() const { return false; }  // at each rebuild instead
+  const NeighbourList* current_list() const { return &list_; }
+  /// At each rebuild: the SPH list of pairs within radius (support + skin), the bonds at the
+  /// first, the factors of its entries.
+  void build_lists(SolverContext<Dim>& c, const PairFactors& factors, double radius) {
+    build_list(c, radius);
+    if (!bonds_started_) start_bonds(c, factors);
+    expand_factors(c, factors);
+  }
+  bool prepare(SolverContext<Dim>&, const PairFactors&) { return false; }  // nothing beyond the list
+  std::size_t correction_fallbacks() const { return fallbacks_; }  // of the last evaluation
+  std::size_t pair_count() const { return list_.size(); }
+  /// Every bond: its ends' ids and damage.
+  void bond_list(const SolverContext<Dim>&, std::vector<std::int64_t>& id_a, std::vector<std::int64_t>& id_b,
+                 std::vector<double>& damage) const {
+    id_a = bond_ends_.id_a;
+    id_b = bond_ends_.id_b;
+    damage = bonds_.damage;
+  }
+  bool tracks_bonds() const { return bonds_.fracturing(); }  // an intact run keeps no bonds
+  /// A factor set from outside; returns whether the forces must be evaluated again (they are, at
+  /// the next step's rates, from the expanded list).
+  bool set_pair_factor(SolverContext<Dim>& c, const PairFactors& factors, std::int64_t id_a, std::int64_t id_b,
+                       double f, bool list_valid) {
+    if (!list_valid) return false;
+    if (bonds_.fracturing()) merge_factor(c, id_a, id_b, f);
+    expand_factors(c, factors);
+    return false;
+  }
+  void add_energies(Energies& e) const {
+    e.artificial_stress_work = as_work_;
+    e.fracture_work = bonds_.fracture_work();
+  }
+
   /// Per-particle state for the current particles (after particles were added).
   void allocate(SolverContext<Dim>& c) {
     const std::size_t N = c.p.n;
@@ -41,22 +97,27 @@ class UpdatedLagrangian {
   }
   // Particle i's volume at the start of the step, m / rho.
   void store_volume(const SolverContext<Dim>& c, std::size_t i) { volume_[i] = c.p.mass[i] / c.p.density[i]; }
-  /// Pass 1 with the material update, pass 2, and the artificial stress's work of one evaluation;
-  /// returns the kernel-correction fallbacks.
-  std::size_t evaluate(SolverContext<Dim>& c, double dt);
+  /// Pass 1 with the material update, pass 2, and the artificial stress's work of one evaluation.
+  void evaluate(SolverContext<Dim>& c, double dt);
 
   const NeighbourList& list() const { return list_; }
   double artificial_stress_work() const { return as_work_; }
-  /// The carried state for a checkpoint (Checkpoint.cpp): forces of the last evaluation, work
-  /// accumulators, the bonds; the list is built again by the caller.
+  /// The carried state for a checkpoint (UpdatedLagrangianState.cpp): forces of the last
+  /// evaluation, work accumulators, the bonds. The list is built again (rebuild_saved_lists, at the
+  /// positions of its last build), and what that derives is replaced by the saved state after it.
   void save_state(SolverState& s) const;
-  void load_state(const SolverContext<Dim>& c, const SolverState& s);
+  void load_state(SolverContext<Dim>& c, const SolverState& s, const PairFactors& factors);
+  void rebuild_saved_lists(SolverContext<Dim>& c, const PairFactors& factors, double radius) {
+    build_list(c, radius);
+    expand_factors(c, factors);
+  }
+  void restore_after_lists(SolverContext<Dim>& c, const SolverState& s) { load_state(c, s, PairFactors{}); }
 
   // --- Failure criteria (UpdatedLagrangianDamage.cpp) ---
   /// The bonds: each fracturing body's neighbour pairs within the kernel support now (call once,
   /// with the first list), by id pair; a pair cut from outside starts with damage 1 - f.
   void start_bonds(const SolverContext<Dim>& c, const PairFactors& factors);
-  bool fracturing() const { return fracturing_; }
+  bool fracturing() const { return bonds_.fracturing(); }
   bool bonds_started() const { return bonds_started_; }
   /// As TotalLagrangian::damage, over the bonds in the current list; returns whether any changed.
   bool damage(SolverContext<Dim>& c, double dt);
@@ -67,12 +128,10 @@ class UpdatedLagrangian {
   /// The bond index of a pair of particles (storage indices), or npos.
   std::size_t bond_of(const SolverContext<Dim>& c, std::size_t i, std::size_t j) const;
   static constexpr std::size_t npos = ~std::size_t{0};
-  const std::vector<std::int64_t>& bond_ids_a() const { return bonds_.id_a; }
-  const std::vector<std::int64_t>& bond_ids_b() const { return bonds_.id_b; }
-  const std::vector<double>& bond_damage() const { return bonds_.damage; }
-  const std::vector<double>& bond_break_length() const { return bonds_.break_length; }
-  double fracture_work() const { return fracture_work_; }
-  std::size_t broken_bonds() const { return n_broken_; }
+  const std::vector<std::int64_t>& bond_ids_a() const { return bond_ends_.id_a; }
+  const std::vector<std::int64_t>& bond_ids_b() const { return bond_ends_.id_b; }
+  /// The bonds (by bond index) and the damage pass's bookkeeping.
+  const Bonds& bonds() const { return bonds_; }
 
  private:
   template <class K> std::size_t rates(SolverContext<Dim>& c, const K& kernel, double dt);   // pass 1 + material update
@@ -81,27 +140,25 @@ class UpdatedLagrangian {
   void damage_outputs(SolverContext<Dim>& c);  // per particle: largest D and broken bonds
   void set_bond(std::size_t q, std::size_t b, double d);  // D of bond b (entry q of its owner) into both entries
 
-  // The bonds of the fracturing bodies: by id pair their index; per bond its ends' ids, its length
-  // at the start (m) and its state (as the total-Lagrangian PairState arrays).
-  struct Bonds {
+  // Which pairs the bonds of the fracturing bodies are: by id pair their index; per bond its ends'
+  // ids and its length at the start (m). Their state is in bonds_, by the same index.
+  struct BondEnds {
     std::unordered_map<std::uint64_t, std::uint32_t> index;
     std::vector<std::int64_t> id_a, id_b;
-    std::vector<double> length, damage, onset_length, onset_traction, break_length;
+    std::vector<double> length;
   };
 
   NeighbourList list_;
   std::vector<double> pair_f_;     // damage factor per list entry
+  BondEnds bond_ends_;
   Bonds bonds_;
-  bool fracturing_ = false, bonds_started_ = false;
+  bool bonds_started_ = false;
   std::vector<std::int64_t> entry_bond_;  // per list entry its bond, or -1
-  std::vector<std::uint8_t> bond_changed_, degenerate_;
-  std::vector<double> point_indicator_, fracture_power_;
-  double fracture_work_ = 0.0;
-  std::size_t n_broken_ = 0;
   std::vector<double> art_force_;  // per particle Dim: artificial-stress force, last evaluation
   std::vector<double> as_power_;   // per particle: its artificial-stress work integrand (force pass)
   std::vector<double> volume_;     // per particle: m / rho at the start of the step (both passes)
   double as_work_ = 0.0;
+  std::size_t fallbacks_ = 0;
 };
 
 }  // namespace sphimpact

@@ -1,0 +1,101 @@
+#pragma once
+// The bonds of a fracturing run (internal to the solver), one component shared by both schemes:
+// the per-bond state that the bond law evolves (damage D, onset length and traction, the length at
+// which the bond broke) and the damage pass's bookkeeping (bonds changed this step, degenerate
+// families, each particle's failure indicator and cohesive power, the fracture work, the broken
+// count). The schemes number the bonds their own way (total-Lagrangian: the reference pair number;
+// updated-Lagrangian: the bond index of its id-pair table) and keep f_ij = 1 - D_ij in their hot-loop
+// copies (pair records, list entries); what differs between their damage passes is only the
+// kinematics: which pairs a row holds and how a pair's gradient is formed.
+#include <Eigen/Dense>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "sphimpact/fracture/BondLaw.h"
+#include "sphimpact/solver/FieldAccess.h"
+#include "sphimpact/solver/SolverState.h"
+
+namespace sphimpact {
+
+class Bonds {
+ public:
+  /// Zeroed state for this many bonds and particles; with fracturing false, no bonds at all.
+  void start(bool fracturing, std::size_t bonds, std::size_t particles) {
+    fracturing_ = fracturing;
+    const std::size_t B = fracturing ? bonds : 0, N = fracturing ? particles : 0;
+    damage.assign(B, 0.0);
+    onset_length.assign(B, 0.0);
+    onset_traction.assign(B, 0.0);
+    break_length.assign(B, 0.0);
+    changed.assign(B, 0);
+    point_indicator.assign(N, 0.0);
+    fracture_power.assign(N, 0.0);
+    degenerate.clear();
+    fracture_work_ = 0.0;
+    broken_ = 0;
+  }
+  bool fracturing() const { return fracturing_; }
+  std::size_t size() const { return damage.size(); }
+  /// Bond b's evolving state, as the bond law takes it.
+  detail::BondState state(std::size_t b) { return detail::BondState{damage[b], onset_length[b], onset_traction[b]}; }
+  void clear_changed() { std::fill(changed.begin(), changed.end(), std::uint8_t{0}); }
+  /// The step's cohesive work: fracture_power summed in a fixed order (the same bits on any threads).
+  void add_fracture_work(double dt) { fracture_work_ += dt * detail::fixed_order_sum(fracture_power.data(), fracture_power.size()); }
+  double fracture_work() const { return fracture_work_; }  // J (2D: J/m; axisymmetric: J/rad)
+  std::size_t broken() const { return broken_; }            // bonds with D = 1
+  void set_broken(std::size_t n) { broken_ = n; }
+  /// The damage and break-length arrays for the contact of broken bonds (null: no bonds).
+  const double* damage_values() const { return fracturing_ ? damage.data() : nullptr; }
+  const double* break_length_values() const { return fracturing_ ? break_length.data() : nullptr; }
+
+  /// The power the stress force of a bond takes from its ends while it opens: its work is the
+  /// cohesive (fracture) work. weight: the pair's volumes (and factor, where g carries none); g: its
+  /// gradient; vij = v_i - v_j. The pair's force is weight (P_i + P_j) g, as in the force pass.
+  template <int Dim>
+  static double cohesive_power(double weight, const Eigen::Matrix<double, Dim, Dim>& Pi,
+                               const Eigen::Matrix<double, Dim, Dim>& Pj, const Eigen::Matrix<double, Dim, 1>& g,
+                               const Eigen::Matrix<double, Dim, 1>& vij) {
+    const Eigen::Matrix<double, Dim, 1> force = weight * ((Pi + Pj) * g);
+    return -force.dot(vij);
+  }
+
+  /// Its state in a checkpoint, under prefix (the bookkeeping of one step is not carried).
+  void save_state(SolverState& s, const std::string& prefix) const {
+    s.put_count(prefix + "fracturing", fracturing_ ? 1 : 0);
+    s.put(prefix + "damage", damage);
+    s.put(prefix + "onset_length", onset_length);
+    s.put(prefix + "onset_traction", onset_traction);
+    s.put(prefix + "break_length", break_length);
+    s.put(prefix + "fracture_work", fracture_work_);
+    s.put_count(prefix + "broken", static_cast<std::int64_t>(broken_));
+  }
+  /// Read back over a start() of the same bonds and particles.
+  void load_state(const SolverState& s, const std::string& prefix) {
+    if ((s.count(prefix + "fracturing") != 0) != fracturing_)
+      throw std::invalid_argument("checkpoint: '" + prefix + "fracturing' does not match this run's set-up");
+    const std::size_t B = size();
+    damage = s.real(prefix + "damage", B);
+    onset_length = s.real(prefix + "onset_length", B);
+    onset_traction = s.real(prefix + "onset_traction", B);
+    break_length = s.real(prefix + "break_length", B);
+    fracture_work_ = s.scalar(prefix + "fracture_work");
+    broken_ = static_cast<std::size_t>(s.count(prefix + "broken"));
+  }
+
+  // Per bond (the scheme's numbering).
+  std::vector<double> damage, onset_length, onset_traction, break_length;
+  std::vector<std::uint8_t> changed;  // its damage changed this step
+  // Per particle: the family was found degenerate (scratch of break_degenerate_families), the upper
+  // bound of its bonds' indicators, and the cohesive power of the bonds it owns.
+  std::vector<std::uint8_t> degenerate;
+  std::vector<double> point_indicator, fracture_power;
+
+ private:
+  bool fracturing_ = false;
+  double fracture_work_ = 0.0;
+  std::size_t broken_ = 0;
+};
+
+}  // namespace sphimpact

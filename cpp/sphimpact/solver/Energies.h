@@ -1,0 +1,23 @@
+#pragma once
+// The run's global energies (J; in 2D J per metre of depth, axisymmetric J per radian): what the
+// driver sums over the particles and what each part (scheme, bonds, contact) adds of its own.
+
+namespace sphimpact {
+
+struct Energies {
+  double kinetic = 0.0;
+  double internal = 0.0;        // sum m e: stored elastic energy + all heat
+  double viscous_heat = 0.0;    // part of internal from artificial viscosity
+  double plastic_work = 0.0;    // part of internal dissipated by plastic flow
+  double artificial_stress_work = 0.0;  // work done by the artificial-stress forces (numerical)
+  double external_work = 0.0;   // work done on the system by prescribed-velocity particles
+  double contact = 0.0;         // energy stored in the contact springs between bodies
+  double hourglass_work = 0.0;  // work done by the total-Lagrangian hourglass forces (numerical)
+  double fracture_work = 0.0;   // part of internal taken by softening bonds (failure criteria)
+  /// Conserved: kinetic + internal + contact - work fed in (prescribed particles, numerical forces).
+  double total() const {
+    return kinetic + internal + contact - external_work - artificial_stress_work - hourglass_work;
+  }
+};
+
+}  // namespace sphimpact
