@@ -24,6 +24,7 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/kernels/Kernels.cpp
   cpp/sphimpact/neighbours/CellList.cpp
   cpp/sphimpact/solver/Simulation.cpp
+  cpp/sphimpact/solver/SimulationChecks.cpp
   cpp/sphimpact/solver/Checkpoint.cpp
   cpp/sphimpact/contact/BodyContact.cpp
   cpp/sphimpact/solver/updated_lagrangian/UpdatedLagrangian.cpp

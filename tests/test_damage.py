@@ -1,4 +1,4 @@
-"""Pair damage in runs (cpp/sphimpact/solver/TotalLagrangianDamage.cpp): onset at the criterion, bonds that never
+"""Pair damage in runs (cpp/sphimpact/fracture/TotalLagrangianDamage.cpp): onset at the criterion, bonds that never
 heal, broken bonds that carry no tension but keep bodies apart, momentum and energy through fracture,
 fragments, and the same bits on 1 and 2 threads."""
 import numpy as np

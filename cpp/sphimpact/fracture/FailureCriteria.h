@@ -61,6 +61,14 @@ struct FailureParameters {
   bool bond_max_end = false;
 
   bool active() const { return kind != FailureKind::None; }
+  /// v(name, member) for every member: the one list a checkpoint writes and reads by name.
+  template <class V>
+  void for_each_field(V&& v) {
+    v("kind", kind); v("failure_strain", failure_strain); v("failure_stress", failure_stress);
+    v("critical_stretch", critical_stretch); v("jc_d1", jc_d1); v("jc_d2", jc_d2); v("jc_d3", jc_d3);
+    v("jc_d4", jc_d4); v("jc_d5", jc_d5); v("jc_reference_rate", jc_reference_rate);
+    v("fracture_energy", fracture_energy); v("bond_max_end", bond_max_end);
+  }
   bool state_criterion() const { return kind == FailureKind::PlasticStrain || kind == FailureKind::JohnsonCook; }
 
   void validate() const {

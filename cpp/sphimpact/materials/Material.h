@@ -31,6 +31,16 @@ struct MaterialParameters {
   StrengthParameters strength; // elastic (default), J2 or Johnson-Cook
   FailureParameters failure;   // pair damage: none (default) or a criterion by name
 
+  /// v(name, member) for every member, the strength's and the failure criterion's under their
+  /// prefixes: the one list a checkpoint writes and reads by name.
+  template <class V>
+  void for_each_field(V&& v) {
+    v("density", density); v("youngs_modulus", youngs_modulus); v("poisson_ratio", poisson_ratio); v("eos", eos);
+    v("mg_sound_speed", mg_sound_speed); v("mg_slope", mg_slope); v("mg_gamma", mg_gamma);
+    strength.for_each_field([&](const char* name, auto& x) { v((std::string("strength/") + name).c_str(), x); });
+    failure.for_each_field([&](const char* name, auto& x) { v((std::string("failure/") + name).c_str(), x); });
+  }
+
   double shear_modulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
   double bulk_modulus() const { return youngs_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio)); }
   /// Longitudinal (dilatational) wave speed in 3D / plane strain, m/s.

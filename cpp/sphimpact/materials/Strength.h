@@ -41,6 +41,14 @@ struct StrengthParameters {
   double taylor_quinney = 0.9;     // fraction of plastic work turned into heat
 
   bool plastic() const { return kind != StrengthKind::Elastic; }
+  /// v(name, member) for every member: the one list a checkpoint writes and reads by name.
+  template <class V>
+  void for_each_field(V&& v) {
+    v("kind", kind); v("yield_stress", yield_stress); v("hardening_modulus", hardening_modulus);
+    v("cowper_symonds_d", cs_d); v("cowper_symonds_q", cs_q); v("jc_b", jc_b); v("jc_n", jc_n); v("jc_c", jc_c);
+    v("jc_reference_rate", jc_reference_rate); v("jc_m", jc_m); v("room_temperature", room_temperature);
+    v("melt_temperature", melt_temperature); v("specific_heat", specific_heat); v("taylor_quinney", taylor_quinney);
+  }
 
   void validate() const {
     auto bad = [](const std::string& what) { throw std::invalid_argument(what); };

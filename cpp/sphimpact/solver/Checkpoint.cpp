@@ -17,6 +17,29 @@ namespace {
 // the bonds save their own state (the bonds under tl/bonds/ or ul/bonds/).
 constexpr std::int64_t kCheckpointFormat = 2;
 
+// A parameter struct by name, member by member (its for_each_field): a reader of another layout
+// finds a name missing, of another type or shape, and says which, instead of misreading bytes.
+template <class T>
+void put_fields(SolverState& s, const std::string& prefix, const T& value) {
+  T copy = value;
+  copy.for_each_field([&](const char* name, auto& x) {
+    using X = std::decay_t<decltype(x)>;
+    if constexpr (std::is_same_v<X, double>) s.put(prefix + name, x);
+    else s.put_count(prefix + name, static_cast<std::int64_t>(x));
+  });
+}
+
+template <class T>
+T get_fields(const SolverState& s, const std::string& prefix) {
+  T value;
+  value.for_each_field([&](const char* name, auto& x) {
+    using X = std::decay_t<decltype(x)>;
+    if constexpr (std::is_same_v<X, double>) x = s.scalar(prefix + name);
+    else x = static_cast<X>(s.count(prefix + name));
+  });
+  return value;
+}
+
 template <int Dim>
 void save_particles(const ParticleStore<Dim>& p, SolverState& s) {
   ParticleStore<Dim>& q = const_cast<ParticleStore<Dim>&>(p);  // for_each_field visits, writes nothing here
@@ -53,7 +76,6 @@ SolverState Simulation<Dim>::save_state() const {
   s.put_count("format", kCheckpointFormat);
   s.put_count("dim", Dim);
   s.put_count("layout/options_bytes", sizeof(SolverOptions));
-  s.put_count("layout/material_bytes", sizeof(MaterialParameters));
   s.put_image("options", c_.opt);
   std::vector<std::int64_t> ranges;
   for (std::size_t b = 0; b < c_.bodies.size(); ++b) {
@@ -61,7 +83,7 @@ SolverState Simulation<Dim>::save_state() const {
     ranges.push_back(static_cast<std::int64_t>(body.begin));
     ranges.push_back(static_cast<std::int64_t>(body.end));
     s.bytes["bodies/" + std::to_string(b) + "/name"].assign(body.name.begin(), body.name.end());
-    s.put_image("bodies/" + std::to_string(b) + "/material", body.material);
+    put_fields(s, "bodies/" + std::to_string(b) + "/material/", body.material);
   }
   s.put_int("bodies/ranges", ranges);
   s.put_count("particles/count", static_cast<std::int64_t>(c_.p.n));
@@ -94,8 +116,7 @@ SolverState Simulation<Dim>::save_state() const {
 template <int Dim>
 void Simulation<Dim>::check_layout(const SolverState& s) {
   const bool same = s.count("format") == kCheckpointFormat &&
-                    s.count("layout/options_bytes") == static_cast<std::int64_t>(sizeof(SolverOptions)) &&
-                    s.count("layout/material_bytes") == static_cast<std::int64_t>(sizeof(MaterialParameters));
+                    s.count("layout/options_bytes") == static_cast<std::int64_t>(sizeof(SolverOptions));
   if (!same)
     throw std::invalid_argument("checkpoint: written by another version of sphimpact (format " +
                                 std::to_string(s.count("format")) + "); resume it with the version that wrote it");
@@ -123,7 +144,7 @@ std::unique_ptr<Simulation<Dim>> Simulation<Dim>::from_state(const SolverState& 
       kinds[k] = static_cast<std::int32_t>(kind[begin + k]);
     }
     sim->add_body(std::string(name.begin(), name.end()), end - begin, pos.data(), nullptr, nullptr, kinds.data(),
-                 s.image<MaterialParameters>("bodies/" + std::to_string(b) + "/material"));
+                 get_fields<MaterialParameters>(s, "bodies/" + std::to_string(b) + "/material/"));
   }
   sim->load_state(s);
   return sim;
