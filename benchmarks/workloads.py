@@ -20,7 +20,8 @@ import math
 import numpy as np
 
 import sphimpact as si
-from sphimpact.cases import cantilever, get_case, oscillating_plate
+from sphimpact.cases import get_case, oscillating_plate
+from sphimpact.cases.common import cantilever
 
 
 def defaults(case: str) -> dict:

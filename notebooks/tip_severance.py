@@ -19,7 +19,7 @@ import numpy as np
 import sphimpact as si
 from sphimpact import fracture as fr
 from sphimpact.cases import get_case
-from sphimpact.cases.runner import sph_scheme
+from sphimpact.cases.common.runner import sph_scheme
 
 short = os.environ.get("SPHIMPACT_NOTEBOOK_SHORT") == "1"
 case = get_case("parkes-severance")

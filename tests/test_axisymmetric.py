@@ -6,7 +6,7 @@ import pytest
 
 import sphimpact as si
 from sphimpact import lattice
-from sphimpact.cases import axisymmetric
+from sphimpact.cases.common import axisymmetric
 from sphimpact.materials import ElasticMaterial, J2Material
 
 STEEL = ElasticMaterial(7850.0, 200e9, 0.3)

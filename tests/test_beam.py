@@ -10,7 +10,7 @@ import pytest
 import sphimpact as si
 from sphimpact.beam import Beam
 from sphimpact.cases import ParameterError, get_case
-from sphimpact.cases import beam_plots, parkes_beam
+from sphimpact.cases.common import beam_plots, fibre_beam
 
 
 def aluminium(elastic=True):
@@ -91,7 +91,7 @@ def test_bad_case_parameters_are_one_line_parameter_errors(key, value, needle, t
 
 def test_parameters_are_those_of_the_sph_cases_it_uses_with_presets():
     beam_case, sph = get_case("parkes-beam"), get_case("parkes")
-    own = {q.name for q in parkes_beam.BEAM_PARAMETERS}
+    own = {q.name for q in fibre_beam.BEAM_PARAMETERS}
     names = {q.name for q in beam_case.parameters}
     assert names - own <= {q.name for q in sph.parameters}
     # The SPH-only keys are not parameters of the beam case (it would ignore them).

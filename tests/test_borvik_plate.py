@@ -29,7 +29,7 @@ def test_defaults_are_borviks_plate_and_projectile():
     assert (p["formulation"], setup.geometry) == ("total", "axisymmetric")
     plate = setup.bodies[0].positions
     assert plate[:, 0].min() == pytest.approx(0.0005) and plate[:, 1].min() == pytest.approx(-0.0115)
-    assert setup.info["clamp"].sum() == 12 * bp.pp.clamp_depth(p)
+    assert setup.info["clamp"].sum() == 12 * bp.clamp_depth(p)
 
 
 @pytest.mark.parametrize("over,match", [

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sphimpact.cases import ParameterError, get_case
-from sphimpact.cases import cantilever, cantilever_model, cantilever_plots
+from sphimpact.cases.common import cantilever, cantilever_model, cantilever_plots
 
 
 def resolved(name="parkes", **over):

@@ -40,7 +40,7 @@ def test_every_case_is_the_five_stage_template():
 
 def test_execute_runs_the_stages_in_order_and_writes_the_summary(tmp_path):
     import json
-    from sphimpact.cases.base import Case, Parameter, Setup
+    from sphimpact.cases.common.base import Case, Parameter, Setup
     calls = []
 
     def stage(name, result):

@@ -4,14 +4,15 @@ import math
 import numpy as np
 import pytest
 
-from sphimpact.cases import get_case, hinge_record, parkes_beam
-from sphimpact.cases.cantilever_model import parkes_theory, resolve_defaults
+from sphimpact.cases import get_case, parkes_beam
+from sphimpact.cases.common import fibre_beam, hinge_record
+from sphimpact.cases.common.cantilever_model import parkes_theory, resolve_defaults
 
 
 def steel_beam(**over):
-    q = parkes_beam.resolve(parkes_beam.CASE.resolve({"preset": "parkes-steel", **over}))
-    beam = parkes_beam.build(q)
-    series = parkes_beam.advance(beam, q)
+    q = fibre_beam.resolve(parkes_beam.CASE.resolve({"preset": "parkes-steel", **over}))
+    beam = fibre_beam.build(q)
+    series = fibre_beam.advance(beam, q)
     return q, beam, series
 
 

@@ -1,6 +1,7 @@
 """The package python/sphimpact has no import cycle, counting the imports inside functions (which
 only hide a cycle from the interpreter, not from the design)."""
 import ast
+import importlib
 import importlib.util
 from pathlib import Path
 
@@ -73,9 +74,9 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
 
 def test_graph_sees_function_level_and_relative_imports():
     g = import_graph()
-    assert "sphimpact.cases.cantilever_model" in g["sphimpact.cases.parkes_beam"]
+    assert "sphimpact.cases.common.cantilever_model" in g["sphimpact.cases.parkes_beam"]
     assert "sphimpact.cases" in g["sphimpact.cli"]                  # imported inside main()
-    assert "sphimpact.theory" in g["sphimpact.cases.cantilever_model"]  # from .. import theory
+    assert "sphimpact.theory" in g["sphimpact.cases.common.cantilever_model"]  # from ... import theory
     assert "sphimpact" not in g["sphimpact.beam"]                    # from . import _core: the extension
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
 
@@ -88,4 +89,26 @@ def test_package_import_graph_is_acyclic():
 def test_cantilever_model_is_a_leaf_of_the_cases():
     g = import_graph()
     cases = {m for m in g if m.startswith("sphimpact.cases.")}
-    assert not g["sphimpact.cases.cantilever_model"] & (cases - {"sphimpact.cases.base", "sphimpact.cases.runner"})
+    assert not g["sphimpact.cases.common.cantilever_model"] & (cases - {"sphimpact.cases.common.base",
+                                                                        "sphimpact.cases.common.runner"})
+
+
+def test_cases_is_one_module_a_case_and_a_common_part():
+    # Every module directly in cases/ defines cases (CASE) and imports no other case module; what
+    # they share lives in cases/common/, which imports no case module.
+    import sphimpact.cases as cases_package
+    g = import_graph()
+    case_modules = {m for m in g if m.startswith("sphimpact.cases.") and m.count(".") == 2
+                    and m != "sphimpact.cases.common"}
+    common = {m for m in g if m.startswith("sphimpact.cases.common")}
+    defined = {c.name for c in cases_package.CASES.values()}
+    found = set()
+    for m in sorted(case_modules):
+        module = importlib.import_module(m)
+        here = [v for v in vars(module).values() if isinstance(v, cases_package.Case)]
+        assert here, f"{m} defines no case"
+        found.update(c.name for c in here)
+        assert not g[m] & (case_modules - {m}), f"{m} imports another case module"
+    assert found == defined
+    for m in common:
+        assert not g[m] & case_modules, f"{m} imports a case module"

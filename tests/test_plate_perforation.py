@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from sphimpact.cases import ParameterError, get_case, plate_perforation as pp
+from sphimpact.cases.common import perforation
 
 CASE = get_case("plate-perforation")
 
@@ -27,7 +28,7 @@ def test_defaults_are_the_documented_weldox_460_e_and_projectile():
     assert (p["jc_d1"], p["jc_d2"], p["jc_d3"], p["jc_d4"], p["jc_d5"]) == (0.0705, 1.732, -0.54, -0.015, 0.0)
     assert (p["plate_thickness"], p["projectile_diameter"], p["projectile_length"]) == (0.012, 0.02, 0.08)
     assert pp.projectile_mass(p) == pytest.approx(7850 * 0.08 * 0.02)             # kg per metre of depth
-    assert p["t_end"] == pytest.approx(pp.T_END_THICKNESSES * 0.012 / p["v_impact"])
+    assert p["t_end"] == pytest.approx(perforation.T_END_THICKNESSES * 0.012 / p["v_impact"])
     assert derived(t_end=1e-4)["t_end"] == 1e-4
 
 

@@ -13,7 +13,7 @@ import pytest
 
 import sphimpact as si
 from sphimpact import results
-from sphimpact.cases import runner
+from sphimpact.cases.common import runner
 
 RESULTS_PY = os.path.join(os.path.dirname(results.__file__), "results.py")
 

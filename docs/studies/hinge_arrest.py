@@ -37,7 +37,7 @@ def beam_scan(inertias) -> list[dict]:
 
 
 def sph_points(dirs) -> list[dict]:
-    from sphimpact.cases import cantilever
+    from sphimpact.cases.common import cantilever
     out = []
     for d in dirs:
         r = json.load(open(os.path.join(d, "summary.json")))

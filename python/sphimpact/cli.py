@@ -101,7 +101,7 @@ def _fail(message: str, status: int = EXIT_USAGE) -> int:
 
 def describe_parameters(case) -> list[str]:
     """One line per parameter: name = default unit  (allowed range) doc."""
-    from .cases.base import spelled
+    from .cases.common.base import spelled
     lines = []
     for par in case.parameters:
         unit = f" {par.unit}" if par.unit else ""

@@ -31,7 +31,7 @@ import traceback
 from contextlib import contextmanager
 
 from .cases import ParameterError, get_case
-from .cases.base import spelled
+from .cases.common.base import spelled
 
 # Parameters that do not change a run's results (so they are not part of its identity).
 NOT_IDENTITY = ("threads",)

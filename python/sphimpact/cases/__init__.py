@@ -1,7 +1,7 @@
 """Runnable cases, by name. Each module defines CASE (a sphimpact.cases.base.Case)."""
 from __future__ import annotations
 
-from .base import Case, Parameter, ParameterError
+from .common.base import Case, Parameter, ParameterError
 from . import (borvik_plate, elastic_bar, kalthoff_winkler, oscillating_plate, parkes, parkes_beam, plastic_wave,
                plate_perforation, severance, spall, sphere_breathing, taylor_bar)
 

@@ -20,20 +20,21 @@ axis, x = r, the impact along -y):
 
 Measured (summary ``results``; whole-body values, the per-radian sums x 2 pi): ``perforated``,
 ``residual_velocity`` (m/s), ``plug_mass`` (kg), ``perforation_time``, the energies (J) and the rest
-as in ``plate-perforation`` (the same PerforationProbes and end-of-run rule). The time series are
+as in ``plate-perforation`` (the same PerforationProbes and end-of-run rule, common/perforation.py). The time series are
 per radian (kg/rad).
 """
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
 from ..materials import J2Material
-from . import axisymmetric, johnson_cook
-from . import plate_perforation as pp
-from .base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common import axisymmetric, fracture_plots, johnson_cook, perforation
+from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
+from .common.perforation import clamp_depth, run_parameters, simulate
+from .common.runner import sph_scheme
 
 _POS = dict(low=0.0, low_open=True)
 
@@ -55,7 +56,7 @@ PARAMETERS = (
     Parameter("projectile_hardening", 15e9, "Pa", "projectile plastic modulus", low=0.0),
     Parameter("plug_fraction", 0.25, "", "detached pieces count as a plug from this share of the plate's mass "
               "under the projectile's face", low=0.0, high=1.0, low_open=True),
-    *pp.run_parameters(),
+    *run_parameters(),
 ) + numerical_parameters(formulation="total", hourglass_alpha=0.1, as_epsilon=0.0, frames=40)
 
 
@@ -68,7 +69,7 @@ def derive(p: dict) -> dict:
         raise ParameterError(f"projectile_diameter: must be below span = {p['span']:g} m, got "
                              f"{p['projectile_diameter']:g} m")
     if p["t_end"] == 0.0:
-        p["t_end"] = pp.T_END_THICKNESSES * p["plate_thickness"] / p["v_impact"]
+        p["t_end"] = perforation.T_END_THICKNESSES * p["plate_thickness"] / p["v_impact"]
     return p
 
 
@@ -91,7 +92,7 @@ def particles(p: dict) -> Setup:
     """The plate (clamped beyond the span) and the projectile above its centre; info as
     plate-perforation's, with the plug threshold's mass per radian."""
     dx, h, D, Lp = p["dx"], p["plate_thickness"], p["projectile_diameter"], p["projectile_length"]
-    n_clamp = pp.clamp_depth(p)
+    n_clamp = clamp_depth(p)
     plate = axisymmetric.cylinder(p["span"] / 2 + n_clamp * dx, -h, 0.0, dx)
     kinds = np.where(plate[:, 0] > p["span"] / 2, 1, 0)
     block = axisymmetric.cylinder(D / 2, 0.0, Lp, dx)
@@ -106,51 +107,17 @@ def particles(p: dict) -> Setup:
                          Body("projectile", block, projectile_material(p), vel)])
 
 
-UNITS = {**pp.UNITS, "plug_mass": "kg/rad"}
-
-
-def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
-    """As plate-perforation's: until decided or t_end."""
-    probes = setup.info["probes"] = pp.PerforationProbes(sim, p, setup.info)
-    budget = int(math.ceil(pp.STEP_BUDGET * p["t_end"] / p["series"] / sim.stable_dt())) + 10
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=UNITS, stop=probes.decided, max_steps_per_sample=budget, restart=out.restart,
-                    carried=probes)
-
-
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     """The summary (module docstring; whole-body masses and energies) and plate-perforation's figures."""
-    import os
-    probes = setup.info["probes"]
-    final = probes.compute()
-    pieces = probes.pieces()
-    through = series["through"] > 0.0
-    e = sim.energies()
     whole = axisymmetric.REVOLUTION
-    results = {
-        "perforated": bool(final["through"]),
-        "residual_velocity": final["projectile_velocity"],
-        "plug_mass": float(pieces["mass"][pieces["plug"]].sum()) * whole,
-        "perforation_time": float(series["time"][np.argmax(through)]) if through.any() else None,
-        "nose_position": final["nose_position"],
-        "energy_error": energy_error(series),
-        "fracture_work": float(e["fracture_work"]) * whole,
-        "plastic_work": float(e["plastic_work"]) * whole,
-        "input_energy": 0.5 * projectile_mass(p) * p["v_impact"] ** 2,
-        "projectile_mass": projectile_mass(p),
-        "nominal_plug_mass": nominal_plug_mass(p),
-        "broken_bond_count": int(sim.broken_bond_count),
-        "t_end": p["t_end"],
-        "end_time": float(sim.time),
-        "time_step_collapsed": probes.collapsed,
-        "eroded_particles": probes.eroded,
-    }
+    results = {**perforation.summary(p, sim, setup, series, projectile_mass(p), whole=whole),
+               "nominal_plug_mass": nominal_plug_mass(p)}
     path = os.path.join(out.out_dir, "results.h5")
     h, D = p["plate_thickness"], p["projectile_diameter"]
     window = ((0.0, 2.0 * D), (-h - 2.5 * D, 1.0 * D))
-    pp.fracture_plots.damage_map(path, os.path.join(out.out_dir, "damage_map.png"), panels=4, window=window)
-    pp.final_state_figure(path, os.path.join(out.out_dir, "final_state.png"), setup, pieces,
-                          {**results, "plug_mass": results["plug_mass"] / whole})
+    fracture_plots.damage_map(path, os.path.join(out.out_dir, "damage_map.png"), panels=4, window=window)
+    perforation.final_state_figure(path, os.path.join(out.out_dir, "final_state.png"), setup,
+                                   setup.info["probes"].pieces(), results)
     return results
 
 

@@ -17,8 +17,8 @@ import numpy as np
 from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, Setup, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common.base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, Setup, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 

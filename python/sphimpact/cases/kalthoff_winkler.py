@@ -72,9 +72,9 @@ from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
 from ..neighbours import neighbour_pairs
-from . import fracture_plots
-from .base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common import fracture_plots
+from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 

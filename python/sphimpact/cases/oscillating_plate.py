@@ -17,8 +17,9 @@ import numpy as np
 from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common.base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
+from .common.periods import crossing_period
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 
@@ -46,17 +47,6 @@ def mode_velocity(x: np.ndarray, L: float, Vf: float, c: float) -> np.ndarray:
     M, N = math.sin(kL) + math.sinh(kL), math.cos(kL) + math.cosh(kL)
     Q = 2.0 * (math.cos(kL) * math.sinh(kL) - math.sin(kL) * math.cosh(kL))
     return Vf * c * (M * (np.cos(k * x) - np.cosh(k * x)) - N * (np.sin(k * x) - np.sinh(k * x))) / Q
-
-
-def crossing_period(t: np.ndarray, y: np.ndarray, skip: float) -> tuple[float, int]:
-    """Period from the zero crossings of y(t) after t > skip: 2 (t_last - t_first) / (n - 1).
-    Returns (period, number of crossings); NaN when fewer than 2 crossings."""
-    s = np.sign(y)
-    idx = np.nonzero((s[:-1] * s[1:] < 0) & (t[:-1] > skip))[0]
-    if len(idx) < 2:
-        return math.nan, len(idx)
-    tc = t[idx] - y[idx] * (t[idx + 1] - t[idx]) / (y[idx + 1] - y[idx])
-    return 2.0 * (tc[-1] - tc[0]) / (len(tc) - 1), len(tc)
 
 
 # --- 2. particles ---------------------------------------------------------------------------------

@@ -15,8 +15,8 @@ tip's depth. Measurements: docs/validation.md, sections Parkes cantilever and El
 """
 from __future__ import annotations
 
-from .cantilever import make_case
-from .cantilever_model import PRESETS
+from .common.cantilever import make_case
+from .common.cantilever_model import PRESETS
 
 CASE = make_case("parkes", "aluminium cantilever struck at the tip (Parkes problem); hinge travel against theory",
                  PRESETS["parkes"])

@@ -24,8 +24,8 @@ from .. import lattice, plotting
 from ..diagnostics import first_crossing
 from ..kernels import kernel as _kernel
 from ..materials import J2Material
-from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, ParameterError, Setup, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common.base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, ParameterError, Setup, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 

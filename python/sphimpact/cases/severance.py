@@ -51,10 +51,10 @@ import os
 
 import numpy as np
 
-from . import cantilever, fracture_plots, johnson_cook
-from .base import Case, Output, Parameter, Setup
-from .cantilever_model import depth_scale, parameters as cantilever_parameters, resolve_geometry
-from .runner import energy_error, run_case, sph_scheme
+from .common import cantilever, fracture_plots, johnson_cook
+from .common.base import Case, Output, Parameter, Setup
+from .common.cantilever_model import depth_scale, parameters as cantilever_parameters, resolve_geometry
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 

@@ -22,10 +22,10 @@ import numpy as np
 
 from .. import plotting, theory
 from ..materials import ElasticMaterial
-from . import axisymmetric
-from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
-from .oscillating_plate import crossing_period
-from .runner import energy_error, run_case, sph_scheme
+from .common import axisymmetric
+from .common.base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
+from .common.periods import crossing_period
+from .common.runner import energy_error, run_case, sph_scheme
 
 _POS = dict(low=0.0, low_open=True)
 

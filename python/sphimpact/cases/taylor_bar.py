@@ -31,9 +31,9 @@ import numpy as np
 
 from .. import plotting
 from ..materials import ElasticMaterial, JohnsonCookMaterial
-from . import axisymmetric
-from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common import axisymmetric
+from .common.base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 _POS = dict(low=0.0, low_open=True)
 

@@ -1,5 +1,5 @@
 """The struck cantilever's model and analysis, shared by the SPH cases (``cantilever.py``:
-``parkes``, ``parkes-steel``), the fibre beam case (``parkes_beam.py``) and the figures
+``parkes``, ``parkes-steel``), the fibre beam model (``fibre_beam.py``, case ``parkes-beam``) and the figures
 (``cantilever_plots.py``, ``beam_plots.py``). A leaf module: it imports none of them.
 
 - the parameter table (``parameters``) and the two presets' defaults (``PRESETS``);
@@ -14,7 +14,7 @@ import math
 
 import numpy as np
 
-from .. import theory
+from ... import theory
 from .base import Parameter, ParameterError, numerical_parameters, require_whole_multiples
 from .runner import energy_error
 

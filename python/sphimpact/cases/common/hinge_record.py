@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from .. import theory
-from ..diagnostics import first_crossing
+from ... import theory
+from ...diagnostics import first_crossing
 from .cantilever_model import effective_modulus, parkes_theory, plastic_moment
 
 PROMINENCE = 0.25             # an arrest kink must stand this fraction of its height above its surroundings

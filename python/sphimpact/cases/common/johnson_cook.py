@@ -7,8 +7,8 @@ eps_f = (D1 + D2 exp(D3 eta))(1 + D4 ln max(epsdot_p / epsdot_0, 1))(1 + D5 T*),
 """
 from __future__ import annotations
 
-from .. import fracture as fr
-from ..materials import JohnsonCookMaterial
+from ... import fracture as fr
+from ...materials import JohnsonCookMaterial
 from .base import Parameter
 
 _POS = dict(low=0.0, low_open=True)

@@ -7,8 +7,8 @@ import os
 
 import numpy as np
 
-from .. import plotting
-from ..results import read_frames
+from ... import plotting
+from ...results import read_frames
 
 
 def damage_map(results_path: str, out_path: str, panels: int = 4, scale: float = 1e3, unit: str = "mm",

@@ -42,10 +42,11 @@ import os
 
 import numpy as np
 
-from .. import diagnostics, lattice
-from ..kernels import kernel as _kernel
-from ..materials import ElasticMaterial, J2Material
-from . import cantilever_plots, hinge_record, parkes_beam
+from ... import diagnostics, lattice
+from ...kernels import kernel as _kernel
+from ...materials import ElasticMaterial, J2Material
+from . import fibre_beam
+from . import cantilever_plots, hinge_record
 from .base import Body, Case, Output, Setup
 from .cantilever_model import (analyse, depth_scale, figures, parkes_theory, plastic_shear_zone,
                                resolve_defaults, store_analysis)
@@ -239,7 +240,7 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     """The analysis against theory and against the fibre beam model of the same cantilever
-    (parkes_beam.reference, seconds: the third curve of the comparison), /analysis in results.h5,
+    (fibre_beam.reference, seconds: the third curve of the comparison), /analysis in results.h5,
     the figures."""
     centres = setup.info["probes"].sections.centres
     th = parkes_theory(p)
@@ -249,7 +250,7 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     results["plastic_shear_zone_length"] = plastic_shear_zone(series["shear_strain_mid"][-1], p, centres)
     a["record"] = hinge_record.record(series, p, centres)
     results.update(hinge_record.figures(a["record"]))
-    beam = parkes_beam.reference(p, striker_rotary_inertia=setup.info["striker_rotary_inertia"])
+    beam = fibre_beam.reference(p, striker_rotary_inertia=setup.info["striker_rotary_inertia"])
     for key in ("final_tip_deflection", "hinge_arrival_time", "max_hinge_travel", "energy_error", "arrest_position",
                 "root_hinge_time"):
         results[f"{key}_beam"] = beam["figures"][key]

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from .. import lattice
+from ... import lattice
 from .base import ParameterError
 
 # Whole body from per radian.

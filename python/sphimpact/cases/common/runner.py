@@ -25,10 +25,10 @@ from typing import Callable
 
 import numpy as np
 
-from .. import checkpoint as _checkpoint
-from .. import solver as _solver
-from .._core import InstabilityError
-from ..results import ResultsWriter
+from ... import checkpoint as _checkpoint
+from ... import solver as _solver
+from ..._core import InstabilityError
+from ...results import ResultsWriter
 from .base import SOLVER_OPTION_KEYS, Setup
 
 # Longest wall time (s) the recorded time-series rows stay in memory only (see the module docstring).
@@ -131,7 +131,7 @@ def run_case(sim: _solver.Simulation, case: str, params: dict, out_dir: str, t_e
     resumed = _resume(sim, restart.resume, case, carried) if restart.resume else None
     prior = {}
     if resumed is not None:
-        from ..results import read_timeseries
+        from ...results import read_timeseries
         prior = {k: v[:resumed["rows"]] for k, v in read_timeseries(path).items()} if os.path.isfile(path) else {}
     writer = ResultsWriter(path, dim=sim.dim, parameters=params, units={**units_of(sim), **(units or {})}, case=case,
                            buffer_rows=max(1, series + 2), flush_seconds=FLUSH_SECONDS,

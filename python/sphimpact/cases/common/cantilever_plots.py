@@ -1,12 +1,12 @@
 """Figures of a struck-cantilever run (PNG files in the run directory), against Parkes' theory and,
-when given, the fibre beam model of the same cantilever (``parkes_beam.reference``)."""
+when given, the fibre beam model of the same cantilever (``fibre_beam.reference``)."""
 from __future__ import annotations
 
 import os
 
 import numpy as np
 
-from .. import plotting
+from ... import plotting
 from .cantilever_model import depth_scale
 
 FIGURES = ("hinge_travel.png", "tip_deflection.png", "final_shape.png", "bending_moment.png",
