@@ -14,6 +14,7 @@ import pytest
 import sphimpact as si
 from sphimpact import results
 from sphimpact.cases.common import runner
+from sphimpact.cases.common.base import Output
 
 RESULTS_PY = os.path.join(os.path.dirname(results.__file__), "results.py")
 
@@ -112,11 +113,13 @@ def _block(rubber, n=5, **options):
 
 
 def test_run_case_statistics_say_what_they_measure(tmp_path, rubber):
+    started = time.perf_counter()
     sim = runner.make_simulation({"threads": 1}, dim=2, spacing=0.01, plane="strain")
     x = si.lattice.rectangle(0, 0.05, 0, 0.05, 0.01)
     sim.add_body("block", x, rubber, velocities=0.3 * np.random.default_rng(2).standard_normal(x.shape))
     tip = lambda s: s.get("position")[0, 1]  # noqa: E731
-    out = runner.run_case(sim, "block", {"frames": 4}, str(tmp_path), 0.01, {"y0": tip}, quiet=True, series=20)
+    out = runner.run_case(sim, Output("block", str(tmp_path), started=started), {"frames": 4}, 0.01, {"y0": tip},
+                          series=20)
     st = out.pop("_stats")
     assert len(out["time"]) == 21 and out["y0"].shape == (21,)
     assert st["n_particles"] == 25 and st["n_steps"] == sim.step_count > 0
@@ -134,10 +137,62 @@ def test_run_case_statistics_say_what_they_measure(tmp_path, rubber):
 def test_an_unstable_run_leaves_its_series_and_last_state(tmp_path, rubber):
     sim = _block(rubber, n=6, fixed_dt=2e-4)  # unstable after a few samples
     with pytest.raises(si.InstabilityError):
-        runner.run_case(sim, "block", {"frames": 2}, str(tmp_path), 0.012, {}, quiet=True, series=20)
+        runner.run_case(sim, Output("block", str(tmp_path)), {"frames": 2}, 0.012, {}, series=20)
     s = results.read_timeseries(tmp_path / "results.h5")
     assert len(s["time"]) >= 2 and np.all(np.diff(s["time"]) > 0)
     frames = results.read_frames(tmp_path / "results.h5")
     assert frames[0][0] == 0.0
     # The state the solver stopped at (between two samples), not only the frame before it.
     assert len(frames) == 2 and frames[-1][0] == sim.time > s["time"][-1]
+
+
+def test_progress_off_a_terminal_is_a_line_a_tenth(tmp_path, rubber, capsys):
+    import io
+    from sphimpact import progress
+    stream = io.StringIO()
+    bar = progress.progress_bar(1000, unit="output", desc="parkes", stream=stream)
+    assert isinstance(bar, progress.LineProgress)  # a StringIO is no terminal
+    for _ in range(1000):
+        bar.update(1)
+    bar.close()
+    lines = stream.getvalue().splitlines()
+    assert "\r" not in stream.getvalue() and len(lines) == 10
+    assert lines[0].startswith("parkes: 10 % (100/1000 outputs)") and lines[-1].startswith("parkes: 100 %")
+    # A run with its progress shown, stderr captured (not a terminal): at most ten lines, no carriage return.
+    sim = _block(rubber)
+    runner.run_case(sim, Output("block", str(tmp_path), quiet=False), {"frames": 2}, 0.004, {}, series=200)
+    err = capsys.readouterr().err
+    assert "\r" not in err and 1 <= len(err.splitlines()) <= 10 and "block: 100 % (200/200 outputs)" in err
+
+
+@pytest.mark.parametrize("dim,geometry,whole", [(3, "planar", {"J": "J", "kg": "kg", "kg m/s": "kg m/s"}),
+                                                (2, "planar", {"J": "J/m", "kg": "kg/m", "kg m/s": "kg/s"}),
+                                                (2, "axisymmetric", {"J": "J/rad", "kg": "kg/rad",
+                                                                     "kg m/s": "kg m/(s rad)"})])
+def test_results_label_extensive_quantities_as_the_run_holds_them(tmp_path, rubber, dim, geometry, whole):
+    # 3D: whole-body values; 2D: per metre of depth; axisymmetric: per radian.
+    import h5py
+    opts = {"geometry": geometry, "formulation": "total"} if geometry != "planar" else {}
+    sim = si.Simulation(dim=dim, spacing=0.01, **opts)
+    x = si.lattice.box(0, 0.04, 0, 0.04, 0, 0.04, 0.01) if dim == 3 else si.lattice.rectangle(0, 0.04, 0, 0.04, 0.01)
+    sim.add_body("block", x, rubber, velocities=np.full(x.shape, 0.1))
+    runner.run_case(sim, Output("block", str(tmp_path), max_steps=2), {"frames": 1}, 1.0, {}, series=10)
+    with h5py.File(tmp_path / "results.h5") as f:
+        units = dict(f["units"].attrs)
+    assert sim.step_count == 2
+    for key, unit in runner.EXTENSIVE_UNITS.items():
+        assert units[key] == whole[unit], key
+    assert units["kinetic_energy"] == whole["J"] and units["mass"] == whole["kg"]
+    assert units["momentum"] == whole["kg m/s"]
+
+
+def test_a_parkes_run_in_3d_labels_energies_in_joules(tmp_path):
+    import h5py
+    from sphimpact.cases import get_case
+    get_case("parkes").run({"dim": "3", "dx": "0.0025", "frames": "1", "series": "10"}, str(tmp_path), max_steps=2)
+    with h5py.File(tmp_path / "results.h5") as f:
+        units = dict(f["units"].attrs)
+    per_metre = sorted(k for k, u in units.items() if u in ("J/m", "kg/m", "kg/s"))
+    assert per_metre == ["section_plastic_work"]  # J per metre of span: a line density along the beam
+    assert (units["kinetic_energy"], units["hourglass_work"], units["mass"], units["momentum"]) == (
+        "J", "J", "kg", "kg m/s")

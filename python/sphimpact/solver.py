@@ -207,8 +207,8 @@ class Simulation:
         times = output_times(self.time, t_end, every)
         bar = None
         if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=len(times), unit="output", leave=False)
+            from .progress import progress_bar  # a tqdm bar on a terminal, ten lines elsewhere
+            bar = progress_bar(len(times), unit="output", leave=False)
         stepping = 0.0
         try:
             if callback is not None:

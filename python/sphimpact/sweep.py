@@ -164,8 +164,8 @@ class Pool:
 
     def start_progress(self, total: int, desc: str = "runs") -> None:
         if self.progress:
-            from tqdm import tqdm
-            self.bar = tqdm(total=total, desc=desc, unit="run", dynamic_ncols=True)
+            from .progress import progress_bar
+            self.bar = progress_bar(total, desc=desc, unit="run")
 
     def grow_progress(self, total: int) -> None:
         if self.bar is not None and total > self.bar.total:

@@ -82,8 +82,7 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     st1, st2 = setup.info["stations"]
     probes = {"velocity_station_1": lambda s: s.get("velocity")[st1, 0].mean(),
               "velocity_station_2": lambda s: s.get("velocity")[st2, 0].mean()}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=400,
-                    restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes, series=400)
 
 
 # --- 5. post-process ------------------------------------------------------------------------------

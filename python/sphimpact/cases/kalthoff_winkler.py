@@ -289,8 +289,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     tracker = CrackTracker(setup, p["dx"])
     setup.info["tracker"] = tracker
     probes = {"crack_tip_upper": tracker.tip_distance(0), "crack_tip_lower": tracker.tip_distance(1)}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=p["series"],
-                    units={"crack_tip_upper": "m", "crack_tip_lower": "m"}, restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes, series=p["series"],
+                    units={"crack_tip_upper": "m", "crack_tip_lower": "m"})
 
 
 # --- 5. post-process --------------------------------------------------------------------------------

@@ -75,7 +75,7 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     tip = setup.info["tip"]
     y0 = sim.get("position")[tip, 1].mean()
     probes = {"tip_deflection": lambda s: s.get("position")[tip, 1].mean() - y0}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes)
 
 
 # --- 5. post-process ------------------------------------------------------------------------------

@@ -94,8 +94,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
         return lambda s: float((s.get("deviatoric_stress")[st[k], 0] - s.get("pressure")[st[k]]).mean())
 
     probes = {f"sigma_xx_{k}": sxx(k) for k in st}
-    return run_case(sim, out.case, p, out.out_dir, setup.info["t_end"], probes, out.quiet, series=600,
-                    units={f"sigma_xx_{k}": "Pa" for k in st}, restart=out.restart)
+    return run_case(sim, out, p, setup.info["t_end"], probes, series=600,
+                    units={f"sigma_xx_{k}": "Pa" for k in st})
 
 
 # --- 5. post-process ------------------------------------------------------------------------------

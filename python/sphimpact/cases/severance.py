@@ -164,8 +164,8 @@ UNITS = {"detached_mass": "kg", "big_fragments": "", "striker_velocity": "m/s"}
 def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     """Run to t_end recording the pieces and the striker's velocity."""
     probes = setup.info["probes"] = SeveranceProbes(sim, p, setup.info)
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=UNITS, restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes.probes(), series=p["series"],
+                    units=UNITS)
 
 
 # --- 5. post-process --------------------------------------------------------------------------------

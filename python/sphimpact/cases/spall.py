@@ -208,9 +208,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     setup.info["probe"] = probe
     probes = {"free_surface_velocity": lambda s: float(s.get("velocity")[rear, 0].mean()),
               "centre_broken_particles": probe}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=p["series"],
-                    units={"free_surface_velocity": "m/s", "centre_broken_particles": ""},
-                    restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes, series=p["series"],
+                    units={"free_surface_velocity": "m/s", "centre_broken_particles": ""})
 
 
 # --- 5. post-process ------------------------------------------------------------------------------

@@ -72,8 +72,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     shape = setup.info["shape"]
     t_end = p["periods"] * period_theory(p)
     series = max(200, int(200 * p["periods"]))
-    return run_case(sim, out.case, p, out.out_dir, t_end, {"modal_velocity": lambda s: modal_velocity(s, shape)},
-                    out.quiet, series=series, units={"modal_velocity": "kg m/(s rad)"}, restart=out.restart)
+    return run_case(sim, out, p, t_end, {"modal_velocity": lambda s: modal_velocity(s, shape)}, series=series,
+                    units={"modal_velocity": "kg m/(s rad)"})
 
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:

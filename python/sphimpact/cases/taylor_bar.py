@@ -123,9 +123,9 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
 
     probes = {"bar_kinetic_energy": kinetic, "length": lambda s: shape(s, setup, dx)[0],
               "foot_diameter": lambda s: shape(s, setup, dx)[1]}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=p["series"],
+    return run_case(sim, out, p, p["t_end"], probes, series=p["series"],
                     units={"bar_kinetic_energy": "J/rad", "length": "m", "foot_diameter": "m"},
-                    stop=lambda s: kinetic(s) < p["rest_fraction"] * ke0, restart=out.restart)
+                    stop=lambda s: kinetic(s) < p["rest_fraction"] * ke0)
 
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:

@@ -21,6 +21,7 @@ import dataclasses
 import json
 import math
 import os
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -196,13 +197,17 @@ class Setup:
 @dataclass
 class Output:
     """Where and how a run writes: the case's name (stored in results.h5), the directory, quiet,
-    its checkpoints (``restart``: a ``sphimpact.checkpoint.Restart`` or None);
+    its checkpoints (``restart``: a ``sphimpact.checkpoint.Restart`` or None); ``started``: the wall
+    clock (time.perf_counter) when the scheme stage began, from which the run's wall_seconds count;
+    ``max_steps``: the run ends after that many time steps (None: at its end time or its stop rule);
     ``stats``: the run statistics (particles, steps, wall time) once the simulate stage is done."""
     case: str
     out_dir: str
     quiet: bool = True
     stats: dict = field(default_factory=dict)
     restart: Any = None
+    started: float | None = None
+    max_steps: int | None = None
 
 
 def write_summary(out_dir: str, case: str, params: dict, results: dict) -> dict:
@@ -246,22 +251,28 @@ class Case:
             values[key] = self.parameter(key).parse(raw)
         return values
 
-    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True, restart=None) -> dict:
+    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True, restart=None,
+                max_steps: int | None = None) -> dict:
         """The template on resolved parameters: derive -> particles -> scheme -> simulate ->
         post-process, then summary.json (the run statistics of ``series["_stats"]`` join the
         results). ``restart``: checkpoints to write, and the one to continue from
-        (``sphimpact.checkpoint.Restart``)."""
+        (``sphimpact.checkpoint.Restart``). ``max_steps``: end the run after that many time steps
+        (a quick look at a set-up: the summary holds what so short a run measures)."""
+        if max_steps is not None and max_steps < 1:
+            raise ParameterError(f"max_steps: must be an integer >= 1, got {max_steps}")
         p = self.derive(params)
         setup = self.particles(p)
+        started = time.perf_counter()
         solver = self.scheme(p, setup)
         if restart is not None:
             restart = dataclasses.replace(restart, params=dict(params))
-        out = Output(self.name, out_dir, quiet, restart=restart)
+        out = Output(self.name, out_dir, quiet, restart=restart, started=started, max_steps=max_steps)
         os.makedirs(out_dir, exist_ok=True)
         series = self.simulate(p, solver, setup, out)
         out.stats = {k: v for k, v in series.pop("_stats", {}).items() if k != "results"}
         results = {**self.post_process(p, solver, setup, series, out), **out.stats}
         return write_summary(out_dir, self.name, p, results)
 
-    def run(self, overrides: dict | None = None, out_dir: str = "results", quiet: bool = True) -> dict:
-        return self.execute(self.resolve(overrides), out_dir, quiet)
+    def run(self, overrides: dict | None = None, out_dir: str = "results", quiet: bool = True,
+            max_steps: int | None = None) -> dict:
+        return self.execute(self.resolve(overrides), out_dir, quiet, max_steps=max_steps)

@@ -232,8 +232,8 @@ class CantileverProbes:
 def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     """Run to t_end recording the probes; they stay in setup.info["probes"] for the post-process."""
     probes = setup.info["probes"] = CantileverProbes(sim, p, setup.info["tip"], setup.info["beam"])
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=probes.units(), restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes.probes(), series=p["series"],
+                    units=probes.units())
 
 
 # --- 5. post-process --------------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from ... import fracture as fr
 from ...kernels import kernel as _kernel
 from . import fracture_plots
 from .base import Output, Parameter, Setup
-from .runner import energy_error, run_case
+from .runner import energy_error, extensive_unit, run_case
 
 # Default end time in plate thicknesses of travel at the impact velocity (see the module docstring).
 T_END_THICKNESSES = 15.0
@@ -177,11 +177,11 @@ class PerforationProbes:
 PROBES = ("projectile_velocity", "nose_position", "plug_mass", "through")
 
 
-def units(geometry: str) -> dict:
-    """The probes' units; plug_mass in the run's mass unit. The series' plug_mass is 0 until the nose
-    has passed the rear face (the pieces are sought from then)."""
+def units(setup: Setup) -> dict:
+    """The probes' units; plug_mass in the run's mass unit (kg/m or kg/rad). The series' plug_mass is
+    0 until the nose has passed the rear face (the pieces are sought from then)."""
     return {"projectile_velocity": "m/s", "nose_position": "m",
-            "plug_mass": "kg/rad" if geometry == "axisymmetric" else "kg/m", "through": ""}
+            "plug_mass": extensive_unit("kg", setup.dim, setup.geometry), "through": ""}
 
 
 def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
@@ -191,8 +191,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     # A step budget between samples well above their normal count, so that a collapsing time step
     # reaches ``decided`` within a bounded wall time.
     budget = int(math.ceil(STEP_BUDGET * p["t_end"] / p["series"] / sim.stable_dt())) + 10
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=units(setup.geometry), stop=probes.decided, max_steps_per_sample=budget, restart=out.restart,
+    return run_case(sim, out, p, p["t_end"], probes.probes(), series=p["series"],
+                    units=units(setup), stop=probes.decided, max_steps_per_sample=budget,
                     carried=probes)
 
 
