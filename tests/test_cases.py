@@ -60,3 +60,16 @@ def test_execute_runs_the_stages_in_order_and_writes_the_summary(tmp_path):
     assert calls[-1][1][3] == {"x": [1.0]}          # the run statistics are not part of the series
     assert s == {"case": "toy", "parameters": {"n": 3, "m": 6}, "results": {"y": 6, "n_steps": 3}}
     assert json.loads((tmp_path / "summary.json").read_text()) == s
+
+
+def test_summary_json_is_strict_with_null_for_what_a_run_cannot_measure(tmp_path):
+    import json
+
+    def refuse(constant):  # NaN, Infinity, -Infinity: not JSON
+        raise ValueError(f"summary.json holds {constant}")
+    # A twentieth of a period: no zero crossing to time, so no period.
+    s = get_case("oscillating-plate").run({"dx": "0.004", "t_end": "0.01", "frames": "1"}, str(tmp_path))["results"]
+    assert math.isnan(s["period"]) and math.isnan(s["period_ratio"])
+    written = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)["results"]
+    assert written["period"] is None and written["period_ratio"] is None
+    assert written["period_theory"] == s["period_theory"]

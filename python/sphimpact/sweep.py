@@ -24,14 +24,13 @@ from __future__ import annotations
 import itertools
 import json
 import logging
-import math
 import os
 import time
 import traceback
 from contextlib import contextmanager
 
 from .cases import ParameterError, get_case
-from .cases.common.base import spelled
+from .cases.common.base import json_safe, spelled
 
 # Parameters that do not change a run's results (so they are not part of its identity).
 NOT_IDENTITY = ("threads",)
@@ -78,22 +77,12 @@ def grid(varied: dict[str, list]) -> list[dict]:
     return [dict(zip(keys, combo)) for combo in itertools.product(*(varied[k] for k in keys))]
 
 
-def _json_safe(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    return value
-
-
 def write_json(path: str, data: dict) -> None:
     """Write atomically (a temporary file renamed over the old), so a killed sweep leaves the last
     complete version."""
     tmp = f"{path}.tmp{os.getpid()}"
     with open(tmp, "w") as f:
-        json.dump(_json_safe(data), f, indent=2, sort_keys=True, default=float)
+        json.dump(json_safe(data), f, indent=2, sort_keys=True, allow_nan=False)
     os.replace(tmp, path)
 
 
@@ -110,7 +99,7 @@ def finished(run_dir: str, parameters: dict) -> dict | None:
             summary = json.load(f)
     except (OSError, ValueError):
         return None
-    return summary if asked == _json_safe(_identity(parameters)) else None
+    return summary if asked == json_safe(_identity(parameters)) else None
 
 
 def execute_run(case_name: str, parameters: dict, run_dir: str, threads_by_worker: dict | None = None) -> dict:

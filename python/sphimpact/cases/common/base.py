@@ -210,12 +210,27 @@ class Output:
     max_steps: int | None = None
 
 
+def json_safe(value):
+    """``value`` as strict JSON holds it: numpy scalars as Python ones, a non-finite float (a figure
+    a run cannot measure) as None (null), in dicts, lists and tuples too."""
+    if type(value).__module__ == "numpy" and hasattr(value, "item"):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
+
+
 def write_summary(out_dir: str, case: str, params: dict, results: dict) -> dict:
     """summary.json: the case, every parameter of the run under ``parameters`` and the named result
-    figures under ``results``; returns that dict."""
+    figures under ``results``, strict JSON (a figure the run cannot measure, NaN here, is null
+    there); returns that dict."""
     summary = {"case": case, "parameters": dict(params), "results": dict(results)}
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2, sort_keys=True, default=float)
+        json.dump(json_safe(summary), f, indent=2, sort_keys=True, allow_nan=False)
     return summary
 
 
