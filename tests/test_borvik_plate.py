@@ -2,9 +2,12 @@
 runs either side of its ballistic limit (outcome, residual velocity, plug, energy balance)."""
 import math
 
+import h5py
 import pytest
 
 from sphimpact.cases import ParameterError, borvik_plate as bp, get_case
+from sphimpact.cases.common import perforation
+from sphimpact.cases.common.base import Output
 
 CASE = get_case("borvik-plate")
 # 6 particles through the thickness: a few seconds a run.
@@ -45,7 +48,12 @@ def test_bad_values_are_refused_naming_the_parameter(over, match):
 
 
 def test_fast_projectile_pushes_a_plug_out_and_slow_one_is_stopped(tmp_path):
-    fast = CASE.run({**COARSE, "v_impact": "600"}, str(tmp_path / "fast"))["results"]
+    # The fast run stage by stage, to read its pieces after the post-process.
+    p = derived(**COARSE, v_impact="600")
+    setup = CASE.particles(p)
+    sim = CASE.scheme(p, setup)
+    out = Output(CASE.name, str(tmp_path / "fast"))
+    fast = CASE.post_process(p, sim, setup, CASE.simulate(p, sim, setup, out), out)
     assert fast["perforated"]
     assert 0.0 < fast["residual_velocity"] < 600.0
     # a disc about the projectile's face: the plate's mass under it, within a factor 2
@@ -55,4 +63,11 @@ def test_fast_projectile_pushes_a_plug_out_and_slow_one_is_stopped(tmp_path):
     assert not slow["perforated"] and slow["plug_mass"] == 0.0
     assert slow["residual_velocity"] < 5.0
     assert slow["energy_error"] < 0.01
-    assert (tmp_path / "fast" / "damage_map.png").exists()
+    assert (tmp_path / "fast" / "damage_map.png").exists() and (tmp_path / "fast" / "final_state.png").exists()
+    # The figure's legend gives the plug's whole-body mass in kg, as the summary does (not per radian).
+    labels = perforation.plug_labels(setup.info["probes"].pieces(), whole=2 * math.pi, unit="kg")
+    assert labels and all(label.endswith(" kg") for label in labels)
+    assert sum(float(label.split()[1]) for label in labels) == pytest.approx(fast["plug_mass"], rel=0.01)
+    with h5py.File(tmp_path / "fast" / "results.h5") as f:
+        units = dict(f["units"].attrs)
+    assert (units["plug_mass"], units["kinetic_energy"], units["mass"]) == ("kg/rad", "J/rad", "kg/rad")

@@ -108,16 +108,20 @@ def particles(p: dict) -> Setup:
 
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
-    """The summary (module docstring; whole-body masses and energies) and plate-perforation's figures."""
+    """The summary (module docstring; whole-body masses and energies) and plate-perforation's figures
+    (damage_map.png, final_state.png) in r and z, the plug's masses in them the whole body's."""
     whole = axisymmetric.REVOLUTION
     results = {**perforation.summary(p, sim, setup, series, projectile_mass(p), whole=whole),
                "nominal_plug_mass": nominal_plug_mass(p)}
     path = os.path.join(out.out_dir, "results.h5")
     h, D = p["plate_thickness"], p["projectile_diameter"]
     window = ((0.0, 2.0 * D), (-h - 2.5 * D, 1.0 * D))
-    fracture_plots.damage_map(path, os.path.join(out.out_dir, "damage_map.png"), panels=4, window=window)
+    fracture_plots.damage_map(path, os.path.join(out.out_dir, "damage_map.png"), panels=4, window=window,
+                              axes=("r", "z"))
+    # Whole-body plug masses, as in the summary (the run's are per radian).
     perforation.final_state_figure(path, os.path.join(out.out_dir, "final_state.png"), setup,
-                                   setup.info["probes"].pieces(), results)
+                                   setup.info["probes"].pieces(), results, whole=whole, mass_unit="kg",
+                                   axes=("r", "z"))
     return results
 
 

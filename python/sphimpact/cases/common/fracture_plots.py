@@ -12,12 +12,14 @@ from ...results import read_frames
 
 
 def damage_map(results_path: str, out_path: str, panels: int = 4, scale: float = 1e3, unit: str = "mm",
-               window=None, times=None) -> str:
+               window=None, times=None, axes: tuple = ("x", "y")) -> str:
     """damage_map.png: ``panels`` frames evenly spread over the run (the last included), or the
     frames nearest ``times`` (s) when given; positions in ``unit`` (metres times ``scale``), colour
     the damage in [0, 1]; ``window`` ((x0, x1), (y0, y1)) in m: draw only the particles inside it
-    (e.g. the centre of a wide plate)."""
+    (e.g. the centre of a wide plate); ``axes``: the names of the two coordinates (r, z for a body of
+    revolution)."""
     plt = plotting.pyplot()
+    names = axes
     frames = read_frames(results_path)
     if times is not None:
         at = np.array([t for t, _ in frames])
@@ -39,8 +41,8 @@ def damage_map(results_path: str, out_path: str, panels: int = 4, scale: float =
                          linewidths=0)
         ax.set_aspect("equal")
         ax.set_title(f"t = {t * 1e6:.1f} us")
-        ax.set_xlabel(f"x ({unit})")
-    axes[0][0].set_ylabel(f"y ({unit})")
+        ax.set_xlabel(f"{names[0]} ({unit})")
+    axes[0][0].set_ylabel(f"{names[1]} ({unit})")
     fig.colorbar(art, ax=list(axes[0]), label="damage (largest of the bonds)")
     fig.savefig(out_path, dpi=120)
     plt.close(fig)
@@ -72,10 +74,10 @@ def crack_path_figure(points, out_path: str, reference=None, scale: float = 1e3,
 
 
 def final_state_figure(results_path: str, out_path: str, groups, title: str = "", scale: float = 1e3,
-                       unit: str = "mm") -> str:
+                       unit: str = "mm", axes: tuple = ("x", "y")) -> str:
     """final_state.png: the last frame of results.h5, its particles drawn in groups, each
     (particle rows in storage order, colour, legend label or None), in that order; positions in
-    ``unit`` (metres times ``scale``); the title after the frame's time."""
+    ``unit`` (metres times ``scale``) along ``axes``; the title after the frame's time."""
     plt = plotting.pyplot()
     t, f = read_frames(results_path)[-1]
     x = f["position"] * scale
@@ -86,8 +88,8 @@ def final_state_figure(results_path: str, out_path: str, groups, title: str = ""
         if rows.size:
             ax.scatter(x[rows, 0], x[rows, 1], s=size, c=colour, linewidths=0, label=label)
     ax.set_aspect("equal")
-    ax.set_xlabel(f"x ({unit})")
-    ax.set_ylabel(f"y ({unit})")
+    ax.set_xlabel(f"{axes[0]} ({unit})")
+    ax.set_ylabel(f"{axes[1]} ({unit})")
     ax.set_title(f"t = {t * 1e6:.0f} us: {title}" if title else f"t = {t * 1e6:.0f} us")
     ax.legend(loc="best", fontsize=8, markerscale=max(1.0, 6.0 / np.sqrt(size)))
     fig.tight_layout()

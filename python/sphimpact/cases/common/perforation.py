@@ -223,19 +223,27 @@ def summary(p: dict, sim, setup: Setup, series: dict, projectile_mass: float, wh
     }
 
 
-def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: dict, results: dict) -> str:
+def plug_labels(pieces: dict, whole: float = 1.0, unit: str = "kg/m") -> list[str]:
+    """The legend of each plug piece (at most four), its mass times ``whole`` in ``unit``: the summary's
+    plug mass and unit (kg/m in plane strain, kg for the whole body of revolution)."""
+    return [f"plug, {pieces['mass'][i] * whole:.3g} {unit}" for i in np.nonzero(pieces["plug"])[0][:4]]
+
+
+def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: dict, results: dict,
+                       whole: float = 1.0, mass_unit: str = "kg/m", axes: tuple = ("x", "y")) -> str:
     """final_state.png: the last frame, the plate's part held by the clamps grey, the plug's pieces in
-    colours, other detached chips and debris black, the projectile blue; positions in mm."""
+    colours (legend: ``plug_labels``), other detached chips and debris black, the projectile blue;
+    positions in mm along ``axes`` (r, z for a body of revolution)."""
     plate, projectile = setup.info["plate"], setup.info["projectile"]
     piece = np.searchsorted(pieces["ids"], pieces["label"])
     rows = np.arange(plate.start, plate.stop)
     groups = [(np.arange(projectile.start, projectile.stop), "C0", "projectile"),
               (rows[~pieces["detached"][piece]], "0.6", "held by the clamps")]
+    labels = plug_labels(pieces, whole, mass_unit)
     for k, i in enumerate(np.nonzero(pieces["plug"])[0]):
-        groups.append((rows[piece == i], f"C{k + 1}",
-                       f"plug, {pieces['mass'][i]:.3g} kg/m" if k < 4 else None))
+        groups.append((rows[piece == i], f"C{k + 1}", labels[k] if k < len(labels) else None))
     loose = pieces["detached"] & ~pieces["plug"]
     groups.append((rows[loose[piece]], "k", "chips and debris"))
     state = (f"perforated, residual velocity {results['residual_velocity']:.0f} m/s" if results["perforated"]
              else f"not perforated, projectile at {results['residual_velocity']:.0f} m/s")
-    return fracture_plots.final_state_figure(results_path, out_path, groups, title=state)
+    return fracture_plots.final_state_figure(results_path, out_path, groups, title=state, axes=axes)
