@@ -1,10 +1,11 @@
 """The cases' physics at small cost: plate energy balance, elastic bar wave speed, thin-plate theory."""
 import math
 
+import numpy as np
 import pytest
 
 from sphimpact import theory
-from sphimpact.cases import get_case
+from sphimpact.cases import CASES, get_case
 
 
 def test_thin_plate_period_matches_the_published_value():
@@ -31,11 +32,45 @@ def test_elastic_bar_plane_strain_theory(tmp_path):
     assert s["wave_speed"] == pytest.approx(s["wave_speed_theory"], rel=0.02)
 
 
-def test_every_case_is_the_five_stage_template():
-    from sphimpact.cases import CASES
-    for case in CASES.values():
-        for stage in (case.derive, case.particles, case.scheme, case.simulate, case.post_process):
-            assert callable(stage), (case.name, stage)
+# Coarse settings for the cases whose default set-up is slow to build (many particles); the rest run
+# at their defaults.
+COARSE = {
+    "oscillating-plate": {"dx": "0.004"},
+    "parkes": {"dx": "0.0025", "t_end": "1e-4", "series": "20"},  # t_end: the fibre beam reference run in the post-process
+    "parkes-steel": {"dx": "0.0025", "t_end": "1e-4", "series": "20"},
+    "parkes-beam": {"elements": "20", "fibres": "6"},
+    "parkes-severance": {"dx": "0.002"},
+    "plastic-wave": {"dx": "0.001", "L": "0.006", "W": "0.012", "x1": "0.002", "x2": "0.004"},
+    "spall": {"dx": "0.0004"},
+    "kalthoff-winkler": {"dx": "0.005"},
+    "plate-perforation": {"dx": "0.002", "span": "0.04", "plate_thickness": "0.004", "projectile_length": "0.02"},
+    "sphere-breathing": {"dx": "0.01"},
+    "taylor-bar": {"dx": "0.000635"},
+    "borvik-plate": {"dx": "0.002", "span": "0.06"},
+}
+ENERGIES = ("kinetic_energy", "internal_energy_total", "total_energy")
+
+
+def _refuse(constant):  # NaN, Infinity, -Infinity: not JSON
+    raise ValueError(f"summary.json holds {constant}")
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_every_case_runs_three_steps_through_its_five_stages(name, tmp_path):
+    import json
+    import h5py
+    case = CASES[name]
+    summary = case.run({**COARSE.get(name, {}), "frames": "1"}, str(tmp_path), max_steps=3)
+    results = summary["results"]
+    assert results["n_steps"] == 3
+    with h5py.File(tmp_path / "results.h5") as f:
+        series = {k: f["timeseries"][k][()] for k in ENERGIES}
+    assert all(np.all(np.isfinite(v)) for v in series.values())
+    assert series["kinetic_energy"][0] > 0 and series["kinetic_energy"][-1] > 0  # every case starts in motion
+    # The summary: strict JSON, every figure named as the case reports it, its outcomes true/false.
+    written = json.loads((tmp_path / "summary.json").read_text(), parse_constant=_refuse)
+    assert written["case"] == name and set(written["results"]) == set(results)
+    assert {k for k, v in results.items() if isinstance(v, bool)} == set(case.outcomes)
 
 
 def test_execute_runs_the_stages_in_order_and_writes_the_summary(tmp_path):
@@ -64,12 +99,9 @@ def test_execute_runs_the_stages_in_order_and_writes_the_summary(tmp_path):
 
 def test_summary_json_is_strict_with_null_for_what_a_run_cannot_measure(tmp_path):
     import json
-
-    def refuse(constant):  # NaN, Infinity, -Infinity: not JSON
-        raise ValueError(f"summary.json holds {constant}")
     # A twentieth of a period: no zero crossing to time, so no period.
     s = get_case("oscillating-plate").run({"dx": "0.004", "t_end": "0.01", "frames": "1"}, str(tmp_path))["results"]
     assert math.isnan(s["period"]) and math.isnan(s["period_ratio"])
-    written = json.loads((tmp_path / "summary.json").read_text(), parse_constant=refuse)["results"]
+    written = json.loads((tmp_path / "summary.json").read_text(), parse_constant=_refuse)["results"]
     assert written["period"] is None and written["period_ratio"] is None
     assert written["period_theory"] == s["period_theory"]

@@ -102,14 +102,27 @@ def test_limit_brackets_the_spall_threshold_with_one_and_two_workers(tmp_path):
     assert on_disk["limit"] == b["limit"] and on_disk["complete"]
 
 
-def test_limit_refuses_a_key_that_is_not_true_false(tmp_path):
+def test_limit_refuses_a_key_that_is_not_true_false_before_any_run(tmp_path):
+    allowed = r"\(allowed: spalled, separated\)"
     with sw.open_pool("spall", str(tmp_path), workers=1, threads=1) as pool:
-        with pytest.raises(ParameterError, match="--outcome: 'spall_time' of case 'spall' is not true/false"):
+        with pytest.raises(ParameterError, match="--outcome: 'spall_time' is not a true/false summary key of case "
+                                                 "'spall' " + allowed):
             lm.find_limit(pool, "v_impact", 100.0, 150.0, "spall_time", COARSE)
-        with pytest.raises(ParameterError, match="--outcome: 'perforated' is not a summary key .*spalled"):
+        with pytest.raises(ParameterError, match="--outcome: 'perforated' is not a true/false .*" + allowed):
             lm.find_limit(pool, "v_impact", 100.0, 150.0, "perforated", COARSE)
         with pytest.raises(ParameterError, match="--param: kernel is not a numeric"):
             lm.find_limit(pool, "kernel", 100.0, 150.0, "spalled", COARSE)
+    assert os.listdir(tmp_path) == []  # no run was started, no limit.json written
+
+
+def test_cli_limit_refuses_a_mistyped_outcome_before_any_run(tmp_path):
+    started = time.perf_counter()
+    proc = _cli("limit", "spall", "--param", "v_impact", "--lo", "100", "--hi", "150", "--outcome", "spaled",
+                "--workers", "1", "--out", str(tmp_path / "limit"))
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 2 and len(err.strip().splitlines()) == 1
+    assert "--outcome: 'spaled' is not a true/false summary key of case 'spall' (allowed: spalled, separated)" in err
+    assert not (tmp_path / "limit").exists() and time.perf_counter() - started < 30  # no cluster, no run
 
 
 def _cli(*args, **kw):

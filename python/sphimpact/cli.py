@@ -244,6 +244,7 @@ def _many_runs(args) -> int:
             if clash:
                 raise ParameterError(f"--vary: {clash[0]} is also given by --set/--config")
         else:
+            case.check_outcome(args.outcome)  # before the pool starts: a typo costs no run
             if not (0 < args.tol < 1):
                 raise ParameterError(f"--tol: must be in (0, 1), got {args.tol:g}")
             if args.k is not None and args.k < 1:

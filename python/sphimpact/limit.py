@@ -184,6 +184,7 @@ def find_limit(pool: Pool, param: str, lo: float, hi: float, outcome: str, fixed
     on ``pool``; returns what DIR/limit.json holds. ``k`` defaults to the pool's workers."""
     fixed = dict(fixed or {})
     case = get_case(pool.case_name)
+    case.check_outcome(outcome)
     par = case.parameter(param)
     if par.type not in (int, float):
         raise ParameterError(f"--param: {param} is not a numeric parameter of case '{case.name}'")

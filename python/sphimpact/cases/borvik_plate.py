@@ -128,4 +128,5 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
 CASE = Case("borvik-plate",
             "Børvik's blunt 197 g projectile through a clamped 12 mm Weldox 460 E plate (axisymmetric, Johnson-Cook "
             "failure); perforated or not, residual velocity, plug", PARAMETERS, derive=derive, particles=particles,
-            scheme=sph_scheme, simulate=simulate, post_process=post_process)
+            scheme=sph_scheme, simulate=simulate, post_process=post_process,
+            outcomes=("perforated", "time_step_collapsed"))

@@ -60,11 +60,12 @@ class PresetCase(Case):
 # --- 1. parameters, 2. particles, 3. scheme: in fibre_beam; 4. run ----------------------------------
 
 def simulate(p: dict, beam: Beam, setup: Setup, out: Output) -> dict:
-    """``advance`` with results.h5 written as it goes; the run's wall time in ``_stats``."""
+    """``advance`` with results.h5 written as it goes (for ``out.max_steps`` steps when given); the
+    run's wall time in ``_stats``."""
     start = time.perf_counter()
     writer = ResultsWriter(os.path.join(out.out_dir, "results.h5"), dim=2, parameters=p, units=UNITS, case=out.case)
     try:
-        series = advance(beam, p, writer, frames=int(p["frames"]))
+        series = advance(beam, p, writer, frames=int(p["frames"]), max_steps=out.max_steps)
     finally:
         writer.close()
     series["_stats"] = {"wall_seconds": time.perf_counter() - start}

@@ -175,4 +175,4 @@ CASE = Case("plate-perforation",
             "blunt steel projectile through a clamped Weldox 460 E plate (plane strain, Johnson-Cook failure); "
             "perforated or not, residual velocity, plug",
             PARAMETERS, derive=derive, particles=particles, scheme=sph_scheme, simulate=simulate,
-            post_process=post_process)
+            post_process=post_process, outcomes=("perforated", "time_step_collapsed"))

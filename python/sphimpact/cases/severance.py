@@ -258,4 +258,4 @@ def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: d
 CASE = Case("parkes-severance",
             "2024-T351 cantilever cut through by a steel striker (Johnson-Cook failure); severance and its site",
             PARAMETERS, derive=derive, particles=particles, scheme=sph_scheme, simulate=simulate,
-            post_process=post_process)
+            post_process=post_process, outcomes=("severed",))

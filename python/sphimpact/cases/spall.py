@@ -328,4 +328,4 @@ def _plot_free_surface(out_dir, t, u, p, th, t_spall, pull):
 
 CASE = Case("spall", "plate impact in uniaxial strain: spall plane, time and threshold against 1D elastic theory",
             PARAMETERS, particles=particles, scheme=sph_scheme, simulate=simulate, post_process=post_process,
-            derive=derive)
+            derive=derive, outcomes=("spalled", "separated"))

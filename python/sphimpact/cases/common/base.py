@@ -240,7 +240,8 @@ def _same(p: dict) -> dict:
 
 @dataclass
 class Case:
-    """A runnable problem: its parameter table and the stages of the template (module docstring).
+    """A runnable problem: its parameter table, the stages of the template (module docstring) and
+    ``outcomes``, the summary's true/false keys (checked by ``check_outcome``).
     ``run(overrides, out_dir, quiet)`` resolves the parameters and executes the stages; it returns
     the summary (the dict written to summary.json)."""
     name: str
@@ -251,6 +252,7 @@ class Case:
     simulate: Callable = field(repr=False)
     post_process: Callable = field(repr=False)
     derive: Callable = field(default=_same, repr=False)
+    outcomes: tuple = ()   # the summary's true/false keys (what ``sphimpact limit --outcome`` may search)
 
     def parameter(self, key: str) -> Parameter:
         for p in self.parameters:
@@ -258,6 +260,12 @@ class Case:
                 return p
         raise ParameterError(f"{key}: unknown parameter of case '{self.name}' "
                              f"(known: {', '.join(p.name for p in self.parameters)})")
+
+    def check_outcome(self, key: str) -> None:
+        """ParameterError (one line) unless ``key`` is one of the case's true/false summary keys."""
+        if key not in self.outcomes:
+            raise ParameterError(f"--outcome: {key!r} is not a true/false summary key of case '{self.name}' "
+                                 f"(allowed: {', '.join(self.outcomes) or 'none'})")
 
     def resolve(self, overrides: dict | None = None) -> dict:
         """Defaults updated with the overrides (strings or values), every value checked."""

@@ -125,25 +125,34 @@ def sample(beam: Beam, p: dict, root_element: int) -> dict:
     }
 
 
-def advance(beam: Beam, p: dict, writer: ResultsWriter | None = None, frames: int = 0) -> dict:
-    """Run the beam to t_end; the recorded series (numpy arrays), written to ``writer`` when given."""
+def advance(beam: Beam, p: dict, writer: ResultsWriter | None = None, frames: int = 0,
+            max_steps: int | None = None) -> dict:
+    """Run the beam to t_end, or for ``max_steps`` time steps (then sampled there); the recorded series
+    (numpy arrays), written to ``writer`` when given."""
     root_element = int(np.argmin(np.abs(beam.element_centres - 2.0 * p["H"])))
     n = int(p["series"])
     frame_every = max(1, int(round(n / frames))) if frames else 0
+    t_stop = None if max_steps is None else max_steps * beam.stable_dt  # on the fixed step
     record: dict[str, list] = {}
     for k in range(n + 1):
+        last = k == n
         if k:
-            beam.advance(k * p["t_end"] / n)
+            t = k * p["t_end"] / n
+            if t_stop is not None and t >= t_stop:
+                t, last = t_stop, True
+            beam.advance(t)
         row = sample(beam, p, root_element)
         for key, v in row.items():
             record.setdefault(key, []).append(v)
         if writer is not None:
             writer.append_timeseries(row)
-            if frame_every and (k % frame_every == 0 or k == n):
+            if frame_every and (k % frame_every == 0 or last):
                 pos = np.column_stack([beam.get("x"), beam.get("z")])
                 writer.write_frame(beam.time, {"position": pos, "velocity": np.column_stack([beam.get("vx"),
                                                                                            beam.get("vz")]),
                                                "theta": beam.get("theta")})
+        if last:
+            break
     return {key: np.asarray(v) for key, v in record.items()}
 
 
