@@ -29,8 +29,9 @@ def test_default_case_against_parkes_theory(tmp_path_factory):
     assert s["final_tip_deflection"] == pytest.approx(s["final_tip_deflection_theory"], rel=0.2)
 
 
-@pytest.mark.xfail(strict=True, reason="SPH's hinge reaches the root early, just outside the 20 % band; "
-                                        "figures and why: docs/validation.md#hinge-arrival")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="SPH's hinge reaches the root early, just outside the 20 % band; "
+                          "figures and why: docs/validation.md#hinge-arrival")
 def test_default_case_hinge_arrival_within_20_percent_of_parkes(tmp_path_factory):
     s = parkes(tmp_path_factory)
     assert s["hinge_arrival_time"] == pytest.approx(s["hinge_arrival_time_theory"], rel=0.2)
@@ -42,8 +43,9 @@ def test_default_case_is_converged_in_tip_deflection(tmp_path_factory):
     assert abs(w20 - w10) / w20 < 0.05
 
 
-@pytest.mark.xfail(strict=True, reason="the deflection error grows again between R = 41 and 165, as the beam "
-                                        "model's does; figures and why: docs/validation.md#energy-ratio-sweep")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="the deflection error grows again between R = 41 and 165, as the beam "
+                          "model's does; figures and why: docs/validation.md#energy-ratio-sweep")
 def test_higher_energy_ratio_moves_sph_towards_theory(tmp_path_factory):
     # sigma0 scaled by 4 and 1/4 with V0 by sqrt(sigma0) keeps W_f / L (and the mass ratio): the
     # energy ratio goes ~10, ~40, ~160. Rigid-plastic theory neglects elastic energy, a share of

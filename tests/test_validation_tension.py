@@ -44,8 +44,8 @@ def test_the_fracture_energy_does_not_shrink_with_the_spacing(measured):
     assert fine >= 0.9 * coarse
 
 
-@pytest.mark.xfail(strict=True, reason="dissipation per crack area is about 2.6-2.9 G_c, not G_c: "
-                                       "docs/validation.md#tension-test")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="dissipation per crack area is about 2.6-2.9 G_c, not G_c: docs/validation.md#tension-test")
 def test_the_fracture_energy_per_area_is_g_c(measured):
     for dx, (per_area, _) in measured.items():
         assert per_area == pytest.approx(GC, rel=0.10), dx
