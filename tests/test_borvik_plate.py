@@ -18,14 +18,9 @@ def derived(**over):
     return CASE.derive(CASE.resolve(over))
 
 
-def test_defaults_are_borviks_plate_and_projectile():
+def test_defaults_give_borviks_whole_projectile_and_plate():
+    # The constants themselves: test_cases.PUBLISHED.
     p = derived()
-    assert (p["plate_thickness"], p["span"], p["projectile_diameter"], p["projectile_length"]) == (
-        0.012, 0.5, 0.02, 0.08)
-    assert (p["jc_a"], p["jc_b"], p["jc_n"], p["jc_c"], p["jc_reference_rate"], p["jc_m"]) == (
-        490e6, 807e6, 0.73, 0.0114, 5e-4, 0.94)
-    assert (p["jc_d1"], p["jc_d2"], p["jc_d3"], p["jc_d4"], p["jc_d5"]) == (0.0705, 1.732, -0.54, -0.015, 0.0)
-    assert (p["taylor_quinney"], p["specific_heat"], p["melt_temperature"]) == (0.9, 452.0, 1800.0)
     assert bp.projectile_mass(p) == pytest.approx(0.197, rel=0.005)          # Børvik's 197 g, whole body
     assert bp.nominal_plug_mass(p) == pytest.approx(7850 * 0.012 * math.pi * 0.01**2)
     setup = bp.particles(p)

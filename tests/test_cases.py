@@ -105,3 +105,36 @@ def test_summary_json_is_strict_with_null_for_what_a_run_cannot_measure(tmp_path
     written = json.loads((tmp_path / "summary.json").read_text(), parse_constant=_refuse)["results"]
     assert written["period"] is None and written["period_ratio"] is None
     assert written["period_theory"] == s["period_theory"]
+
+
+# The published constants the cases' defaults claim (their module docstrings cite them), each written
+# once with its source; a case that claims a table is checked against all of it.
+WELDOX_460E = {  # Børvik, Hopperstad, Berstad & Langseth, Eur. J. Mech. A/Solids 20, 2001
+    "rho": 7850.0, "E": 200e9, "nu": 0.33, "jc_a": 490e6, "jc_b": 807e6, "jc_n": 0.73, "jc_c": 0.0114,
+    "jc_reference_rate": 5e-4, "jc_m": 0.94, "melt_temperature": 1800.0, "room_temperature": 293.0,
+    "specific_heat": 452.0, "taylor_quinney": 0.9, "jc_d1": 0.0705, "jc_d2": 1.732, "jc_d3": -0.54, "jc_d4": -0.015,
+    "jc_d5": 0.0}
+BORVIK_PROJECTILE = {"plate_thickness": 0.012, "projectile_diameter": 0.02, "projectile_length": 0.08}  # 2002-2003
+OFHC_COPPER = {  # Johnson & Cook 1983, and their Taylor test
+    "rho": 8960.0, "E": 124e9, "nu": 0.34, "jc_a": 90e6, "jc_b": 292e6, "jc_n": 0.31, "jc_c": 0.025,
+    "jc_reference_rate": 1.0, "jc_m": 1.09, "melt_temperature": 1356.0, "specific_heat": 383.0, "taylor_quinney": 0.9,
+    "length": 0.0254, "diameter": 0.00762, "v_impact": 190.0}
+AL_2024_T351 = {  # Johnson & Cook 1983 (strength), Johnson & Holmquist 1989 (failure)
+    "rho": 2770.0, "jc_a": 265e6, "jc_b": 426e6, "jc_n": 0.34, "jc_c": 0.015, "jc_reference_rate": 1.0, "jc_m": 1.0,
+    "melt_temperature": 775.0, "specific_heat": 875.0, "jc_d1": 0.13, "jc_d2": 0.13, "jc_d3": -1.5, "jc_d4": 0.011,
+    "jc_d5": 0.0}
+PUBLISHED = {"plate-perforation": {**WELDOX_460E, **BORVIK_PROJECTILE},
+             "borvik-plate": {**WELDOX_460E, **BORVIK_PROJECTILE, "span": 0.5},
+             "taylor-bar": OFHC_COPPER, "parkes-severance": AL_2024_T351}
+
+
+@pytest.mark.parametrize("name", sorted(PUBLISHED))
+def test_defaults_are_the_published_constants(name):
+    defaults = CASES[name].resolve({})
+    assert {k: defaults[k] for k in PUBLISHED[name]} == PUBLISHED[name]
+
+
+def test_measured_figures_are_the_published_ones():
+    from sphimpact.cases import borvik_plate, taylor_bar
+    assert (taylor_bar.MEASURED_LENGTH, taylor_bar.MEASURED_FOOT_DIAMETER) == (16.21e-3, 13.56e-3)  # J & C 1983
+    assert borvik_plate.MEASURED_BALLISTIC_LIMIT == 184.5  # Børvik et al. 2002

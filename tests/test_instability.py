@@ -81,8 +81,14 @@ def test_a_dense_but_sound_body_is_not_stopped():
     sim = block(formulation="updated")
     x = sim.get("position")
     centre = x.mean(axis=0)
+    pairs = sim.pair_count
     with_row(sim, "position", slice(None), centre + 0.8 * (x - centre))
     sim.step(1)
+    assert sim.step_count == 21 and sim.rebuild_count >= 2  # the list was built again on the dense body
+    # Denser than the lattice, every neighbour count of it within the 4 x margin, the state sound.
+    assert 1.3 < sim.pair_count / pairs < 4.0
+    assert np.isfinite(sim.get("velocity")).all() and np.isfinite(sim.get("pressure")).all()
+    assert np.isfinite(sim.energies()["total"])
 
 
 # --- the CLI: exit 3, one line, results.h5 readable with what was written before -------------------------

@@ -18,15 +18,10 @@ def derived(**over):
     return CASE.derive(CASE.resolve(over))
 
 
-def test_defaults_are_the_documented_weldox_460_e_and_projectile():
+def test_defaults_derive_the_projectile_mass_and_end_time():
+    # The constants themselves: test_cases.PUBLISHED.
     p = derived()
     assert (p["formulation"], p["gradient_order"], p["hourglass_alpha"]) == ("total", 1, 0.1)
-    assert (p["jc_a"], p["jc_b"], p["jc_n"], p["jc_c"], p["jc_reference_rate"], p["jc_m"]) == (
-        490e6, 807e6, 0.73, 0.0114, 5e-4, 0.94)
-    assert (p["melt_temperature"], p["room_temperature"], p["specific_heat"], p["taylor_quinney"]) == (
-        1800.0, 293.0, 452.0, 0.9)
-    assert (p["jc_d1"], p["jc_d2"], p["jc_d3"], p["jc_d4"], p["jc_d5"]) == (0.0705, 1.732, -0.54, -0.015, 0.0)
-    assert (p["plate_thickness"], p["projectile_diameter"], p["projectile_length"]) == (0.012, 0.02, 0.08)
     assert pp.projectile_mass(p) == pytest.approx(7850 * 0.08 * 0.02)             # kg per metre of depth
     assert p["t_end"] == pytest.approx(perforation.T_END_THICKNESSES * 0.012 / p["v_impact"])
     assert derived(t_end=1e-4)["t_end"] == 1e-4

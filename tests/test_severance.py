@@ -15,12 +15,10 @@ def derived(**over):
     return CASE.derive(CASE.resolve(over))
 
 
-def test_defaults_are_the_documented_2024_t351_and_a_steel_striker_body():
+def test_defaults_derive_the_fracture_energy_and_a_steel_striker_body():
+    # The 2024-T351 constants themselves: test_cases.PUBLISHED.
     p = derived()
     assert (p["striker"], p["formulation"], p["gradient_order"]) == ("body", "total", 1)
-    assert (p["jc_a"], p["jc_b"], p["jc_n"], p["jc_c"], p["jc_m"], p["melt_temperature"]) == (
-        265e6, 426e6, 0.34, 0.015, 1.0, 775.0)
-    assert (p["jc_d1"], p["jc_d2"], p["jc_d3"], p["jc_d4"], p["jc_d5"]) == (0.13, 0.13, -1.5, 0.011, 0.0)
     # G_c from the plane-strain toughness 34.06 MPa sqrt(m): K^2 (1 - nu^2) / E.
     assert p["fracture_energy"] == pytest.approx(34.06e6 ** 2 * (1 - 0.33 ** 2) / 73.1e9, rel=0.01)
     # The striker's density from its mass and size: about steel's.

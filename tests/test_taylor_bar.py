@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from sphimpact.cases import ParameterError, get_case, taylor_bar as tb
+from sphimpact.cases import ParameterError, get_case
 
 CASE = get_case("taylor-bar")
 # 6 rings across the radius, 40 along the bar: about a second.
@@ -15,14 +15,11 @@ def derived(**over):
     return CASE.derive(CASE.resolve(over))
 
 
-def test_defaults_are_johnson_and_cooks_copper_test():
+def test_default_end_time_is_one_and_a_half_transits():
+    # The copper constants and the test's bar themselves: test_cases.PUBLISHED.
     p = derived()
-    assert (p["length"], p["diameter"], p["v_impact"]) == (0.0254, 0.00762, 190.0)
-    assert (p["jc_a"], p["jc_b"], p["jc_n"], p["jc_c"], p["jc_reference_rate"], p["jc_m"], p["melt_temperature"]) == (
-        90e6, 292e6, 0.31, 0.025, 1.0, 1.09, 1356.0)
-    assert (p["rho"], p["E"], p["nu"], p["specific_heat"], p["taylor_quinney"]) == (8960.0, 124e9, 0.34, 383.0, 0.9)
-    assert (tb.MEASURED_LENGTH, tb.MEASURED_FOOT_DIAMETER) == (16.21e-3, 13.56e-3)
-    assert p["t_end"] == pytest.approx(1.5 * 0.0254 / 190.0)
+    assert p["t_end"] == pytest.approx(1.5 * p["length"] / p["v_impact"])
+    assert derived(t_end=1e-5)["t_end"] == 1e-5
 
 
 @pytest.mark.parametrize("over,match", [
