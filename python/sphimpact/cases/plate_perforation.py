@@ -56,7 +56,6 @@ the reference. A run whose stable time step still collapses ends flagged ``time_
 """
 from __future__ import annotations
 
-import math
 import os
 
 import numpy as np

@@ -3,8 +3,6 @@ read back from results.h5 (the particles coloured by the largest damage of their
 deformed configuration), and the crack path."""
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from ... import plotting
