@@ -17,8 +17,9 @@ import numpy as np
 from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common.base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
+from .common.periods import crossing_period
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 
@@ -48,17 +49,6 @@ def mode_velocity(x: np.ndarray, L: float, Vf: float, c: float) -> np.ndarray:
     return Vf * c * (M * (np.cos(k * x) - np.cosh(k * x)) - N * (np.sin(k * x) - np.sinh(k * x))) / Q
 
 
-def crossing_period(t: np.ndarray, y: np.ndarray, skip: float) -> tuple[float, int]:
-    """Period from the zero crossings of y(t) after t > skip: 2 (t_last - t_first) / (n - 1).
-    Returns (period, number of crossings); NaN when fewer than 2 crossings."""
-    s = np.sign(y)
-    idx = np.nonzero((s[:-1] * s[1:] < 0) & (t[:-1] > skip))[0]
-    if len(idx) < 2:
-        return math.nan, len(idx)
-    tc = t[idx] - y[idx] * (t[idx + 1] - t[idx]) / (y[idx + 1] - y[idx])
-    return 2.0 * (tc[-1] - tc[0]) / (len(tc) - 1), len(tc)
-
-
 # --- 2. particles ---------------------------------------------------------------------------------
 
 def particles(p: dict) -> Setup:
@@ -85,7 +75,7 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     tip = setup.info["tip"]
     y0 = sim.get("position")[tip, 1].mean()
     probes = {"tip_deflection": lambda s: s.get("position")[tip, 1].mean() - y0}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes)
 
 
 # --- 5. post-process ------------------------------------------------------------------------------

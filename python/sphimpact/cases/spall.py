@@ -55,9 +55,9 @@ from .. import fracture as fr
 from .. import lattice, plotting
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from . import fracture_plots
-from .base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common import fracture_plots
+from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 
@@ -208,9 +208,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     setup.info["probe"] = probe
     probes = {"free_surface_velocity": lambda s: float(s.get("velocity")[rear, 0].mean()),
               "centre_broken_particles": probe}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=p["series"],
-                    units={"free_surface_velocity": "m/s", "centre_broken_particles": ""},
-                    restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes, series=p["series"],
+                    units={"free_surface_velocity": "m/s", "centre_broken_particles": ""})
 
 
 # --- 5. post-process ------------------------------------------------------------------------------
@@ -329,4 +328,4 @@ def _plot_free_surface(out_dir, t, u, p, th, t_spall, pull):
 
 CASE = Case("spall", "plate impact in uniaxial strain: spall plane, time and threshold against 1D elastic theory",
             PARAMETERS, particles=particles, scheme=sph_scheme, simulate=simulate, post_process=post_process,
-            derive=derive)
+            derive=derive, outcomes=("spalled", "separated"))

@@ -22,10 +22,10 @@ import numpy as np
 
 from .. import plotting, theory
 from ..materials import ElasticMaterial
-from . import axisymmetric
-from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
-from .oscillating_plate import crossing_period
-from .runner import energy_error, run_case, sph_scheme
+from .common import axisymmetric
+from .common.base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
+from .common.periods import crossing_period
+from .common.runner import energy_error, run_case, sph_scheme
 
 _POS = dict(low=0.0, low_open=True)
 
@@ -72,8 +72,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     shape = setup.info["shape"]
     t_end = p["periods"] * period_theory(p)
     series = max(200, int(200 * p["periods"]))
-    return run_case(sim, out.case, p, out.out_dir, t_end, {"modal_velocity": lambda s: modal_velocity(s, shape)},
-                    out.quiet, series=series, units={"modal_velocity": "kg m/(s rad)"}, restart=out.restart)
+    return run_case(sim, out, p, t_end, {"modal_velocity": lambda s: modal_velocity(s, shape)}, series=series,
+                    units={"modal_velocity": "kg m/(s rad)"})
 
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:

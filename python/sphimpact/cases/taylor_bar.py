@@ -31,9 +31,9 @@ import numpy as np
 
 from .. import plotting
 from ..materials import ElasticMaterial, JohnsonCookMaterial
-from . import axisymmetric
-from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common import axisymmetric
+from .common.base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 _POS = dict(low=0.0, low_open=True)
 
@@ -123,9 +123,9 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
 
     probes = {"bar_kinetic_energy": kinetic, "length": lambda s: shape(s, setup, dx)[0],
               "foot_diameter": lambda s: shape(s, setup, dx)[1]}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=p["series"],
+    return run_case(sim, out, p, p["t_end"], probes, series=p["series"],
                     units={"bar_kinetic_energy": "J/rad", "length": "m", "foot_diameter": "m"},
-                    stop=lambda s: kinetic(s) < p["rest_fraction"] * ke0, restart=out.restart)
+                    stop=lambda s: kinetic(s) < p["rest_fraction"] * ke0)
 
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:

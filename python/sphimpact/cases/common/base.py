@@ -21,6 +21,7 @@ import dataclasses
 import json
 import math
 import os
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -196,21 +197,40 @@ class Setup:
 @dataclass
 class Output:
     """Where and how a run writes: the case's name (stored in results.h5), the directory, quiet,
-    its checkpoints (``restart``: a ``sphimpact.checkpoint.Restart`` or None);
+    its checkpoints (``restart``: a ``sphimpact.checkpoint.Restart`` or None); ``started``: the wall
+    clock (time.perf_counter) when the scheme stage began, from which the run's wall_seconds count;
+    ``max_steps``: the run ends after that many time steps (None: at its end time or its stop rule);
     ``stats``: the run statistics (particles, steps, wall time) once the simulate stage is done."""
     case: str
     out_dir: str
     quiet: bool = True
     stats: dict = field(default_factory=dict)
     restart: Any = None
+    started: float | None = None
+    max_steps: int | None = None
+
+
+def json_safe(value):
+    """``value`` as strict JSON holds it: numpy scalars as Python ones, a non-finite float (a figure
+    a run cannot measure) as None (null), in dicts, lists and tuples too."""
+    if type(value).__module__ == "numpy" and hasattr(value, "item"):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
 
 
 def write_summary(out_dir: str, case: str, params: dict, results: dict) -> dict:
     """summary.json: the case, every parameter of the run under ``parameters`` and the named result
-    figures under ``results``; returns that dict."""
+    figures under ``results``, strict JSON (a figure the run cannot measure, NaN here, is null
+    there); returns that dict."""
     summary = {"case": case, "parameters": dict(params), "results": dict(results)}
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2, sort_keys=True, default=float)
+        json.dump(json_safe(summary), f, indent=2, sort_keys=True, allow_nan=False)
     return summary
 
 
@@ -220,7 +240,8 @@ def _same(p: dict) -> dict:
 
 @dataclass
 class Case:
-    """A runnable problem: its parameter table and the stages of the template (module docstring).
+    """A runnable problem: its parameter table, the stages of the template (module docstring) and
+    ``outcomes``, the summary's true/false keys (checked by ``check_outcome``).
     ``run(overrides, out_dir, quiet)`` resolves the parameters and executes the stages; it returns
     the summary (the dict written to summary.json)."""
     name: str
@@ -231,6 +252,7 @@ class Case:
     simulate: Callable = field(repr=False)
     post_process: Callable = field(repr=False)
     derive: Callable = field(default=_same, repr=False)
+    outcomes: tuple = ()   # the summary's true/false keys (what ``sphimpact limit --outcome`` may search)
 
     def parameter(self, key: str) -> Parameter:
         for p in self.parameters:
@@ -239,6 +261,12 @@ class Case:
         raise ParameterError(f"{key}: unknown parameter of case '{self.name}' "
                              f"(known: {', '.join(p.name for p in self.parameters)})")
 
+    def check_outcome(self, key: str) -> None:
+        """ParameterError (one line) unless ``key`` is one of the case's true/false summary keys."""
+        if key not in self.outcomes:
+            raise ParameterError(f"--outcome: {key!r} is not a true/false summary key of case '{self.name}' "
+                                 f"(allowed: {', '.join(self.outcomes) or 'none'})")
+
     def resolve(self, overrides: dict | None = None) -> dict:
         """Defaults updated with the overrides (strings or values), every value checked."""
         values = {p.name: p.default for p in self.parameters}
@@ -246,22 +274,28 @@ class Case:
             values[key] = self.parameter(key).parse(raw)
         return values
 
-    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True, restart=None) -> dict:
+    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True, restart=None,
+                max_steps: int | None = None) -> dict:
         """The template on resolved parameters: derive -> particles -> scheme -> simulate ->
         post-process, then summary.json (the run statistics of ``series["_stats"]`` join the
         results). ``restart``: checkpoints to write, and the one to continue from
-        (``sphimpact.checkpoint.Restart``)."""
+        (``sphimpact.checkpoint.Restart``). ``max_steps``: end the run after that many time steps
+        (a quick look at a set-up: the summary holds what so short a run measures)."""
+        if max_steps is not None and max_steps < 1:
+            raise ParameterError(f"max_steps: must be an integer >= 1, got {max_steps}")
         p = self.derive(params)
         setup = self.particles(p)
+        started = time.perf_counter()
         solver = self.scheme(p, setup)
         if restart is not None:
             restart = dataclasses.replace(restart, params=dict(params))
-        out = Output(self.name, out_dir, quiet, restart=restart)
+        out = Output(self.name, out_dir, quiet, restart=restart, started=started, max_steps=max_steps)
         os.makedirs(out_dir, exist_ok=True)
         series = self.simulate(p, solver, setup, out)
         out.stats = {k: v for k, v in series.pop("_stats", {}).items() if k != "results"}
         results = {**self.post_process(p, solver, setup, series, out), **out.stats}
         return write_summary(out_dir, self.name, p, results)
 
-    def run(self, overrides: dict | None = None, out_dir: str = "results", quiet: bool = True) -> dict:
-        return self.execute(self.resolve(overrides), out_dir, quiet)
+    def run(self, overrides: dict | None = None, out_dir: str = "results", quiet: bool = True,
+            max_steps: int | None = None) -> dict:
+        return self.execute(self.resolve(overrides), out_dir, quiet, max_steps=max_steps)
