@@ -84,6 +84,7 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_strength.cpp
     tests/cpp/test_contact.cpp
     tests/cpp/test_solver.cpp
+    tests/cpp/test_options.cpp
     tests/cpp/test_checkpoint.cpp
     tests/cpp/test_pair_store.cpp
     tests/cpp/test_thread_range.cpp

@@ -21,7 +21,7 @@ def sim_of(dx=0.001, **opts):
     ({"formulation": "updated"}, "geometry axisymmetric needs formulation total"),
     ({"gradient_order": 2}, "geometry axisymmetric needs gradient_order 1"),
     ({"plane": "stress"}, "geometry axisymmetric takes no plane option"),
-    ({"geometry": "spherical"}, "geometry must be 'planar' or 'axisymmetric'"),
+    ({"geometry": "spherical"}, "geometry must be one of planar, axisymmetric, got 'spherical'"),
 ])
 def test_refused_combinations_name_the_option(kwargs, match):
     opts = {"dim": 2, "spacing": 0.001, "geometry": "axisymmetric", "formulation": "total", **kwargs}

@@ -63,7 +63,7 @@ def test_quadratic_gradient_reproduces_a_quadratic_field_to_the_surface(dim, rub
 def test_quadratic_gradient_needs_the_total_lagrangian_formulation():
     with pytest.raises(ValueError, match="gradient_order 2 needs the total-Lagrangian"):
         si.Simulation(dim=2, spacing=0.01, gradient_order=2)
-    with pytest.raises(ValueError, match="gradient_order must be 1 or 2"):
+    with pytest.raises(ValueError, match=r"gradient_order must be in \[1, 2\], got 3"):
         si.Simulation(dim=2, spacing=0.01, formulation="total", gradient_order=3)
 
 

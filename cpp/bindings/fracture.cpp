@@ -60,6 +60,28 @@ void bind_fracture(py::module_& m) {
       .def("johnson_cook_damage_increment", &johnson_cook_damage_increment, py::arg("plastic_increment"),
            py::arg("triaxiality"), py::arg("plastic_strain_rate"), py::arg("homologous_temperature") = 0.0);
 
+  m.def("failure_criterion_table", []() {
+    py::list out;
+    for (const FailureCriterionInfo& c : failure_criterion_table) {
+      py::dict d;
+      d["name"] = c.name; d["doc"] = c.doc;
+      py::list params;
+      for (py::handle word : py::str(c.parameters).attr("split")()) params.append(word);
+      d["parameters"] = py::tuple(params);
+      out.append(d);
+    }
+    return out;
+  }, "The failure criteria: name, the parameters (keywords of FailureParameters) it reads, one-line doc.");
+  m.def("failure_parameter_table", []() {
+    py::list out;
+    for (const FailureParameterInfo& p : failure_parameter_table) {
+      py::dict d;
+      d["name"] = p.name; d["unit"] = p.unit; d["doc"] = p.doc;
+      out.append(d);
+    }
+    return out;
+  }, "The parameters of the failure criteria: keyword, SI unit (\"\" dimensionless), one-line doc.");
+
   m.def("triaxiality", &triaxiality, py::arg("deviatoric_stress"), py::arg("pressure"),
         "sigma_m / sigma_eq, positive in tension (pressure positive in compression).");
   m.def("largest_principal", &largest_principal, py::arg("symmetric_tensor"));

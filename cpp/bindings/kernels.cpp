@@ -47,4 +47,13 @@ void bind_kernels(py::module_& m) {
   m.def("kernel_support", [](const std::string& name) {
     return dispatch(name, 2, [](auto k) { return k.support(); });
   }, py::arg("name"), "support radius in units of h");
+  m.def("kernel_table", []() {
+    py::list out;
+    for (const KernelInfo& k : kernel_table) {
+      py::dict d;
+      d["name"] = k.name; d["support"] = k.support; d["doc"] = k.doc;
+      out.append(d);
+    }
+    return out;
+  }, "The kernels: name, support radius in units of h, one-line doc.");
 }

@@ -275,57 +275,74 @@ void bind_solver(py::module_& m) {
     }
   });
 
-  py::class_<SolverOptions>(m, "SolverOptions")
-      .def(py::init<>())
-      .def_property("plane",
-                    [](const SolverOptions& o) { return o.plane == PlaneKind::Strain ? "strain" : "stress"; },
-                    [](SolverOptions& o, const std::string& s) {
-                      if (s == "strain") o.plane = PlaneKind::Strain;
-                      else if (s == "stress") o.plane = PlaneKind::Stress;
-                      else throw std::invalid_argument("plane must be 'strain' or 'stress', got '" + s + "'");
-                    })
-      .def_property("geometry",
-                    [](const SolverOptions& o) { return o.axisymmetric() ? "axisymmetric" : "planar"; },
-                    [](SolverOptions& o, const std::string& s) {
-                      if (s == "planar") o.geometry = Geometry::Planar;
-                      else if (s == "axisymmetric") o.geometry = Geometry::Axisymmetric;
-                      else throw std::invalid_argument("geometry must be 'planar' or 'axisymmetric', got '" + s + "'");
-                    })
-      .def_property("kernel", [](const SolverOptions& o) { return std::string(kernel_name(o.kernel)); },
-                    [](SolverOptions& o, const std::string& s) { o.kernel = kernel_kind_from_name(s); })
-      .def_readwrite("spacing", &SolverOptions::spacing)
-      .def_readwrite("h_factor", &SolverOptions::h_factor)
-      .def_readwrite("cfl", &SolverOptions::cfl)
-      .def_readwrite("fixed_dt", &SolverOptions::fixed_dt)
-      .def_readwrite("av_alpha", &SolverOptions::av_alpha)
-      .def_readwrite("av_beta", &SolverOptions::av_beta)
-      .def_readwrite("av_eta", &SolverOptions::av_eta)
-      .def_readwrite("as_epsilon", &SolverOptions::as_epsilon)
-      .def_readwrite("as_exponent", &SolverOptions::as_exponent)
-      .def_readwrite("xsph", &SolverOptions::xsph)
-      .def_readwrite("xsph_epsilon", &SolverOptions::xsph_epsilon)
-      .def_readwrite("kernel_correction", &SolverOptions::kernel_correction)
-      .def_readwrite("correction_threshold", &SolverOptions::correction_threshold)
-      .def_readwrite("skin_factor", &SolverOptions::skin_factor)
-      .def_readwrite("speed_limit", &SolverOptions::speed_limit)
-      .def_readwrite("contact_modulus", &SolverOptions::contact_modulus)
-      .def_readwrite("hourglass_alpha", &SolverOptions::hourglass_alpha)
-      .def_readwrite("gradient_order", &SolverOptions::gradient_order)
-      .def_readwrite("hourglass_yield", &SolverOptions::hourglass_yield)
-      .def_property("formulation",
-                    [](const SolverOptions& o) {
-                      return o.formulation == Formulation::TotalLagrangian ? "total" : "updated";
-                    },
-                    [](SolverOptions& o, const std::string& s) {
-                      if (s == "updated") o.formulation = Formulation::UpdatedLagrangian;
-                      else if (s == "total") o.formulation = Formulation::TotalLagrangian;
-                      else throw std::invalid_argument("formulation must be 'updated' or 'total', got '" + s + "'");
-                    })
-      .def_readwrite("contact_distance_factor", &SolverOptions::contact_distance_factor)
-      .def_readwrite("reorder", &SolverOptions::reorder)
-      .def_readwrite("fused_step", &SolverOptions::fused_step)
-      .def_property_readonly("h", &SolverOptions::h)
-      .def("validate", &SolverOptions::validate);
+  // Every option a property, made from the option table: a new row is bound without an edit here.
+  py::class_<SolverOptions> options(m, "SolverOptions");
+  options.def(py::init<>());
+  for (const OptionInfo& row : option_table()) {
+    const OptionInfo* o = &row;  // the table is static: the pointer outlives the module
+    switch (o->type) {
+      case OptionInfo::Type::Real:
+        options.def_property(o->name, [o](const SolverOptions& s) { return s.*(o->real); },
+                             [o](SolverOptions& s, double v) { s.*(o->real) = v; }, o->doc);
+        break;
+      case OptionInfo::Type::Integer:
+        options.def_property(o->name, [o](const SolverOptions& s) { return s.*(o->integer); },
+                             [o](SolverOptions& s, int v) { s.*(o->integer) = v; }, o->doc);
+        break;
+      case OptionInfo::Type::Flag:
+        options.def_property(o->name, [o](const SolverOptions& s) { return s.*(o->flag); },
+                             [o](SolverOptions& s, bool v) { s.*(o->flag) = v; }, o->doc);
+        break;
+      case OptionInfo::Type::Choice:
+        options.def_property(o->name, [o](const SolverOptions& s) { return o->choice(s); },
+                             [o](SolverOptions& s, const std::string& v) { o->set_choice(s, v); }, o->doc);
+        break;
+    }
+  }
+  options.def_property_readonly("h", &SolverOptions::h).def("validate", &SolverOptions::validate);
+
+  m.def("option_table", []() {
+    const SolverOptions defaults;
+    py::list out;
+    for (const OptionInfo& o : option_table()) {
+      py::dict d;
+      d["name"] = o.name;
+      d["unit"] = o.unit;
+      d["doc"] = o.doc;
+      d["case_parameter"] = o.case_parameter;
+      py::object none = py::none();
+      d["low"] = none; d["high"] = none; d["low_open"] = false; d["high_open"] = false; d["choices"] = none;
+      switch (o.type) {
+        case OptionInfo::Type::Real:
+        case OptionInfo::Type::Integer: {
+          const bool integer = o.type == OptionInfo::Type::Integer;
+          d["type"] = integer ? "int" : "float";
+          if (integer) d["default"] = defaults.*(o.integer);
+          else d["default"] = defaults.*(o.real);
+          auto bound = [integer](double b) -> py::object {
+            if (!std::isfinite(b)) return py::none();
+            return integer ? py::object(py::int_(static_cast<long long>(b))) : py::object(py::float_(b));
+          };
+          d["low"] = bound(o.low); d["high"] = bound(o.high);
+          d["low_open"] = o.low_open; d["high_open"] = o.high_open;
+          break;
+        }
+        case OptionInfo::Type::Flag:
+          d["type"] = "bool";
+          d["default"] = defaults.*(o.flag);
+          break;
+        case OptionInfo::Type::Choice:
+          d["type"] = "str";
+          d["default"] = o.choice(defaults);
+          d["choices"] = py::tuple(py::cast(o.choices));
+          break;
+      }
+      out.append(d);
+    }
+    return out;
+  }, "The solver options: name, type (float, int, bool, str), default, allowed range (low, high, None = "
+     "unbounded; low_open / high_open: strict) or choices, SI unit, one-line doc, and whether every case offers "
+     "it as a parameter (case_parameter).");
 
   bind_simulation<2>(m, "Simulation2D");
   bind_simulation<3>(m, "Simulation3D");

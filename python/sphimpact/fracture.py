@@ -15,6 +15,9 @@ parameter and its allowed range:
 After onset a bond softens from intact to broken at once, or with ``fracture_energy`` G_c (J/m^2)
 so that the traction it carries falls linearly to zero over the crack opening w_c = 2 G_c / t_onset
 (``cohesive_damage``): the work per unit crack area is G_c whatever the particle spacing.
+
+The criteria, the parameters each reads and their units are the core's table
+(``sphimpact.names.FAILURE_CRITERIA``, ``sphimpact.names.FAILURE_PARAMETERS``).
 """
 from __future__ import annotations
 
@@ -23,8 +26,7 @@ import math
 import numpy as np
 
 from . import _core
-
-CRITERIA = ("none", "plastic_strain", "johnson_cook", "principal_stress", "principal_strain", "stretch")
+from .names import CRITERION_NAMES as CRITERIA
 
 
 def FailureCriterion(criterion: str = "none", *, failure_strain: float = 0.0, failure_stress: float = 0.0,

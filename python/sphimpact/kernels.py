@@ -7,14 +7,15 @@ Every kernel is W(r, h) = sigma_d / h^d w(r/h) with compact support r < support 
 - ``wendland_c2``: Wendland C2 (Wendland 1995; Dehnen & Aly 2012), support 2h,
   1D (1 - q/2)^3 (1.5 q + 1) with sigma = 5/8; 2D/3D (1 - q/2)^4 (2 q + 1), sigma = 7/(4 pi), 21/(16 pi).
 - ``quintic``: M6 spline (Morris 1996), support 3h, sigma = 1/120, 7/(478 pi), 1/(120 pi).
+
+The names and supports are the core's kernel table (``sphimpact.names.KERNELS``).
 """
 from __future__ import annotations
 
 import numpy as np
 
 from . import _core
-
-KERNEL_NAMES = ("cubic_spline", "wendland_c2", "quintic")
+from .names import KERNEL_NAMES
 
 
 class Kernel:

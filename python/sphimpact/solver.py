@@ -1,4 +1,4 @@
-"""The Simulation: bodies of particles advanced by the C++ updated-Lagrangian SPH solver.
+"""The Simulation: bodies of particles advanced by the C++ SPH solver (total- or updated-Lagrangian).
 
 The hot loop is C++: ``step(n)`` and ``run(t_end, ...)`` hand whole stretches of steps to the core
 and come back to Python only at output times.
@@ -25,14 +25,11 @@ import numpy as np
 
 from . import _core
 from . import checkpoint as _checkpoint
+from . import names as _names
 
 KINDS = {"free": 0, "fixed": 1, "prescribed": 2}
 
-_OPTION_NAMES = ("plane", "geometry", "kernel", "spacing", "h_factor", "cfl", "fixed_dt", "av_alpha", "av_beta",
-                 "av_eta", "as_epsilon", "as_exponent", "xsph", "xsph_epsilon", "kernel_correction",
-                 "correction_threshold", "skin_factor", "speed_limit", "contact_modulus",
-                 "contact_distance_factor", "formulation", "hourglass_alpha", "hourglass_yield", "gradient_order",
-                 "reorder", "fused_step")
+_OPTION_NAMES = _names.OPTION_NAMES  # the core's option table (sphimpact.names.OPTIONS)
 
 
 def _set_option(opts, key: str, value) -> None:
@@ -105,27 +102,14 @@ class Simulation:
     momenta and energies are then per radian of revolution (SI: kg/rad, m^3/rad, N/rad, J/rad;
     multiply by 2 pi for the whole body); the default volume of a particle is dx^2 r.
 
-    Options (all SI): spacing dx (m, required), h_factor (h = h_factor dx, default 1.3), kernel
-    (``cubic_spline``, ``wendland_c2``, ``quintic``), cfl (0.3), fixed_dt (s, 0 = automatic),
-    av_alpha/av_beta/av_eta (Monaghan viscosity, 1/1/0.1), as_epsilon/as_exponent (Gray-Monaghan
-    artificial stress, 0.3/4), xsph/xsph_epsilon (off/0.5), kernel_correction (on),
-    correction_threshold (0.2), skin_factor (Verlet skin / support radius, 0.1), speed_limit
-    (a particle faster than this many sound speeds stops the run as unstable, 5),
-    contact_modulus (Pa, penalty contact between bodies; 0 = the largest Young's modulus) and
-    contact_distance_factor (contact distance / dx, 1), formulation (``"updated"``-Lagrangian,
-    default, or ``"total"``-Lagrangian: neighbours and gradients fixed in the reference
-    configuration, no tensile instability, artificial stress not applied) and hourglass_alpha
-    (total-Lagrangian hourglass penalty, Ganzenmueller 2015, 1; 0 = off), hourglass_yield (in
-    elastic-plastic bodies each pair's hourglass spring yields at the pair's flow stress, so the
-    penalty does not stiffen plastic flow in proportion to E / flow stress; on), gradient_order
-    (total-Lagrangian reference gradient: 1, default, the corrected kernel gradient, exact for
-    linear fields; 2, quadratic moving-least-squares weights, exact for quadratic fields, hence for
-    bending at free surfaces; same cost per step, one more pair record), reorder (re-sort the
-    storage along a Morton curve for cache locality, a long total-Lagrangian body along its length
-    instead, on; copies are in creation order either way), fused_step (total-Lagrangian: a step
-    of a single elastic body stored along its length runs as one wavefront over memory instead
-    of four sweeps, the same results bit for bit; on).
+    Options (SI; every one but spacing has a default): the core's option table, listed below as
+    ``name = default unit: doc`` (ranges and choices in ``sphimpact.names.OPTIONS`` and
+    docs/options.md). ``formulation="updated"`` (the default), updated-Lagrangian: neighbours and
+    gradients in the current configuration; ``"total"``: in the reference configuration, no
+    tensile instability, no artificial stress (and no XSPH).
     """
+
+    __doc__ = (__doc__ or "").rstrip() + "\n\n" + _names.options_doc() + "\n"  # the table, as the core has it
 
     def __init__(self, dim: int = 2, **options):
         if dim not in (2, 3):

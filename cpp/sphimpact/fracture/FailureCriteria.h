@@ -25,25 +25,66 @@ namespace sphimpact {
 
 enum class FailureKind { None, PlasticStrain, JohnsonCook, PrincipalStress, PrincipalStrain, Stretch };
 
+/// One row per criterion: its name (the binding's keyword, `fracture.CRITERIA` and the case tables'
+/// choices are made from it), the FailureParameters members it reads by their keyword names, and a
+/// one-line description. Adding a criterion: a FailureKind entry, a row here, its check in
+/// `FailureParameters::validate` and its indicator below.
+struct FailureCriterionInfo {
+  FailureKind kind;
+  const char* name;
+  const char* parameters;  // keyword names, space-separated
+  const char* doc;
+};
+
+inline constexpr FailureCriterionInfo failure_criterion_table[] = {
+    {FailureKind::None, "none", "", "no failure"},
+    {FailureKind::PlasticStrain, "plastic_strain", "failure_strain fracture_energy bond_ends",
+     "fails where the equivalent plastic strain reaches failure_strain"},
+    {FailureKind::JohnsonCook, "johnson_cook", "jc_d1 jc_d2 jc_d3 jc_d4 jc_d5 jc_reference_rate fracture_energy bond_ends",
+     "Johnson-Cook damage D = sum d eps_p / eps_f(triaxiality, rate, T*) fails at 1"},
+    {FailureKind::PrincipalStress, "principal_stress", "failure_stress fracture_energy",
+     "fails where the largest principal stress reaches failure_stress"},
+    {FailureKind::PrincipalStrain, "principal_strain", "failure_strain fracture_energy",
+     "fails where the largest principal engineering strain reaches failure_strain"},
+    {FailureKind::Stretch, "stretch", "critical_stretch fracture_energy",
+     "a bond fails where its own stretch (r - r0) / r0 reaches critical_stretch (brittle)"},
+};
+
+/// The parameters the criteria read, by keyword: SI unit ("" for dimensionless) and meaning.
+struct FailureParameterInfo {
+  const char* name;
+  const char* unit;
+  const char* doc;
+};
+
+inline constexpr FailureParameterInfo failure_parameter_table[] = {
+    {"failure_strain", "", "eps_f of plastic_strain and principal_strain"},
+    {"failure_stress", "Pa", "sigma_f of principal_stress"},
+    {"critical_stretch", "", "s_c of stretch"},
+    {"jc_d1", "", "Johnson-Cook failure D1"},
+    {"jc_d2", "", "Johnson-Cook failure D2"},
+    {"jc_d3", "", "Johnson-Cook failure D3 (triaxiality)"},
+    {"jc_d4", "", "Johnson-Cook failure D4 (rate)"},
+    {"jc_d5", "", "Johnson-Cook failure D5 (temperature)"},
+    {"jc_reference_rate", "1/s", "epsdot_0 of Johnson-Cook failure"},
+    {"fracture_energy", "J/m^2", "G_c of the bonds' cohesive softening (0: break at once)"},
+    {"bond_ends", "", "how a bond reads a state criterion: 'mean' of its ends or 'max' (the more strained end)"},
+};
+
 inline const char* failure_kind_name(FailureKind k) {
-  switch (k) {
-    case FailureKind::PlasticStrain: return "plastic_strain";
-    case FailureKind::JohnsonCook: return "johnson_cook";
-    case FailureKind::PrincipalStress: return "principal_stress";
-    case FailureKind::PrincipalStrain: return "principal_strain";
-    case FailureKind::Stretch: return "stretch";
-    case FailureKind::None: break;
-  }
+  for (const FailureCriterionInfo& c : failure_criterion_table)
+    if (c.kind == k) return c.name;
   return "none";
 }
 
 /// The criterion named `name` ("none" for no failure); a one-line error listing the names otherwise.
 inline FailureKind failure_kind_from_name(const std::string& name) {
-  for (FailureKind k : {FailureKind::None, FailureKind::PlasticStrain, FailureKind::JohnsonCook,
-                        FailureKind::PrincipalStress, FailureKind::PrincipalStrain, FailureKind::Stretch})
-    if (name == failure_kind_name(k)) return k;
-  throw std::invalid_argument("failure_criterion must be one of none, plastic_strain, johnson_cook, "
-                              "principal_stress, principal_strain, stretch, got '" + name + "'");
+  std::string allowed;
+  for (const FailureCriterionInfo& c : failure_criterion_table) {
+    if (name == c.name) return c.kind;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(c.name);
+  }
+  throw std::invalid_argument("failure_criterion must be one of " + allowed + ", got '" + name + "'");
 }
 
 /// Parameters of a body's failure criterion (SI). Validated once at set-up: errors name the parameter.

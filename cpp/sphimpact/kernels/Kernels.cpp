@@ -5,19 +5,18 @@
 namespace sphimpact {
 
 KernelKind kernel_kind_from_name(const std::string& name) {
-  if (name == "cubic_spline") return KernelKind::CubicSpline;
-  if (name == "wendland_c2") return KernelKind::WendlandC2;
-  if (name == "quintic") return KernelKind::Quintic;
-  throw std::invalid_argument("kernel: unknown name '" + name +
-                              "' (allowed: cubic_spline, wendland_c2, quintic)");
+  std::string allowed;
+  for (const KernelInfo& k : kernel_table) {
+    if (name == k.name) return k.kind;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(k.name);
+  }
+  throw std::invalid_argument("kernel: unknown name '" + name + "' (allowed: " + allowed + ")");
 }
 
 const char* kernel_name(KernelKind kind) {
-  switch (kind) {
-    case KernelKind::CubicSpline: return "cubic_spline";
-    case KernelKind::WendlandC2: return "wendland_c2";
-    default: return "quintic";
-  }
+  for (const KernelInfo& k : kernel_table)
+    if (k.kind == kind) return k.name;
+  throw std::invalid_argument("kernel: no name for kind " + std::to_string(static_cast<int>(kind)));
 }
 
 }  // namespace sphimpact

@@ -100,6 +100,23 @@ struct QuinticSpline {
 /// The kernels known by name; `with_kernel` turns a run-time name into a compile-time type.
 enum class KernelKind { CubicSpline, WendlandC2, Quintic };
 
+/// One row per kernel: its name (the solver option's choice, the bindings' and the Python tables'),
+/// support radius in units of h and a one-line description. The one list of kernel names: the option
+/// table, `_core.kernel_table()` and the Python choices are made from it. Adding a kernel: its struct
+/// above, a KernelKind entry, a row here and a case in `with_kernel`.
+struct KernelInfo {
+  KernelKind kind;
+  const char* name;
+  double support;
+  const char* doc;
+};
+
+inline constexpr KernelInfo kernel_table[] = {
+    {KernelKind::CubicSpline, "cubic_spline", CubicSpline<2>::support(), "M4 cubic B-spline (Monaghan & Lattanzio 1985)"},
+    {KernelKind::WendlandC2, "wendland_c2", WendlandC2<2>::support(), "Wendland C2 (Wendland 1995; Dehnen & Aly 2012)"},
+    {KernelKind::Quintic, "quintic", QuinticSpline<2>::support(), "M6 quintic spline (Schoenberg 1946; Morris 1996)"},
+};
+
 KernelKind kernel_kind_from_name(const std::string& name);  // throws std::invalid_argument
 const char* kernel_name(KernelKind kind);
 

@@ -1,8 +1,16 @@
 #pragma once
-// Numerical options of the updated-Lagrangian SPH solver. SI units; validated once at set-up.
+// Numerical options of the SPH solver (either formulation), and their table: name, type, allowed
+// range or choices, unit and a one-line doc of every option, which validate() checks against and the
+// bindings export (`_core.option_table()`), so that the Python API, the case tables, the CLI and the
+// generated docs take every name, default and range from here. SI units; validated once at set-up.
+// Adding an option: its member below (the initialiser is its default) and its row in option_table().
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <vector>
 
 #include "sphimpact/kernels/Kernels.h"
 #include "sphimpact/materials/Material.h"
@@ -70,40 +78,198 @@ struct SolverOptions {
   /// The 2D kind of the material update: the hoop rate of an axisymmetric body takes the zz slot.
   PlaneKind material_plane() const { return axisymmetric() ? PlaneKind::Axisymmetric : plane; }
 
-  void validate() const {
-    auto need = [](bool ok, const std::string& what) {
-      if (!ok) throw std::invalid_argument(what);
-    };
-    auto fin = [](double v) { return std::isfinite(v); };
-    need(spacing > 0.0 && fin(spacing), "spacing (dx) must be a finite value > 0 m, got " + std::to_string(spacing));
-    need(h_factor >= 0.8 && h_factor <= 3.0, "h_factor must lie in [0.8, 3.0], got " + std::to_string(h_factor));
-    need(cfl > 0.0 && cfl <= 1.0, "cfl must lie in (0, 1], got " + std::to_string(cfl));
-    need(fixed_dt >= 0.0 && fin(fixed_dt), "fixed_dt must be a finite value >= 0 s (0 = automatic)");
-    need(av_alpha >= 0.0 && fin(av_alpha), "av_alpha must be a finite value >= 0, got " + std::to_string(av_alpha));
-    need(av_beta >= 0.0 && fin(av_beta), "av_beta must be a finite value >= 0, got " + std::to_string(av_beta));
-    need(av_eta > 0.0 && av_eta <= 1.0, "av_eta must lie in (0, 1], got " + std::to_string(av_eta));
-    need(as_epsilon >= 0.0 && as_epsilon <= 1.0, "as_epsilon must lie in [0, 1], got " + std::to_string(as_epsilon));
-    need(as_exponent >= 1.0 && as_exponent <= 8.0, "as_exponent must lie in [1, 8], got " + std::to_string(as_exponent));
-    need(xsph_epsilon >= 0.0 && xsph_epsilon <= 1.0, "xsph_epsilon must lie in [0, 1], got " + std::to_string(xsph_epsilon));
-    need(correction_threshold > 0.0 && correction_threshold < 1.0, "correction_threshold must lie in (0, 1), got " + std::to_string(correction_threshold));
-    need(speed_limit > 0.0 && fin(speed_limit), "speed_limit must be a finite value > 0, got " + std::to_string(speed_limit));
-    need(contact_modulus >= 0.0 && fin(contact_modulus), "contact_modulus must be a finite value >= 0 Pa (0 = automatic)");
-    need(contact_distance_factor > 0.0 && contact_distance_factor <= 2.0,
-         "contact_distance_factor must lie in (0, 2], got " + std::to_string(contact_distance_factor));
-    need(hourglass_alpha >= 0.0 && hourglass_alpha <= 100.0,
-         "hourglass_alpha must lie in [0, 100], got " + std::to_string(hourglass_alpha));
-    need(!(formulation == Formulation::TotalLagrangian && xsph),
-         "xsph must be off with the total-Lagrangian formulation (positions follow the velocity)");
-    need(gradient_order == 1 || gradient_order == 2, "gradient_order must be 1 or 2, got " + std::to_string(gradient_order));
-    need(gradient_order == 1 || (formulation == Formulation::TotalLagrangian && kernel_correction),
-         "gradient_order 2 needs the total-Lagrangian formulation with kernel_correction on");
-    need(!axisymmetric() || formulation == Formulation::TotalLagrangian,
-         "geometry axisymmetric needs formulation total (the total-Lagrangian scheme)");
-    need(!axisymmetric() || gradient_order == 1, "geometry axisymmetric needs gradient_order 1");
-    need(!axisymmetric() || plane == PlaneKind::Strain,
-         "geometry axisymmetric takes no plane option: plane must stay 'strain' (the default)");
-    need(skin_factor >= 0.0 && skin_factor <= 1.0, "skin_factor must lie in [0, 1], got " + std::to_string(skin_factor));
+  /// Every option within its range (the table's), then the rules between options; a one-line
+  /// std::invalid_argument naming the option, its value and what is allowed otherwise.
+  void validate() const;
+};
+
+/// One row of the option table. Real and integer options carry their allowed range (an infinite
+/// bound: none; open: strict), a choice option its names in the order of its enum's values. The
+/// default is not repeated here: it is a default-constructed SolverOptions' value.
+struct OptionInfo {
+  enum class Type { Real, Integer, Flag, Choice };
+  const char* name = "";
+  Type type = Type::Real;
+  const char* unit = "";  // SI unit, "" for dimensionless, flags and choices
+  const char* doc = "";   // one line
+  // Offered by every case of the Python package as a parameter (--set); the others are set by the
+  // case's own set-up (spacing, plane, geometry) or left to the Simulation API.
+  bool case_parameter = false;
+  double low = -std::numeric_limits<double>::infinity(), high = std::numeric_limits<double>::infinity();
+  bool low_open = false, high_open = false;
+  double SolverOptions::*real = nullptr;
+  int SolverOptions::*integer = nullptr;
+  bool SolverOptions::*flag = nullptr;
+  std::vector<std::string> choices;
+  int (*get_index)(const SolverOptions&) = nullptr;
+  void (*set_index)(SolverOptions&, int) = nullptr;
+
+  /// Value of a real or integer option.
+  double number(const SolverOptions& o) const { return real ? o.*real : static_cast<double>(o.*integer); }
+  /// Value of a choice option, by name.
+  const std::string& choice(const SolverOptions& o) const { return choices.at(static_cast<std::size_t>(get_index(o))); }
+  /// Set a choice option by name; a one-line error listing the names otherwise.
+  void set_choice(SolverOptions& o, const std::string& value) const {
+    for (std::size_t k = 0; k < choices.size(); ++k)
+      if (choices[k] == value) return set_index(o, static_cast<int>(k));
+    throw std::invalid_argument(std::string(name) + " must be " + describe() + ", got '" + value + "'");
+  }
+  bool bounded_below() const { return std::isfinite(low); }
+  bool bounded_above() const { return std::isfinite(high); }
+
+  /// What is allowed, as the error messages say it: "in [0.8, 3]", "a finite value > 0 m", "one of a, b".
+  std::string describe() const {
+    if (type == Type::Choice) {
+      std::string s = "one of ";
+      for (std::size_t k = 0; k < choices.size(); ++k) s += (k ? ", " : "") + choices[k];
+      return s;
+    }
+    if (type == Type::Flag) return "true or false";
+    const std::string unit_ = *unit ? std::string(" ") + unit : std::string();
+    if (bounded_below() && bounded_above())
+      return std::string("in ") + (low_open ? "(" : "[") + format(low) + ", " + format(high) + (high_open ? ")" : "]") + unit_;
+    if (bounded_below()) return std::string("a finite value ") + (low_open ? "> " : ">= ") + format(low) + unit_;
+    if (bounded_above()) return std::string("a finite value ") + (high_open ? "< " : "<= ") + format(high) + unit_;
+    return "a finite value" + unit_;
+  }
+
+  /// Throws std::invalid_argument unless a real or integer option is finite and within its range.
+  void check(const SolverOptions& o) const {
+    if (type != Type::Real && type != Type::Integer) return;
+    const double v = number(o);
+    const bool ok = std::isfinite(v) && (low_open ? v > low : v >= low) && (high_open ? v < high : v <= high);
+    if (!ok) throw std::invalid_argument(std::string(name) + " must be " + describe() + ", got " + format(v));
+  }
+
+  static std::string format(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
   }
 };
+
+namespace option_rows {
+// Row builders of option_table(): the range first (none for flags and choices), then unit and doc.
+struct Range {
+  double low, high;
+  bool low_open, high_open;
+};
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr Range closed(double a, double b) { return {a, b, false, false}; }        // [a, b]
+constexpr Range left_open(double a, double b) { return {a, b, true, false}; }      // (a, b]
+constexpr Range open(double a, double b) { return {a, b, true, true}; }            // (a, b)
+constexpr Range above(double a) { return {a, kInf, true, false}; }                 // > a
+constexpr Range at_least(double a) { return {a, kInf, false, false}; }             // >= a
+
+inline OptionInfo row(const char* name, OptionInfo::Type type, const char* unit, const char* doc, bool case_parameter) {
+  OptionInfo o;
+  o.name = name; o.type = type; o.unit = unit; o.doc = doc; o.case_parameter = case_parameter;
+  return o;
+}
+inline OptionInfo ranged(const char* name, OptionInfo::Type type, Range r, const char* unit, const char* doc,
+                         bool case_parameter) {
+  OptionInfo o = row(name, type, unit, doc, case_parameter);
+  o.low = r.low; o.high = r.high; o.low_open = r.low_open; o.high_open = r.high_open;
+  return o;
+}
+inline OptionInfo real(const char* name, double SolverOptions::*m, Range r, const char* unit, const char* doc,
+                       bool case_parameter) {
+  OptionInfo o = ranged(name, OptionInfo::Type::Real, r, unit, doc, case_parameter);
+  o.real = m;
+  return o;
+}
+inline OptionInfo integer(const char* name, int SolverOptions::*m, Range r, const char* doc, bool case_parameter) {
+  OptionInfo o = ranged(name, OptionInfo::Type::Integer, r, "", doc, case_parameter);
+  o.integer = m;
+  return o;
+}
+inline OptionInfo flag(const char* name, bool SolverOptions::*m, const char* doc, bool case_parameter) {
+  OptionInfo o = row(name, OptionInfo::Type::Flag, "", doc, case_parameter);
+  o.flag = m;
+  return o;
+}
+/// A choice over the enum member M; names[k] is the enum's value k.
+template <auto M>
+OptionInfo choice(const char* name, std::vector<std::string> names, const char* doc, bool case_parameter) {
+  using Enum = std::remove_reference_t<decltype(std::declval<SolverOptions&>().*M)>;
+  OptionInfo o = row(name, OptionInfo::Type::Choice, "", doc, case_parameter);
+  o.choices = std::move(names);
+  o.get_index = [](const SolverOptions& s) { return static_cast<int>(s.*M); };
+  o.set_index = [](SolverOptions& s, int k) { s.*M = static_cast<Enum>(k); };
+  return o;
+}
+inline std::vector<std::string> kernel_names() {
+  std::vector<std::string> names;
+  for (const KernelInfo& k : kernel_table) names.emplace_back(k.name);
+  return names;
+}
+}  // namespace option_rows
+
+/// Every option of SolverOptions, in the order the API and the case tables list them. The ranges
+/// are the checks of validate(); the docs are those `sphimpact run CASE --help` prints.
+inline const std::vector<OptionInfo>& option_table() {
+  using namespace option_rows;
+  using S = SolverOptions;
+  static const std::vector<OptionInfo> table = {
+      real("spacing", &S::spacing, above(0.0), "m", "initial particle spacing dx (also the artificial-stress reference)",
+           false),
+      choice<&S::plane>("plane", {"strain", "stress"}, "2D only: plane strain or plane stress", false),
+      choice<&S::geometry>("geometry", {"planar", "axisymmetric"},
+                           "2D only: planar, or a body of revolution about the y axis (extensive quantities per radian)",
+                           false),
+      choice<&S::kernel>("kernel", kernel_names(), "smoothing kernel", true),
+      real("h_factor", &S::h_factor, closed(0.8, 3.0), "", "smoothing length h / dx", true),
+      real("cfl", &S::cfl, left_open(0.0, 1.0), "", "Courant factor of the automatic time step", true),
+      real("fixed_dt", &S::fixed_dt, at_least(0.0), "s", "fixed time step (0 = automatic)", false),
+      real("av_alpha", &S::av_alpha, at_least(0.0), "", "artificial viscosity, linear coefficient", true),
+      real("av_beta", &S::av_beta, at_least(0.0), "", "artificial viscosity, quadratic coefficient", true),
+      real("av_eta", &S::av_eta, left_open(0.0, 1.0), "", "artificial viscosity singularity guard (eta^2 h^2 added to r^2)",
+           false),
+      real("as_epsilon", &S::as_epsilon, closed(0.0, 1.0), "", "artificial stress factor (0 = off)", true),
+      real("as_exponent", &S::as_exponent, closed(1.0, 8.0), "", "artificial stress exponent n of (W(r) / W(dx))^n",
+           false),
+      flag("xsph", &S::xsph, "XSPH position smoothing", true),
+      real("xsph_epsilon", &S::xsph_epsilon, closed(0.0, 1.0), "", "XSPH factor", true),
+      flag("kernel_correction", &S::kernel_correction, "corrected kernel gradients (Bonet-Lok)", true),
+      real("correction_threshold", &S::correction_threshold, open(0.0, 1.0), "",
+           "a particle whose det(K)^(1/dim) falls below this keeps the uncorrected gradient", false),
+      choice<&S::formulation>("formulation", {"updated", "total"}, "updated- or total-Lagrangian SPH", true),
+      real("hourglass_alpha", &S::hourglass_alpha, closed(0.0, 100.0), "",
+           "total-Lagrangian hourglass penalty (0 = off)", true),
+      flag("hourglass_yield", &S::hourglass_yield, "hourglass spring of plastic pairs yields at their flow stress",
+           true),
+      integer("gradient_order", &S::gradient_order, closed(1, 2),
+              "total-Lagrangian reference gradient: 1 corrected kernel gradient, 2 quadratic-consistent (MLS) weights",
+              true),
+      real("speed_limit", &S::speed_limit, above(0.0), "",
+           "a particle faster than this many times its sound speed stops the run as unstable (exit status 3)", true),
+      real("skin_factor", &S::skin_factor, closed(0.0, 1.0), "", "Verlet skin as a fraction of the kernel support radius",
+           false),
+      real("contact_modulus", &S::contact_modulus, at_least(0.0), "Pa",
+           "penalty contact modulus between bodies (0 = the largest Young's modulus of the bodies)", false),
+      real("contact_distance_factor", &S::contact_distance_factor, left_open(0.0, 2.0), "", "contact distance / dx",
+           false),
+      flag("reorder", &S::reorder, "re-sort the particles along a space-filling curve for cache locality", false),
+      flag("fused_step", &S::fused_step,
+           "total-Lagrangian: a single elastic body in sweep order steps as one wavefront (same results)", false),
+  };
+  return table;
+}
+
+inline void SolverOptions::validate() const {
+  for (const OptionInfo& o : option_table()) o.check(*this);
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw std::invalid_argument(what);
+  };
+  need(!(formulation == Formulation::TotalLagrangian && xsph),
+       "xsph must be off with the total-Lagrangian formulation (positions follow the velocity)");
+  need(gradient_order == 1 || (formulation == Formulation::TotalLagrangian && kernel_correction),
+       "gradient_order 2 needs the total-Lagrangian formulation with kernel_correction on");
+  need(!axisymmetric() || formulation == Formulation::TotalLagrangian,
+       "geometry axisymmetric needs formulation total (the total-Lagrangian scheme)");
+  need(!axisymmetric() || gradient_order == 1, "geometry axisymmetric needs gradient_order 1");
+  need(!axisymmetric() || plane == PlaneKind::Strain,
+       "geometry axisymmetric takes no plane option: plane must stay 'strain' (the default)");
+}
 
 }  // namespace sphimpact

@@ -24,6 +24,8 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
+from ..names import OPTIONS
+
 
 class ParameterError(ValueError):
     """Bad input: the message names the parameter and what is allowed."""
@@ -131,27 +133,21 @@ def require_whole_multiples(params: dict, keys, dx: float, *, radii: bool = Fals
             raise ParameterError(f"{key}: {what} a whole number (>= 2) of dx = {dx:g} m, got {params[key]:g} m")
 
 
-# Numerical options every solid case accepts (they map onto sphimpact.Simulation options).
-NUMERICAL_PARAMETERS = (
-    Parameter("kernel", "cubic_spline", doc="smoothing kernel", choices=("cubic_spline", "wendland_c2", "quintic")),
-    Parameter("h_factor", 1.3, doc="smoothing length h / dx", low=0.8, high=3.0),
-    Parameter("cfl", 0.3, doc="Courant factor of the automatic time step", low=0.0, high=1.0, low_open=True),
-    Parameter("av_alpha", 1.0, doc="artificial viscosity, linear coefficient", low=0.0),
-    Parameter("av_beta", 1.0, doc="artificial viscosity, quadratic coefficient", low=0.0),
-    Parameter("as_epsilon", 0.3, doc="artificial stress factor (0 = off)", low=0.0, high=1.0),
-    Parameter("xsph", False, doc="XSPH position smoothing"),
-    Parameter("xsph_epsilon", 0.5, doc="XSPH factor", low=0.0, high=1.0),
-    Parameter("kernel_correction", True, doc="corrected kernel gradients (Bonet-Lok)"),
-    Parameter("formulation", "updated", doc="updated- or total-Lagrangian SPH", choices=("updated", "total")),
-    Parameter("hourglass_alpha", 1.0, doc="total-Lagrangian hourglass penalty (0 = off)", low=0.0, high=100.0),
-    Parameter("hourglass_yield", True, doc="hourglass spring of plastic pairs yields at their flow stress"),
-    Parameter("gradient_order", 1, doc="total-Lagrangian reference gradient: 1 corrected kernel gradient, "
-              "2 quadratic-consistent (MLS) weights", low=1, high=2),
-    Parameter("speed_limit", 5.0, doc="a particle faster than this many times its sound speed stops the run as "
-              "unstable (exit status 3)", low=0.0, low_open=True),
+def option_parameter(option) -> Parameter:
+    """The case parameter of one solver option of the core's table (``sphimpact.names.Option``):
+    its name, default, unit, range or choices and doc as the core has them."""
+    return Parameter(option.name, option.default, option.unit, option.doc, low=option.low, high=option.high,
+                     low_open=option.low_open, high_open=option.high_open, choices=option.choices)
+
+
+# Numerical options every solid case accepts: the solver options the core's table marks as case
+# parameters (they map onto sphimpact.Simulation options), then the run's own threads and frames.
+SOLVER_OPTION_KEYS = tuple(o.name for o in OPTIONS if o.case_parameter)
+NUMERICAL_PARAMETERS = tuple(option_parameter(o) for o in OPTIONS if o.case_parameter) + (
     Parameter("threads", 0, doc="OpenMP threads (0 = all available)", low=0),
     Parameter("frames", 40, doc="particle-field frames written to results.h5", low=1),
 )
+
 
 def numerical_parameters(**defaults) -> tuple:
     """NUMERICAL_PARAMETERS with some defaults changed (a case's own choice, documented there)."""
@@ -161,11 +157,6 @@ def numerical_parameters(**defaults) -> tuple:
         raise KeyError(f"not numerical parameters: {sorted(unknown)}")
     return tuple(dataclasses.replace(q, default=defaults[q.name]) if q.name in defaults else q
                  for q in NUMERICAL_PARAMETERS)
-
-
-SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "xsph",
-                      "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha", "hourglass_yield",
-                      "gradient_order", "speed_limit")
 
 
 @dataclass
