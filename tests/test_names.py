@@ -47,6 +47,8 @@ def test_the_defaults_are_a_default_constructed_options():
     opts = _core.SolverOptions()
     for o in CORE_OPTIONS:
         assert getattr(opts, o["name"]) == o["default"], o["name"]
+    assert (opts.formulation, opts.plane) == ("total", "strain")  # what a Simulation gets unless told
+    assert base.Setup().plane == opts.plane  # the case template's Setup agrees
 
 
 @pytest.mark.parametrize("option", [o["name"] for o in CORE_OPTIONS])

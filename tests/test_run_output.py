@@ -132,7 +132,7 @@ def test_run_case_statistics_say_what_they_measure(tmp_path, rubber):
 
 
 def test_an_unstable_run_leaves_its_series_and_last_state(tmp_path, rubber):
-    sim = _block(rubber, n=6, fixed_dt=2e-4)  # unstable after a few samples
+    sim = _block(rubber, n=6, formulation="updated", fixed_dt=2e-4)  # unstable after a few samples
     with pytest.raises(si.InstabilityError):
         runner.run_case(sim, "block", {"frames": 2}, str(tmp_path), 0.012, {}, quiet=True, series=20)
     s = results.read_timeseries(tmp_path / "results.h5")

@@ -21,7 +21,7 @@ def block(sim, material, n=10, dx=0.01, jitter=0.0, seed=0, velocity=None, dim=2
 @pytest.mark.parametrize("dim", [2, 3])
 def test_corrected_gradient_reproduces_a_linear_field(dim, rubber):
     A = np.array([[0.3, -1.2, 0.4], [0.7, 0.25, -0.1], [0.2, 0.5, -0.6]])[:dim, :dim]
-    sim = si.Simulation(dim=dim, spacing=0.01)
+    sim = si.Simulation(dim=dim, spacing=0.01, formulation="updated")
     block(sim, rubber, n=10 if dim == 2 else 6, jitter=0.2, velocity=lambda x: x @ A.T, dim=dim)
     sim._core.refresh()
     L = sim.get("velocity_gradient").reshape(-1, dim, dim)
@@ -62,7 +62,7 @@ def test_quadratic_gradient_reproduces_a_quadratic_field_to_the_surface(dim, rub
 
 def test_quadratic_gradient_needs_the_total_lagrangian_formulation():
     with pytest.raises(ValueError, match="gradient_order 2 needs the total-Lagrangian"):
-        si.Simulation(dim=2, spacing=0.01, gradient_order=2)
+        si.Simulation(dim=2, spacing=0.01, formulation="updated", gradient_order=2)
     with pytest.raises(ValueError, match=r"gradient_order must be in \[1, 2\], got 3"):
         si.Simulation(dim=2, spacing=0.01, formulation="total", gradient_order=3)
 
@@ -103,7 +103,7 @@ def test_total_lagrangian_scalar_reference_records_conserve_momentum(dim, n, rub
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_free_body_conserves_linear_and_angular_momentum(dim, rubber):
-    sim = si.Simulation(dim=dim, spacing=0.01, as_epsilon=0.0)
+    sim = si.Simulation(dim=dim, spacing=0.01, formulation="updated", as_epsilon=0.0)
     block(sim, rubber, n=12 if dim == 2 else 6, jitter=0.1, seed=3, dim=dim)
     P0, L0 = sim.linear_momentum(), sim.angular_momentum()
     sim.step(150)
@@ -113,7 +113,7 @@ def test_free_body_conserves_linear_and_angular_momentum(dim, rubber):
 
 
 def test_artificial_stress_keeps_linear_momentum(rubber):
-    sim = si.Simulation(dim=2, spacing=0.01, as_epsilon=0.3)
+    sim = si.Simulation(dim=2, spacing=0.01, formulation="updated", as_epsilon=0.3)
     block(sim, rubber, n=12, jitter=0.1, seed=4)
     P0 = sim.linear_momentum()
     sim.step(150)
@@ -122,7 +122,7 @@ def test_artificial_stress_keeps_linear_momentum(rubber):
 
 def run_threads(threads, rubber):
     si.set_num_threads(threads)
-    sim = si.Simulation(dim=2, spacing=0.01, xsph=True)
+    sim = si.Simulation(dim=2, spacing=0.01, formulation="updated", xsph=True)
     block(sim, rubber, n=24, jitter=0.1, seed=5)
     sim.step(120)
     return {f: sim.get(f) for f in ("position", "velocity", "deviatoric_stress", "internal_energy")}
@@ -270,7 +270,7 @@ def test_fused_step_only_where_it_applies(rubber):
     pair = si.Simulation(dim=2, spacing=0.01, formulation="total")
     block(pair, rubber, n=100, seed=3)
     pair.add_body("other", si.lattice.rectangle(0, 0.2, 1.2, 1.4, 0.01), rubber)
-    updated = si.Simulation(dim=2, spacing=0.01)
+    updated = si.Simulation(dim=2, spacing=0.01, formulation="updated")
     block(updated, rubber, n=100, seed=4)
     for sim in (small, plastic, pair, updated):
         sim.step(2)
@@ -334,7 +334,7 @@ def test_bad_options_name_the_parameter(options, name):
 
 
 def test_pair_factor_survives_rebuilds(rubber):
-    sim = si.Simulation(dim=2, spacing=0.01)
+    sim = si.Simulation(dim=2, spacing=0.01, formulation="updated")
     block(sim, rubber, n=6)
     ids = sim.get("id")
     sim.set_pair_factor(ids[0], ids[1], 0.5)
@@ -396,7 +396,7 @@ def test_a_total_lagrangian_body_cut_in_two_moves_as_two(dim, order):
 def test_a_broken_pair_stops_interacting(rubber):
     """Two particles alone: with f = 0 their interaction vanishes, with f = 1 it does not."""
     def accel(f):
-        sim = si.Simulation(dim=2, spacing=0.01, kernel_correction=False)
+        sim = si.Simulation(dim=2, spacing=0.01, formulation="updated", kernel_correction=False)
         x = np.array([[0.0, 0.0], [0.01, 0.0]])
         sim.add_body("pair", x, rubber, velocities=np.array([[0.5, 0.0], [-0.5, 0.0]]))
         sim.set_pair_factor(0, 1, f)
@@ -406,7 +406,7 @@ def test_a_broken_pair_stops_interacting(rubber):
 
 
 def test_instability_stops_with_a_diagnosis(rubber):
-    sim = si.Simulation(dim=2, spacing=0.01, fixed_dt=3e-3)
+    sim = si.Simulation(dim=2, spacing=0.01, formulation="updated", fixed_dt=3e-3)
     block(sim, rubber, n=6, seed=2)
     with pytest.raises(si.InstabilityError, match="unstable at step"):
         sim.step(500)
@@ -443,7 +443,7 @@ def test_results_do_not_depend_on_the_input_order(formulation, rubber):
 
 
 def test_reorder_off_keeps_the_creation_order(rubber):
-    sim = si.Simulation(dim=2, spacing=0.01, reorder=False)
+    sim = si.Simulation(dim=2, spacing=0.01, formulation="updated", reorder=False)
     x = si.lattice.rectangle(0, 0.1, 0, 0.1, 0.01)
     perm = np.random.default_rng(2).permutation(len(x))
     sim.add_body("block", x[perm], rubber)
@@ -466,7 +466,7 @@ def test_a_re_sort_mid_step_carries_the_step_volumes_along(rubber):
     v = 3.0 * rng.standard_normal(x.shape)
 
     def run(reorder):
-        sim = si.Simulation(dim=2, spacing=0.01, reorder=reorder, fixed_dt=2e-5)
+        sim = si.Simulation(dim=2, spacing=0.01, formulation="updated", reorder=reorder, fixed_dt=2e-5)
         sim.add_body("block", x, rubber, volumes=vol, velocities=v)
         sim.step(60)
         return sim
@@ -489,7 +489,7 @@ def test_a_re_sort_carries_the_artificial_stress_force_into_its_work(rubber):
     v = 3.0 * rng.standard_normal(x.shape)
 
     def run(reorder):
-        sim = si.Simulation(dim=2, spacing=0.01, reorder=reorder, fixed_dt=2e-5, as_epsilon=0.3)
+        sim = si.Simulation(dim=2, spacing=0.01, formulation="updated", reorder=reorder, fixed_dt=2e-5, as_epsilon=0.3)
         sim.add_body("block", x, rubber, velocities=v)
         sim.step(60)
         return sim
@@ -502,7 +502,7 @@ def test_a_re_sort_carries_the_artificial_stress_force_into_its_work(rubber):
 
 
 def test_timings_account_for_the_steps(rubber):
-    sim = si.Simulation(dim=2, spacing=0.01)
+    sim = si.Simulation(dim=2, spacing=0.01, formulation="updated")
     rng = np.random.default_rng(8)
     block(sim, rubber, n=20, jitter=0.1, velocity=lambda x: 3.0 * rng.standard_normal(x.shape))
     sim.step(2)

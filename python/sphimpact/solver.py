@@ -104,9 +104,9 @@ class Simulation:
 
     Options (SI; every one but spacing has a default): the core's option table, listed below as
     ``name = default unit: doc`` (ranges and choices in ``sphimpact.names.OPTIONS`` and
-    docs/options.md). ``formulation="updated"`` (the default), updated-Lagrangian: neighbours and
-    gradients in the current configuration; ``"total"``: in the reference configuration, no
-    tensile instability, no artificial stress (and no XSPH).
+    docs/options.md). ``formulation="total"`` (the default), total-Lagrangian: neighbours and
+    gradients in the reference configuration, no tensile instability, no artificial stress (and
+    no XSPH); ``"updated"``: in the current configuration.
     """
 
     __doc__ = (__doc__ or "").rstrip() + "\n\n" + _names.options_doc() + "\n"  # the table, as the core has it

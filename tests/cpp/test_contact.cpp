@@ -26,6 +26,7 @@ Simulation<2> collision(double v) {
   o.spacing = 1e-3;
   o.as_epsilon = 0.0;
   o.plane = PlaneKind::Stress;
+  o.formulation = Formulation::UpdatedLagrangian;
   Simulation<2> sim(o);
   MaterialParameters m;
   m.density = 7850; m.youngs_modulus = 210e9; m.poisson_ratio = 0.3;

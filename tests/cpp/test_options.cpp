@@ -95,9 +95,9 @@ TEST(OptionTable, EveryRangeIsCheckedAtBothEndsWithAOneLineMessage) {
 TEST(OptionTable, ChoicesFollowTheirEnumsAndRefuseOtherNames) {
   SolverOptions o;
   const OptionInfo& f = row("formulation");
-  EXPECT_EQ(f.choice(o), "updated");  // the default
-  f.set_choice(o, "total");
-  EXPECT_EQ(o.formulation, Formulation::TotalLagrangian);
+  EXPECT_EQ(f.choice(o), "total");  // the default
+  f.set_choice(o, "updated");
+  EXPECT_EQ(o.formulation, Formulation::UpdatedLagrangian);
   row("plane").set_choice(o, "stress");
   EXPECT_EQ(o.plane, PlaneKind::Stress);
   row("geometry").set_choice(o, "axisymmetric");

@@ -80,6 +80,7 @@ std::vector<double> momentum(const Simulation<Dim>& sim) {
 TEST(Solver, CorrectedGradientOfALinearFieldIsExact) {
   // v = A x on a jittered lattice, free surfaces included: L_i = A at every particle.
   SolverOptions o;
+  o.formulation = Formulation::UpdatedLagrangian;
   o.spacing = 0.01;
   Simulation<2> sim(o);
   auto x = block<2>(10, 0.01, 0.2, 7);
@@ -100,6 +101,7 @@ TEST(Solver, CorrectedGradientOfALinearFieldIsExact) {
 TEST(Solver, UncorrectedGradientIsNotExactAtTheSurface) {
   // The same field without correction: the kernel deficiency shows at free surfaces.
   SolverOptions o;
+  o.formulation = Formulation::UpdatedLagrangian;
   o.spacing = 0.01;
   o.kernel_correction = false;
   Simulation<2> sim(o);
@@ -240,6 +242,7 @@ double block_energy_drift(double cfl, double alpha, double beta, bool axisymmetr
   o.cfl = cfl;
   o.av_alpha = alpha;
   o.av_beta = beta;
+  o.formulation = Formulation::UpdatedLagrangian;  // the planar block; the rings below are total-Lagrangian
   if (axisymmetric) {  // a block of rings, its inner edge a spacing off the axis
     o.as_epsilon = 0.0;
     o.formulation = Formulation::TotalLagrangian;
@@ -316,6 +319,7 @@ TEST(TotalLagrangian, BitIdenticalForOneAndTwoThreads) { check_bit_identical(For
 
 TEST(Solver, InstabilityIsDiagnosed) {
   SolverOptions o;
+  o.formulation = Formulation::UpdatedLagrangian;
   o.spacing = 0.01;
   o.fixed_dt = 3e-3;  // about 15 times the stable step: the run must blow up and say so
   Simulation<2> sim(o);
@@ -409,7 +413,8 @@ TEST(Axisymmetric, RefusesTheAxisAndOtherSchemes) {
   SolverOptions o;
   o.spacing = 0.01;
   o.geometry = Geometry::Axisymmetric;
-  EXPECT_THROW(o.validate(), std::invalid_argument);  // the updated-Lagrangian default
+  o.formulation = Formulation::UpdatedLagrangian;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
   o.formulation = Formulation::TotalLagrangian;
   EXPECT_NO_THROW(o.validate());
   EXPECT_THROW(Simulation<3>{o}, std::invalid_argument);

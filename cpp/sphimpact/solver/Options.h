@@ -27,7 +27,9 @@ enum class Formulation { UpdatedLagrangian, TotalLagrangian };
 enum class Geometry { Planar, Axisymmetric };
 
 struct SolverOptions {
-  Formulation formulation = Formulation::UpdatedLagrangian;
+  // Total-Lagrangian by default: the validated cases use it (no tensile instability; the updated-
+  // Lagrangian scheme needs artificial stress in tension).
+  Formulation formulation = Formulation::TotalLagrangian;
   PlaneKind plane = PlaneKind::Strain;  // 2D only: plane strain or plane stress
   Geometry geometry = Geometry::Planar;
   KernelKind kernel = KernelKind::CubicSpline;

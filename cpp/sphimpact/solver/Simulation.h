@@ -1,6 +1,8 @@
 #pragma once
-// Updated-Lagrangian SPH for elastic solids (Libersky & Petschek 1991; Gray, Monaghan & Swift 2001),
-// in the variationally consistent form of Bonet & Lok (1999):
+// SPH for elastic-plastic solids in either formulation (options.formulation): total-Lagrangian, the
+// default (neighbours and gradients in the reference configuration; its files are listed in
+// TotalLagrangian.h), or updated-Lagrangian (Libersky & Petschek 1991; Gray, Monaghan & Swift 2001),
+// written here, in the variationally consistent form of Bonet & Lok (1999):
 //   velocity gradient  L_i = sum_j f_ij V_j (v_j - v_i) (x) G_ij,  G_ij = B_i grad_i W_ij,
 //   B_i = [ sum_j f_ij V_j (x_j - x_i) (x) grad_i W_ij ]^-1   (identity when correction is off),
 //   internal force     F_i = sum_j f_ij V_i V_j (tau_i B_i + tau_j B_j) grad_i W_ij

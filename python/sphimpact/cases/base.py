@@ -177,7 +177,7 @@ class Setup:
     (``geometry="axisymmetric"``: 2D bodies of revolution about y, every extensive quantity per radian)."""
     dim: int = 2
     spacing: float = 0.0
-    plane: str = "stress"
+    plane: str = "strain"  # the Simulation's default
     geometry: str = "planar"
     bodies: list = field(default_factory=list)
     fields: dict = field(default_factory=dict)

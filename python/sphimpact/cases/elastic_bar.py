@@ -17,7 +17,7 @@ import numpy as np
 from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
-from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, Setup, require_whole_multiples
+from .base import Body, Case, Output, Parameter, Setup, numerical_parameters, require_whole_multiples
 from .runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
@@ -32,7 +32,7 @@ PARAMETERS = (
     Parameter("v0", 1.0, "m/s", "driven end velocity", low=0.0, low_open=True),
     Parameter("plane", "stress", "", "2D idealisation", choices=("stress", "strain")),
     Parameter("t_end", 0.0, "s", "end time (0: 0.9 L / c_theory, before the front reaches the far end)", low=0.0),
-) + NUMERICAL_PARAMETERS
+) + numerical_parameters(formulation="updated")  # updated-Lagrangian, as docs/validation.md measured it
 
 
 def arrival_time(t: np.ndarray, v: np.ndarray, level: float) -> float:

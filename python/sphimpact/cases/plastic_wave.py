@@ -24,7 +24,7 @@ from .. import lattice, plotting
 from ..diagnostics import first_crossing
 from ..kernels import kernel as _kernel
 from ..materials import J2Material
-from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, ParameterError, Setup, require_whole_multiples
+from .base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
 from .runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
@@ -40,7 +40,7 @@ PARAMETERS = (
     Parameter("dx", 0.0002, "m", "particle spacing", low=0.0, low_open=True),
     Parameter("x1", 0.006, "m", "first station (from the driven face)", low=0.0, low_open=True),
     Parameter("x2", 0.016, "m", "second station", low=0.0, low_open=True),
-) + NUMERICAL_PARAMETERS
+) + numerical_parameters(formulation="updated")  # updated-Lagrangian, as docs/validation.md measured it
 
 
 def theory(p: dict) -> dict:
