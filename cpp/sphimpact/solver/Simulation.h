@@ -1,9 +1,10 @@
 #pragma once
 // The driver of a run: bodies, neighbour-list upkeep and storage order, the time step and its
 // checks, kick-drift-kick integration and the energy balance, over one scheme chosen when the
-// simulation is made: updated-Lagrangian SPH (updated_lagrangian/UpdatedLagrangian.h; Libersky &
+// simulation is made: total-Lagrangian SPH, the default (total_lagrangian/TotalLagrangian.h), or
+// updated-Lagrangian SPH (updated_lagrangian/UpdatedLagrangian.h; Libersky &
 // Petschek 1991, Gray, Monaghan & Swift 2001, in the variationally consistent form of Bonet & Lok
-// 1999) or total-Lagrangian SPH (total_lagrangian/TotalLagrangian.h). Either scheme's force is
+// 1999). Either scheme's force is
 // minus the derivative of its stress power with respect to the velocities, so sum F.v + sum m de/dt
 // = 0 exactly: energy is conserved up to time integration, linear momentum exactly.
 //

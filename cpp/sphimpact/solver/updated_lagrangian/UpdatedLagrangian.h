@@ -1,6 +1,17 @@
 #pragma once
-// The updated-Lagrangian scheme (internal to the solver; the formulas are in Simulation.h's
-// header comment): its current-configuration neighbour list with the damage factor of each entry,
+// The updated-Lagrangian scheme (internal to the solver), in the variationally consistent form of
+// Bonet & Lok (1999):
+//   velocity gradient  L_i = sum_j f_ij V_j (v_j - v_i) (x) G_ij,  G_ij = B_i grad_i W_ij,
+//   B_i = [ sum_j f_ij V_j (x_j - x_i) (x) grad_i W_ij ]^-1   (identity when correction is off),
+//   internal force     F_i = sum_j f_ij V_i V_j (tau_i B_i + tau_j B_j) grad_i W_ij
+//                             + f_ij m_i m_j ((R_i + R_j) phi_ij^n - Pi_ij I) grad_i W_ij,
+//   internal energy    m_i de_i/dt = V_i tau_i : D_i + viscous heating,
+// with tau = (current / initial thickness) sigma (plane stress; 1 otherwise). Because the force is
+// minus the derivative of the stress power with respect to the velocities, sum F.v + sum m de/dt = 0
+// exactly: energy is conserved up to time integration, linear momentum exactly, and angular
+// momentum exactly where the correction holds (the artificial stress is not central and breaks it
+// at the discretisation level only). The artificial stress's work is tracked as work fed in.
+// Its state: its current-configuration neighbour list with the damage factor of each entry,
 // the start-of-step volumes and the artificial stress's force and work. Simulation owns one and
 // hands it the shared SolverContext.
 //
