@@ -15,7 +15,7 @@ import os
 import sys
 
 from sphimpact import names
-from sphimpact.cases.base import option_parameter, spelled
+from sphimpact.cases.common.base import option_parameter, spelled
 
 DOC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "options.md")
 

@@ -10,7 +10,8 @@ import pytest
 
 import sphimpact as si
 from sphimpact import _core, cli, fracture, kernels, names, solver
-from sphimpact.cases import CASES, base
+from sphimpact.cases import CASES
+from sphimpact.cases.common import base
 
 ROOT = os.path.join(os.path.dirname(__file__), os.pardir)
 CORE_OPTIONS = _core.option_table()

@@ -25,7 +25,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from ..names import OPTIONS
+from ...names import OPTIONS
 
 
 class ParameterError(ValueError):
