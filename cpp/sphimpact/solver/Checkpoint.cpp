@@ -40,6 +40,33 @@ T get_fields(const SolverState& s, const std::string& prefix) {
   return value;
 }
 
+// The solver options by name, one entry per row of option_table() (choices by their index).
+void put_options(SolverState& s, const SolverOptions& o) {
+  for (const OptionInfo& row : option_table()) {
+    const std::string key = std::string("options/") + row.name;
+    switch (row.type) {
+      case OptionInfo::Type::Real: s.put(key, o.*row.real); break;
+      case OptionInfo::Type::Integer: s.put_count(key, o.*row.integer); break;
+      case OptionInfo::Type::Flag: s.put_count(key, (o.*row.flag) ? 1 : 0); break;
+      case OptionInfo::Type::Choice: s.put_count(key, row.get_index(o)); break;
+    }
+  }
+}
+
+SolverOptions get_options(const SolverState& s) {
+  SolverOptions o;
+  for (const OptionInfo& row : option_table()) {
+    const std::string key = std::string("options/") + row.name;
+    switch (row.type) {
+      case OptionInfo::Type::Real: o.*row.real = s.scalar(key); break;
+      case OptionInfo::Type::Integer: o.*row.integer = static_cast<int>(s.count(key)); break;
+      case OptionInfo::Type::Flag: o.*row.flag = s.count(key) != 0; break;
+      case OptionInfo::Type::Choice: row.set_index(o, static_cast<int>(s.count(key))); break;
+    }
+  }
+  return o;
+}
+
 template <int Dim>
 void save_particles(const ParticleStore<Dim>& p, SolverState& s) {
   ParticleStore<Dim>& q = const_cast<ParticleStore<Dim>&>(p);  // for_each_field visits, writes nothing here
@@ -75,8 +102,7 @@ SolverState Simulation<Dim>::save_state() const {
   SolverState s;
   s.put_count("format", kCheckpointFormat);
   s.put_count("dim", Dim);
-  s.put_count("layout/options_bytes", sizeof(SolverOptions));
-  s.put_image("options", c_.opt);
+  put_options(s, c_.opt);
   std::vector<std::int64_t> ranges;
   for (std::size_t b = 0; b < c_.bodies.size(); ++b) {
     const Body& body = c_.bodies[b];
@@ -115,9 +141,9 @@ SolverState Simulation<Dim>::save_state() const {
 
 template <int Dim>
 void Simulation<Dim>::check_layout(const SolverState& s) {
-  const bool same = s.count("format") == kCheckpointFormat &&
-                    s.count("layout/options_bytes") == static_cast<std::int64_t>(sizeof(SolverOptions));
-  if (!same)
+  // Every later field is read by name with its type and length checked (SolverState): a missing or
+  // reshaped one is named. The format number covers what the fields mean.
+  if (s.count("format") != kCheckpointFormat)
     throw std::invalid_argument("checkpoint: written by another version of sphimpact (format " +
                                 std::to_string(s.count("format")) + "); resume it with the version that wrote it");
   if (s.count("dim") != Dim)
@@ -128,7 +154,7 @@ void Simulation<Dim>::check_layout(const SolverState& s) {
 template <int Dim>
 std::unique_ptr<Simulation<Dim>> Simulation<Dim>::from_state(const SolverState& s) {
   check_layout(s);
-  auto sim = std::make_unique<Simulation<Dim>>(s.image<SolverOptions>("options"));
+  auto sim = std::make_unique<Simulation<Dim>>(get_options(s));
   const std::vector<std::int64_t>& ranges = s.integer("bodies/ranges");
   const std::vector<double>& X = s.real("particles/reference_position");
   const std::vector<std::int64_t>& kind = s.integer("particles/kind");
@@ -168,7 +194,7 @@ void Simulation<Dim>::load_state(const SolverState& s) {
       throw std::invalid_argument("checkpoint: body " + std::to_string(b) + " is not this simulation's body '" +
                                   c_.bodies[b].name + "'");
   }
-  const SolverOptions saved = s.image<SolverOptions>("options");
+  const SolverOptions saved = get_options(s);
   if (saved.formulation != c_.opt.formulation || saved.spacing != c_.opt.spacing || saved.h_factor != c_.opt.h_factor ||
       saved.kernel != c_.opt.kernel)
     throw std::invalid_argument("checkpoint: written with other solver options (formulation, spacing, h_factor or kernel)");
