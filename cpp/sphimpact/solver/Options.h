@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "sphimpact/kernels/Kernels.h"
@@ -27,8 +28,8 @@ enum class Formulation { UpdatedLagrangian, TotalLagrangian };
 enum class Geometry { Planar, Axisymmetric };
 
 struct SolverOptions {
-  // Total-Lagrangian by default: the validated cases use it (no tensile instability; the updated-
-  // Lagrangian scheme needs artificial stress in tension).
+  // Total-Lagrangian by default, as the impact and fracture cases use it: no tensile instability
+  // (the updated-Lagrangian scheme needs artificial stress in tension).
   Formulation formulation = Formulation::TotalLagrangian;
   PlaneKind plane = PlaneKind::Strain;  // 2D only: plane strain or plane stress
   Geometry geometry = Geometry::Planar;
@@ -151,7 +152,8 @@ struct OptionInfo {
 };
 
 namespace option_rows {
-// Row builders of option_table(): the range first (none for flags and choices), then unit and doc.
+// Row builders of option_table(): name, member, range (none for flags and choices), unit, doc and
+// whether every case offers the option.
 struct Range {
   double low, high;
   bool low_open, high_open;
