@@ -1,4 +1,4 @@
-"""Runnable cases, by name. Each module defines CASE (a sphimpact.cases.base.Case)."""
+"""Runnable cases, by name. Each module defines CASE (a sphimpact.cases.common.base.Case)."""
 from __future__ import annotations
 
 from .common.base import Case, Parameter, ParameterError
