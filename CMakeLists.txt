@@ -24,11 +24,14 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/kernels/Kernels.cpp
   cpp/sphimpact/neighbours/CellList.cpp
   cpp/sphimpact/solver/Simulation.cpp
+  cpp/sphimpact/solver/SimulationChecks.cpp
   cpp/sphimpact/solver/Checkpoint.cpp
   cpp/sphimpact/contact/BodyContact.cpp
   cpp/sphimpact/solver/updated_lagrangian/UpdatedLagrangian.cpp
+  cpp/sphimpact/solver/updated_lagrangian/UpdatedLagrangianState.cpp
   cpp/sphimpact/solver/total_lagrangian/PairStore.cpp
   cpp/sphimpact/solver/total_lagrangian/TotalLagrangian.cpp
+  cpp/sphimpact/solver/total_lagrangian/TotalLagrangianState.cpp
   cpp/sphimpact/solver/total_lagrangian/QuadraticWeights.cpp
   cpp/sphimpact/solver/total_lagrangian/TLForcePass.cpp
   cpp/sphimpact/solver/total_lagrangian/TLFusedStep.cpp
@@ -85,6 +88,7 @@ if(SPHIMPACT_BUILD_TESTS)
     tests/cpp/test_contact.cpp
     tests/cpp/test_geometry.cpp
     tests/cpp/test_solver.cpp
+    tests/cpp/test_options.cpp
     tests/cpp/test_checkpoint.cpp
     tests/cpp/test_pair_store.cpp
     tests/cpp/test_thread_range.cpp

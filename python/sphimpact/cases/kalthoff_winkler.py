@@ -72,9 +72,9 @@ from .. import lattice, plotting, theory
 from ..kernels import kernel as _kernel
 from ..materials import ElasticMaterial
 from ..neighbours import neighbour_pairs
-from . import fracture_plots
-from .base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common import fracture_plots
+from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 
@@ -289,8 +289,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     tracker = CrackTracker(setup, p["dx"])
     setup.info["tracker"] = tracker
     probes = {"crack_tip_upper": tracker.tip_distance(0), "crack_tip_lower": tracker.tip_distance(1)}
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes, out.quiet, series=p["series"],
-                    units={"crack_tip_upper": "m", "crack_tip_lower": "m"}, restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes, series=p["series"],
+                    units={"crack_tip_upper": "m", "crack_tip_lower": "m"})
 
 
 # --- 5. post-process --------------------------------------------------------------------------------

@@ -24,8 +24,8 @@ from .. import lattice, plotting
 from ..diagnostics import first_crossing
 from ..kernels import kernel as _kernel
 from ..materials import J2Material
-from .base import NUMERICAL_PARAMETERS, Body, Case, Output, Parameter, ParameterError, Setup, require_whole_multiples
-from .runner import energy_error, run_case, sph_scheme
+from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 
@@ -40,7 +40,7 @@ PARAMETERS = (
     Parameter("dx", 0.0002, "m", "particle spacing", low=0.0, low_open=True),
     Parameter("x1", 0.006, "m", "first station (from the driven face)", low=0.0, low_open=True),
     Parameter("x2", 0.016, "m", "second station", low=0.0, low_open=True),
-) + NUMERICAL_PARAMETERS
+) + numerical_parameters(formulation="updated")  # updated-Lagrangian, as docs/validation.md measured it
 
 
 def theory(p: dict) -> dict:
@@ -94,8 +94,8 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
         return lambda s: float((s.get("deviatoric_stress")[st[k], 0] - s.get("pressure")[st[k]]).mean())
 
     probes = {f"sigma_xx_{k}": sxx(k) for k in st}
-    return run_case(sim, out.case, p, out.out_dir, setup.info["t_end"], probes, out.quiet, series=600,
-                    units={f"sigma_xx_{k}": "Pa" for k in st}, restart=out.restart)
+    return run_case(sim, out, p, setup.info["t_end"], probes, series=600,
+                    units={f"sigma_xx_{k}": "Pa" for k in st})
 
 
 # --- 5. post-process ------------------------------------------------------------------------------

@@ -51,10 +51,10 @@ import os
 
 import numpy as np
 
-from . import cantilever, fracture_plots, johnson_cook
-from .base import Case, Output, Parameter, Setup
-from .cantilever_model import depth_scale, parameters as cantilever_parameters, resolve_geometry
-from .runner import energy_error, run_case, sph_scheme
+from .common import cantilever, fracture_plots, johnson_cook
+from .common.base import Case, Output, Parameter, Setup
+from .common.cantilever_model import depth_scale, parameters as cantilever_parameters, resolve_geometry
+from .common.runner import energy_error, run_case, sph_scheme
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 
@@ -164,8 +164,8 @@ UNITS = {"detached_mass": "kg", "big_fragments": "", "striker_velocity": "m/s"}
 def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
     """Run to t_end recording the pieces and the striker's velocity."""
     probes = setup.info["probes"] = SeveranceProbes(sim, p, setup.info)
-    return run_case(sim, out.case, p, out.out_dir, p["t_end"], probes.probes(), out.quiet, series=p["series"],
-                    units=UNITS, restart=out.restart)
+    return run_case(sim, out, p, p["t_end"], probes.probes(), series=p["series"],
+                    units=UNITS)
 
 
 # --- 5. post-process --------------------------------------------------------------------------------
@@ -258,4 +258,4 @@ def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: d
 CASE = Case("parkes-severance",
             "2024-T351 cantilever cut through by a steel striker (Johnson-Cook failure); severance and its site",
             PARAMETERS, derive=derive, particles=particles, scheme=sph_scheme, simulate=simulate,
-            post_process=post_process)
+            post_process=post_process, outcomes=("severed",))

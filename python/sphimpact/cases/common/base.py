@@ -21,8 +21,11 @@ import dataclasses
 import json
 import math
 import os
+import time
 from dataclasses import dataclass, field
 from typing import Any, Callable
+
+from ...names import OPTIONS
 
 
 class ParameterError(ValueError):
@@ -131,27 +134,21 @@ def require_whole_multiples(params: dict, keys, dx: float, *, radii: bool = Fals
             raise ParameterError(f"{key}: {what} a whole number (>= 2) of dx = {dx:g} m, got {params[key]:g} m")
 
 
-# Numerical options every solid case accepts (they map onto sphimpact.Simulation options).
-NUMERICAL_PARAMETERS = (
-    Parameter("kernel", "cubic_spline", doc="smoothing kernel", choices=("cubic_spline", "wendland_c2", "quintic")),
-    Parameter("h_factor", 1.3, doc="smoothing length h / dx", low=0.8, high=3.0),
-    Parameter("cfl", 0.3, doc="Courant factor of the automatic time step", low=0.0, high=1.0, low_open=True),
-    Parameter("av_alpha", 1.0, doc="artificial viscosity, linear coefficient", low=0.0),
-    Parameter("av_beta", 1.0, doc="artificial viscosity, quadratic coefficient", low=0.0),
-    Parameter("as_epsilon", 0.3, doc="artificial stress factor (0 = off)", low=0.0, high=1.0),
-    Parameter("xsph", False, doc="XSPH position smoothing"),
-    Parameter("xsph_epsilon", 0.5, doc="XSPH factor", low=0.0, high=1.0),
-    Parameter("kernel_correction", True, doc="corrected kernel gradients (Bonet-Lok)"),
-    Parameter("formulation", "updated", doc="updated- or total-Lagrangian SPH", choices=("updated", "total")),
-    Parameter("hourglass_alpha", 1.0, doc="total-Lagrangian hourglass penalty (0 = off)", low=0.0, high=100.0),
-    Parameter("hourglass_yield", True, doc="hourglass spring of plastic pairs yields at their flow stress"),
-    Parameter("gradient_order", 1, doc="total-Lagrangian reference gradient: 1 corrected kernel gradient, "
-              "2 quadratic-consistent (MLS) weights", low=1, high=2),
-    Parameter("speed_limit", 5.0, doc="a particle faster than this many times its sound speed stops the run as "
-              "unstable (exit status 3)", low=0.0, low_open=True),
+def option_parameter(option) -> Parameter:
+    """The case parameter of one solver option of the core's table (``sphimpact.names.Option``):
+    its name, default, unit, range or choices and doc as the core has them."""
+    return Parameter(option.name, option.default, option.unit, option.doc, low=option.low, high=option.high,
+                     low_open=option.low_open, high_open=option.high_open, choices=option.choices)
+
+
+# Numerical options every solid case accepts: the solver options the core's table marks as case
+# parameters (they map onto sphimpact.Simulation options), then the run's own threads and frames.
+SOLVER_OPTION_KEYS = tuple(o.name for o in OPTIONS if o.case_parameter)
+NUMERICAL_PARAMETERS = tuple(option_parameter(o) for o in OPTIONS if o.case_parameter) + (
     Parameter("threads", 0, doc="OpenMP threads (0 = all available)", low=0),
     Parameter("frames", 40, doc="particle-field frames written to results.h5", low=1),
 )
+
 
 def numerical_parameters(**defaults) -> tuple:
     """NUMERICAL_PARAMETERS with some defaults changed (a case's own choice, documented there)."""
@@ -161,11 +158,6 @@ def numerical_parameters(**defaults) -> tuple:
         raise KeyError(f"not numerical parameters: {sorted(unknown)}")
     return tuple(dataclasses.replace(q, default=defaults[q.name]) if q.name in defaults else q
                  for q in NUMERICAL_PARAMETERS)
-
-
-SOLVER_OPTION_KEYS = ("kernel", "h_factor", "cfl", "av_alpha", "av_beta", "as_epsilon", "xsph",
-                      "xsph_epsilon", "kernel_correction", "formulation", "hourglass_alpha", "hourglass_yield",
-                      "gradient_order", "speed_limit")
 
 
 @dataclass
@@ -186,7 +178,7 @@ class Setup:
     (``geometry="axisymmetric"``: 2D bodies of revolution about y, every extensive quantity per radian)."""
     dim: int = 2
     spacing: float = 0.0
-    plane: str = "stress"
+    plane: str = "strain"  # the Simulation's default
     geometry: str = "planar"
     bodies: list = field(default_factory=list)
     fields: dict = field(default_factory=dict)
@@ -196,21 +188,40 @@ class Setup:
 @dataclass
 class Output:
     """Where and how a run writes: the case's name (stored in results.h5), the directory, quiet,
-    its checkpoints (``restart``: a ``sphimpact.checkpoint.Restart`` or None);
+    its checkpoints (``restart``: a ``sphimpact.checkpoint.Restart`` or None); ``started``: the wall
+    clock (time.perf_counter) when the scheme stage began, from which the run's wall_seconds count;
+    ``max_steps``: the run ends after that many time steps (None: at its end time or its stop rule);
     ``stats``: the run statistics (particles, steps, wall time) once the simulate stage is done."""
     case: str
     out_dir: str
     quiet: bool = True
     stats: dict = field(default_factory=dict)
     restart: Any = None
+    started: float | None = None
+    max_steps: int | None = None
+
+
+def json_safe(value):
+    """``value`` as strict JSON holds it: numpy scalars as Python ones, a non-finite float (a figure
+    a run cannot measure) as None (null), in dicts, lists and tuples too."""
+    if type(value).__module__ == "numpy" and hasattr(value, "item"):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    return value
 
 
 def write_summary(out_dir: str, case: str, params: dict, results: dict) -> dict:
     """summary.json: the case, every parameter of the run under ``parameters`` and the named result
-    figures under ``results``; returns that dict."""
+    figures under ``results``, strict JSON (a figure the run cannot measure, NaN here, is null
+    there); returns that dict."""
     summary = {"case": case, "parameters": dict(params), "results": dict(results)}
     with open(os.path.join(out_dir, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2, sort_keys=True, default=float)
+        json.dump(json_safe(summary), f, indent=2, sort_keys=True, allow_nan=False)
     return summary
 
 
@@ -220,7 +231,8 @@ def _same(p: dict) -> dict:
 
 @dataclass
 class Case:
-    """A runnable problem: its parameter table and the stages of the template (module docstring).
+    """A runnable problem: its parameter table, the stages of the template (module docstring) and
+    ``outcomes``, the summary's true/false keys (checked by ``check_outcome``).
     ``run(overrides, out_dir, quiet)`` resolves the parameters and executes the stages; it returns
     the summary (the dict written to summary.json)."""
     name: str
@@ -231,6 +243,7 @@ class Case:
     simulate: Callable = field(repr=False)
     post_process: Callable = field(repr=False)
     derive: Callable = field(default=_same, repr=False)
+    outcomes: tuple = ()   # the summary's true/false keys (what ``sphimpact limit --outcome`` may search)
 
     def parameter(self, key: str) -> Parameter:
         for p in self.parameters:
@@ -239,6 +252,12 @@ class Case:
         raise ParameterError(f"{key}: unknown parameter of case '{self.name}' "
                              f"(known: {', '.join(p.name for p in self.parameters)})")
 
+    def check_outcome(self, key: str) -> None:
+        """ParameterError (one line) unless ``key`` is one of the case's true/false summary keys."""
+        if key not in self.outcomes:
+            raise ParameterError(f"--outcome: {key!r} is not a true/false summary key of case '{self.name}' "
+                                 f"(allowed: {', '.join(self.outcomes) or 'none'})")
+
     def resolve(self, overrides: dict | None = None) -> dict:
         """Defaults updated with the overrides (strings or values), every value checked."""
         values = {p.name: p.default for p in self.parameters}
@@ -246,22 +265,28 @@ class Case:
             values[key] = self.parameter(key).parse(raw)
         return values
 
-    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True, restart=None) -> dict:
+    def execute(self, params: dict, out_dir: str = "results", quiet: bool = True, restart=None,
+                max_steps: int | None = None) -> dict:
         """The template on resolved parameters: derive -> particles -> scheme -> simulate ->
         post-process, then summary.json (the run statistics of ``series["_stats"]`` join the
         results). ``restart``: checkpoints to write, and the one to continue from
-        (``sphimpact.checkpoint.Restart``)."""
+        (``sphimpact.checkpoint.Restart``). ``max_steps``: end the run after that many time steps
+        (a quick look at a set-up: the summary holds what so short a run measures)."""
+        if max_steps is not None and max_steps < 1:
+            raise ParameterError(f"max_steps: must be an integer >= 1, got {max_steps}")
         p = self.derive(params)
         setup = self.particles(p)
+        started = time.perf_counter()
         solver = self.scheme(p, setup)
         if restart is not None:
             restart = dataclasses.replace(restart, params=dict(params))
-        out = Output(self.name, out_dir, quiet, restart=restart)
+        out = Output(self.name, out_dir, quiet, restart=restart, started=started, max_steps=max_steps)
         os.makedirs(out_dir, exist_ok=True)
         series = self.simulate(p, solver, setup, out)
         out.stats = {k: v for k, v in series.pop("_stats", {}).items() if k != "results"}
         results = {**self.post_process(p, solver, setup, series, out), **out.stats}
         return write_summary(out_dir, self.name, p, results)
 
-    def run(self, overrides: dict | None = None, out_dir: str = "results", quiet: bool = True) -> dict:
-        return self.execute(self.resolve(overrides), out_dir, quiet)
+    def run(self, overrides: dict | None = None, out_dir: str = "results", quiet: bool = True,
+            max_steps: int | None = None) -> dict:
+        return self.execute(self.resolve(overrides), out_dir, quiet, max_steps=max_steps)
