@@ -7,6 +7,7 @@
 #include <cstddef>
 
 #include "sphimpact/particles/ParticleStore.h"
+#include "sphimpact/solver/FieldAccess.h"
 
 namespace sphimpact::detail {
 
@@ -17,10 +18,11 @@ struct MotionStats {
   bool finite = true;
 };
 
-// Particle i's contribution to the MotionStats maxima (inside a max-reduction loop).
+// Particle i's contribution to the MotionStats maxima (inside a max-reduction loop). Inline by
+// force: called in the driver's loops inside the scheme's dispatch, g++ kept it out of line in 3D.
 template <int Dim>
-void measure_point(const ParticleStore<Dim>& p, std::size_t i, double limit, double& smax, double& amax, double& over,
-                   bool& finite) {
+SPHIMPACT_INLINE inline void measure_point(const ParticleStore<Dim>& p, std::size_t i, double limit, double& smax,
+                                           double& amax, double& over, bool& finite) {
   const std::size_t N = p.n;
   double v2 = 0.0, a2 = 0.0;
   for (int a = 0; a < Dim; ++a) {
