@@ -21,7 +21,11 @@ import numpy as np
 
 import sphimpact as si
 from sphimpact.cases import get_case, oscillating_plate
-from sphimpact.cases.common import cantilever
+
+try:
+    from sphimpact.cases.common import cantilever
+except ImportError:  # a tree before cases/common/ (instructions.py counts older builds on these workloads)
+    from sphimpact.cases import cantilever
 
 
 def defaults(case: str) -> dict:
