@@ -62,7 +62,8 @@ def test_fast_projectile_pushes_a_plug_out_and_slow_one_is_stopped(tmp_path):
     # The figure's legend gives the plug's whole-body mass in kg, as the summary does (not per radian).
     labels = perforation.plug_labels(setup.info["probes"].pieces(), whole=2 * math.pi, unit="kg")
     assert labels and all(label.endswith(" kg") for label in labels)
-    assert sum(float(label.split()[1]) for label in labels) == pytest.approx(fast["plug_mass"], rel=0.01)
+    assert sum(float(label.split()[1]) for label in labels) == pytest.approx(fast["final_plug_mass"], rel=0.01)
+    assert 0.0 < fast["final_plug_mass"] <= fast["plug_mass"]  # pieces only split
     with h5py.File(tmp_path / "fast" / "results.h5") as f:
         units = dict(f["units"].attrs)
     assert (units["plug_mass"], units["kinetic_energy"], units["mass"]) == ("kg/rad", "J/rad", "kg/rad")

@@ -214,8 +214,8 @@ def test_a_run_killed_at_a_random_moment_resumes_to_the_same_bits(case, sets, ev
 
 
 def test_plate_perforation_resumes_with_its_stop_rule_state(tmp_path):
-    # The perforation case erodes particles and remembers when the projectile went through; a
-    # resumed run carries both over (checkpointed every 40 steps, resumed from the second).
+    # The perforation case remembers when the projectile went through; a resumed run carries it
+    # over (checkpointed every 40 steps, resumed from the second).
     sets = {"dx": "0.002", "span": "0.06"}
     case = get_case("plate-perforation")
     whole = case.run(sets, str(tmp_path / "whole"))["results"]

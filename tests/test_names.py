@@ -110,6 +110,8 @@ def test_every_criterion_and_its_parameters_are_keywords_of_failure_criterion(cr
     assert set(info.parameters) <= keywords
     assert {q.name for q in names.FAILURE_PARAMETERS} <= keywords | {"criterion"}
     values = {q: 0.5 for q in info.parameters if q != "bond_ends"}
+    if "erosion_sound_speed_ratio" in values:  # a ratio above 1
+        values["erosion_sound_speed_ratio"] = 2.0
     if "bond_ends" in info.parameters:
         values["bond_ends"] = "max"
     f = fracture.FailureCriterion(criterion, **values)

@@ -2,6 +2,8 @@
 ballistic limit (outcome, residual velocity, plug, energy balance)."""
 import json
 
+import h5py
+
 import numpy as np
 import pytest
 
@@ -84,3 +86,24 @@ def test_well_below_the_limit_it_is_stopped(tmp_path):
     assert r["residual_velocity"] <= 0.0          # the run ends once the projectile no longer advances
     assert r["end_time"] < r["t_end"]
     assert r["energy_error"] < 0.01
+
+
+def test_the_outcome_does_not_depend_on_the_samples(tmp_path):
+    # The case only reads the state (runaway particles fail inside the step): at four times the
+    # samples the same outcome and plug as it clears the plate, and the projectile's velocity the
+    # same along the run. (The run ends at a sample, so what is read at the end comes a little
+    # earlier or later: the residual velocity, the particles shed in flight.)
+    results, series = [], []
+    for n in (100, 400):
+        out = tmp_path / str(n)
+        results.append(CASE.run({**COARSE, "v_impact": "600", "series": str(n)}, str(out))["results"])
+        with h5py.File(out / "results.h5") as f:
+            series.append({k: f["timeseries"][k][:] for k in ("time", "projectile_velocity")})
+    a, b = results
+    assert a["perforated"] is b["perforated"] is True
+    assert a["plug_mass"] == b["plug_mass"] > 0.0
+    assert a["failed_particles"] > 0 and b["failed_particles"] > 0
+    assert b["residual_velocity"] == pytest.approx(a["residual_velocity"], rel=0.01)
+    coarse, fine = series
+    along = np.interp(coarse["time"], fine["time"], fine["projectile_velocity"])
+    assert np.abs(along - coarse["projectile_velocity"]).max() < 0.002 * 600.0

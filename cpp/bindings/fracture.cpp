@@ -44,7 +44,7 @@ void bind_fracture(py::module_& m) {
       .def(py::init([](const std::string& criterion, double failure_strain, double failure_stress,
                        double critical_stretch, double d1, double d2, double d3, double d4, double d5,
                        double jc_reference_rate, double fracture_energy, const std::string& bond_ends,
-                       double nonlocal_radius) {
+                       double nonlocal_radius, double erosion_sound_speed_ratio) {
              FailureParameters f;
              f.kind = failure_kind_from_name(criterion);
              f.failure_strain = failure_strain;
@@ -57,6 +57,7 @@ void bind_fracture(py::module_& m) {
                throw std::invalid_argument("bond_ends must be 'mean' or 'max', got '" + bond_ends + "'");
              f.bond_max_end = bond_ends == "max";
              f.nonlocal_radius = nonlocal_radius;
+             f.erosion_sound_speed_ratio = erosion_sound_speed_ratio;
              f.validate();
              return f;
            }),
@@ -64,7 +65,7 @@ void bind_fracture(py::module_& m) {
            py::arg("critical_stretch") = 0.0, py::arg("jc_d1") = 0.0, py::arg("jc_d2") = 0.0,
            py::arg("jc_d3") = 0.0, py::arg("jc_d4") = 0.0, py::arg("jc_d5") = 0.0,
            py::arg("jc_reference_rate") = 1.0, py::arg("fracture_energy") = 0.0, py::arg("bond_ends") = "mean",
-           py::arg("nonlocal_radius") = 0.0)
+           py::arg("nonlocal_radius") = 0.0, py::arg("erosion_sound_speed_ratio") = 0.0)
       .def_property_readonly("bond_ends", [](const FailureParameters& f) { return f.bond_max_end ? "max" : "mean"; })
       .def_property_readonly("criterion", [](const FailureParameters& f) { return failure_kind_name(f.kind); })
       .def_readonly("failure_strain", &FailureParameters::failure_strain)
@@ -78,6 +79,7 @@ void bind_fracture(py::module_& m) {
       .def_readonly("jc_reference_rate", &FailureParameters::jc_reference_rate)
       .def_readonly("fracture_energy", &FailureParameters::fracture_energy)
       .def_readonly("nonlocal_radius", &FailureParameters::nonlocal_radius)
+      .def_readonly("erosion_sound_speed_ratio", &FailureParameters::erosion_sound_speed_ratio)
       .def("failure_indicator",
            [](const FailureParameters& f, double plastic_strain, double johnson_cook_damage,
               double largest_principal_stress, double largest_principal_strain) {

@@ -22,6 +22,13 @@ a the bond's share of a crack's area and F_onset its force along itself at onset
 (``cohesive_damage``): the bonds a straight crack cuts dissipate G_c per unit of its area whatever
 its direction and the particle spacing (``Simulation.bonds()["work"]`` holds each bond's work).
 
+A material point **fails** when all its bonds are broken (a family that no longer spans the plane or
+space breaks its last ones), or when its sound speed runs past ``erosion_sound_speed_ratio`` times its
+material's longitudinal speed (a state gone wild before its last bonds broke), its bonds then cut: inside
+the step, the core zeroes its stress and pressure for good and keeps it as mass in contact only (its
+momentum and kinetic energy stay in the balance; its sound speed no longer sets the time step). The
+particle field ``failed`` is 1 there.
+
 The criteria, the parameters each reads and their units are the core's table
 (``sphimpact.names.FAILURE_CRITERIA``, ``sphimpact.names.FAILURE_PARAMETERS``).
 """
@@ -38,17 +45,19 @@ from .names import CRITERION_NAMES as CRITERIA
 def FailureCriterion(criterion: str = "none", *, failure_strain: float = 0.0, failure_stress: float = 0.0,
                      critical_stretch: float = 0.0, jc_d1: float = 0.0, jc_d2: float = 0.0, jc_d3: float = 0.0,
                      jc_d4: float = 0.0, jc_d5: float = 0.0, jc_reference_rate: float = 1.0,
-                     fracture_energy: float = 0.0, bond_ends: str = "mean", nonlocal_radius: float = 0.0):
+                     fracture_energy: float = 0.0, bond_ends: str = "mean", nonlocal_radius: float = 0.0,
+                     erosion_sound_speed_ratio: float = 0.0):
     """The failure criterion named ``criterion`` (one of ``CRITERIA``) with its parameters (SI).
     ``bond_ends``: how a bond reads ``plastic_strain`` or ``johnson_cook`` of its two ends, ``"mean"``
     (default) or ``"max"`` (the more strained end: a failed material point breaks all its bonds, as
     an eroded finite element). ``nonlocal_radius`` R (m): bonds start failing on the state averaged
     over the reference neighbours within R (weights (1 - r^2/R^2)^2, normalised; total-Lagrangian,
-    R >= 2 dx); 0, the local model."""
+    R >= 2 dx); 0, the local model. ``erosion_sound_speed_ratio`` (-, 0 or > 1): a material point whose
+    sound speed passes this multiple of its material's longitudinal speed fails (see below); 0, never."""
     values = dict(failure_strain=failure_strain, failure_stress=failure_stress, critical_stretch=critical_stretch,
                   jc_d1=jc_d1, jc_d2=jc_d2, jc_d3=jc_d3, jc_d4=jc_d4, jc_d5=jc_d5,
                   jc_reference_rate=jc_reference_rate, fracture_energy=fracture_energy,
-                  nonlocal_radius=nonlocal_radius)
+                  nonlocal_radius=nonlocal_radius, erosion_sound_speed_ratio=erosion_sound_speed_ratio)
     for name, value in values.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise ValueError(f"{name} must be a finite number, got {value!r}")

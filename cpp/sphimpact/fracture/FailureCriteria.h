@@ -40,15 +40,15 @@ struct FailureCriterionInfo {
 
 inline constexpr FailureCriterionInfo failure_criterion_table[] = {
     {FailureKind::None, "none", "", "no failure"},
-    {FailureKind::PlasticStrain, "plastic_strain", "failure_strain fracture_energy bond_ends nonlocal_radius",
+    {FailureKind::PlasticStrain, "plastic_strain", "failure_strain fracture_energy bond_ends nonlocal_radius erosion_sound_speed_ratio",
      "fails where the equivalent plastic strain reaches failure_strain"},
-    {FailureKind::JohnsonCook, "johnson_cook", "jc_d1 jc_d2 jc_d3 jc_d4 jc_d5 jc_reference_rate fracture_energy bond_ends nonlocal_radius",
+    {FailureKind::JohnsonCook, "johnson_cook", "jc_d1 jc_d2 jc_d3 jc_d4 jc_d5 jc_reference_rate fracture_energy bond_ends nonlocal_radius erosion_sound_speed_ratio",
      "Johnson-Cook damage D = sum d eps_p / eps_f(triaxiality, rate, T*) fails at 1"},
-    {FailureKind::PrincipalStress, "principal_stress", "failure_stress fracture_energy nonlocal_radius",
+    {FailureKind::PrincipalStress, "principal_stress", "failure_stress fracture_energy nonlocal_radius erosion_sound_speed_ratio",
      "fails where the largest principal stress reaches failure_stress"},
-    {FailureKind::PrincipalStrain, "principal_strain", "failure_strain fracture_energy nonlocal_radius",
+    {FailureKind::PrincipalStrain, "principal_strain", "failure_strain fracture_energy nonlocal_radius erosion_sound_speed_ratio",
      "fails where the largest principal engineering strain reaches failure_strain"},
-    {FailureKind::Stretch, "stretch", "critical_stretch fracture_energy",
+    {FailureKind::Stretch, "stretch", "critical_stretch fracture_energy erosion_sound_speed_ratio",
      "a bond fails where its own stretch (r - r0) / r0 reaches critical_stretch (brittle)"},
 };
 
@@ -72,6 +72,7 @@ inline constexpr FailureParameterInfo failure_parameter_table[] = {
     {"fracture_energy", "J/m^2", "G_c of the bonds' cohesive softening (0: break at once)"},
     {"bond_ends", "", "how a bond reads a state criterion: 'mean' of its ends or 'max' (the more strained end)"},
     {"nonlocal_radius", "m", "R of the nonlocal average of the state a bond's onset reads (0: local; at least 2 dx)"},
+    {"erosion_sound_speed_ratio", "", "a point whose sound speed passes this multiple of its material's fails (0: never; > 1)"},
 };
 
 inline const char* failure_kind_name(FailureKind k) {
@@ -106,6 +107,10 @@ struct FailureParameters {
   // m, R of the nonlocal average (NonlocalAverage.h) of the state that starts a bond failing: a
   // material length that keeps a localising band from thinning with the spacing. 0: local.
   double nonlocal_radius = 0.0;
+  // -, a material point whose sound speed exceeds this multiple of its material's longitudinal
+  // speed has a runaway state (a family near degenerate before its last bonds broke): it fails, as
+  // a finite-element code erodes a distorted element that would stall the time step. 0: never.
+  double erosion_sound_speed_ratio = 0.0;
 
   bool active() const { return kind != FailureKind::None; }
   /// v(name, member) for every member: the one list a checkpoint writes and reads by name.
@@ -115,6 +120,7 @@ struct FailureParameters {
     v("critical_stretch", critical_stretch); v("jc_d1", jc_d1); v("jc_d2", jc_d2); v("jc_d3", jc_d3);
     v("jc_d4", jc_d4); v("jc_d5", jc_d5); v("jc_reference_rate", jc_reference_rate);
     v("fracture_energy", fracture_energy); v("bond_max_end", bond_max_end); v("nonlocal_radius", nonlocal_radius);
+    v("erosion_sound_speed_ratio", erosion_sound_speed_ratio);
   }
   bool state_criterion() const { return kind == FailureKind::PlasticStrain || kind == FailureKind::JohnsonCook; }
 
@@ -136,6 +142,9 @@ struct FailureParameters {
     }
     require_nonnegative(fracture_energy, "fracture_energy", "J/m^2");
     require_nonnegative(nonlocal_radius, "nonlocal_radius", "m");
+    if (!(erosion_sound_speed_ratio == 0.0 || (erosion_sound_speed_ratio > 1.0 && std::isfinite(erosion_sound_speed_ratio))))
+      throw std::invalid_argument("erosion_sound_speed_ratio must be 0 (never) or a finite value > 1, got " +
+                                  std::to_string(erosion_sound_speed_ratio));
     if (nonlocal_radius > 0.0 && kind == FailureKind::Stretch)
       throw std::invalid_argument("nonlocal_radius needs a criterion of the material point's state (not stretch, a "
                                   "bond's own), got " + std::to_string(nonlocal_radius) + " m");

@@ -10,7 +10,8 @@
 //   3. B0 of every particle with a changed bond, from its f-weighted family. A family that no
 //      longer spans the plane (or space) cannot give a deformation gradient: its remaining bonds
 //      break too, and the particle is debris;
-//   4. the per-particle outputs (largest damage of its bonds, broken bonds).
+//   4. the per-particle outputs (largest damage of its bonds, broken bonds); a particle whose bonds
+//      are all broken, or whose state ran away (its bonds then cut), fails (FailedPoints.h).
 // Every bond is written by its owner only and every particle by its own iteration; the degenerate
 // families of step 3 are broken in a serial loop in index order: the same bits for any number of
 // threads.
@@ -19,6 +20,7 @@
 #include <cmath>
 
 #include "sphimpact/fracture/BondLaw.h"
+#include "sphimpact/fracture/FailedPoints.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
 #include "sphimpact/solver/total_lagrangian/TLGradient.h"
@@ -129,6 +131,24 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
     bonds_.fracture_power[i] = power;
   }
   bonds_.add_fracture_work(dt);
+
+  // Breaks particle i's remaining bonds, flagging them changed.
+  const auto break_row = [&](std::size_t i) {
+    for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q) {
+      const std::size_t u = pair_of[q];
+      if (D[u] >= 1.0) continue;
+      D[u] = 1.0;
+      break_length[u] = (load_vec<Dim>(p.position, N, i) - load_vec<Dim>(p.position, N, list.index[q])).norm();
+      pairs_.set_factor(u, 0.0);
+      bond_changed[u] = 1;
+    }
+  };
+  // A point whose state ran away fails: its remaining bonds break (serially, in index order), and
+  // it is marked failed with the others whose bonds are all broken (damage_outputs).
+  for (const std::size_t i : runaway_points(c)) {
+    break_row(i);
+    changed = true;
+  }
   if (!changed) return false;
 
   // 3. B0 of the particles whose bonds changed; a degenerate family breaks its remaining bonds,
@@ -150,17 +170,7 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
         for (std::size_t q = list.offset[i]; q < list.offset[i + 1] && !intact; ++q) intact = D[pair_of[q]] < 1.0;
         return intact && !(std::isfinite(det) && det > min_det);
       },
-      [&] { bonds_.clear_changed(); },
-      [&](std::size_t i) {
-        for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q) {
-          const std::size_t u = pair_of[q];
-          if (D[u] >= 1.0) continue;
-          D[u] = 1.0;
-          break_length[u] = (load_vec<Dim>(p.position, N, i) - load_vec<Dim>(p.position, N, list.index[q])).norm();
-          pairs_.set_factor(u, 0.0);
-          bond_changed[u] = 1;
-        }
-      });
+      [&] { bonds_.clear_changed(); }, break_row);
   pairs_.rows_not_unit(row_changed_);  // a changed bond's f is below 1 for good
   damage_outputs(c, &row_changed_);
   return true;
@@ -208,6 +218,10 @@ void TotalLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c, const std::vect
       }
       p.damage[i] = largest;
       p.broken_bonds[i] = broken;
+      // No bond left: no deformation gradient, no stress (FailedPoints.h).
+      const std::size_t family = list.offset[i + 1] - list.offset[i];
+      if (p.failed[i] == 0.0 && broken == static_cast<double>(family) && c.bodies[p.body[i]].material.failure.active())
+        fail_point(c, i);
     }
     ends += p.broken_bonds[i];
   }

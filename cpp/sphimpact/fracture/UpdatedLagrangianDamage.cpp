@@ -14,6 +14,7 @@
 #include <cmath>
 
 #include "sphimpact/fracture/BondLaw.h"
+#include "sphimpact/fracture/FailedPoints.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/updated_lagrangian/UpdatedLagrangian.h"
 
@@ -169,6 +170,24 @@ bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
     }
   });
   bonds_.add_fracture_work(dt);
+
+  // Breaks particle i's remaining bonds (both entries of each), flagging them changed.
+  const auto break_row = [&](std::size_t i) {
+    for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
+      const std::int64_t b = entry_bond_[q];
+      if (b < 0 || bonds_.damage[b] >= 1.0) continue;
+      const std::size_t j = list_.index[q];
+      bonds_.break_length[b] = (load_vec<Dim>(p.position, N, i) - load_vec<Dim>(p.position, N, j)).norm();
+      set_bond(q, static_cast<std::size_t>(b), 1.0);
+      for (std::size_t k = list_.offset[j]; k < list_.offset[j + 1]; ++k)
+        if (list_.index[k] == i) pair_f_[k] = 0.0;
+    }
+  };
+  // Points whose state ran away fail (as in TotalLagrangianDamage.cpp).
+  for (const std::size_t i : runaway_points(c)) {
+    break_row(i);
+    changed = true;
+  }
   if (!changed) return false;
 
   // Degenerate families (as in TotalLagrangianDamage.cpp), on the current configuration's moment matrix.
@@ -198,18 +217,7 @@ bool UpdatedLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
           const double det = Km.determinant();
           return !(std::isfinite(det) && det > min_det);
         },
-        [&] { bonds_.clear_changed(); },
-        [&](std::size_t i) {
-          for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
-            const std::int64_t b = entry_bond_[q];
-            if (b < 0 || bonds_.damage[b] >= 1.0) continue;
-            const std::size_t j = list_.index[q];
-            bonds_.break_length[b] = (load_vec<Dim>(p.position, N, i) - load_vec<Dim>(p.position, N, j)).norm();
-            set_bond(q, static_cast<std::size_t>(b), 1.0);
-            for (std::size_t k = list_.offset[j]; k < list_.offset[j + 1]; ++k)
-              if (list_.index[k] == i) pair_f_[k] = 0.0;
-          }
-        });
+        [&] { bonds_.clear_changed(); }, break_row);
   });
   damage_outputs(c);
   return true;
@@ -222,6 +230,7 @@ void UpdatedLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c) {
   for (std::size_t i = 0; i < p.n; ++i) row[static_cast<std::size_t>(p.id[i])] = static_cast<std::int64_t>(i);
   std::fill(p.damage.begin(), p.damage.end(), 0.0);
   std::fill(p.broken_bonds.begin(), p.broken_bonds.end(), 0.0);
+  std::vector<double> family(p.n, 0.0);
   std::size_t broken = 0;
   for (std::size_t b = 0; b < bonds_.size(); ++b) {
     const double d = bonds_.damage[b];
@@ -229,10 +238,15 @@ void UpdatedLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c) {
       const std::size_t i = static_cast<std::size_t>(row[static_cast<std::size_t>(id)]);
       p.damage[i] = std::max(p.damage[i], d);
       p.broken_bonds[i] += d >= 1.0 ? 1.0 : 0.0;
+      family[i] += 1.0;
     }
     broken += d >= 1.0 ? 1 : 0;
   }
   bonds_.set_broken(broken);
+  // No bond left: no cohesive neighbour, no stress (FailedPoints.h).
+  for (std::size_t i = 0; i < p.n; ++i)
+    if (p.failed[i] == 0.0 && p.broken_bonds[i] == family[i] && c.bodies[p.body[i]].material.failure.active())
+      fail_point(c, i);
 }
 
 template void UpdatedLagrangian<2>::start_bonds(const SolverContext<2>&, const PairFactors&);

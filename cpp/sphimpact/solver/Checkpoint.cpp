@@ -14,8 +14,8 @@ namespace sphimpact {
 namespace {
 
 // Changed whenever what a checkpoint holds changes; a reader refuses any other. 2: the schemes and
-// the bonds save their own state (the bonds under tl/bonds/ or ul/bonds/).
-constexpr std::int64_t kCheckpointFormat = 3;
+// the bonds save their own state (the bonds under tl/bonds/ or ul/bonds/); 3: nonlocal radius; 4: failed points.
+constexpr std::int64_t kCheckpointFormat = 4;
 
 // A parameter struct by name, member by member (its for_each_field): a reader of another layout
 // finds a name missing, of another type or shape, and says which, instead of misreading bytes.

@@ -33,7 +33,7 @@ SPHIMPACT_INLINE inline void measure_point(const ParticleStore<Dim>& p, std::siz
   finite = finite && std::isfinite(v + c) && std::isfinite(a2);
   smax = std::max(smax, c + v);
   amax = std::max(amax, a2);
-  over = std::max(over, v / (limit * c));
+  if (c > 0.0) over = std::max(over, v / (limit * c));  // a failed point has none (FailedPoints.h)
 }
 
 // Half a step's kick of particle i (free: v += half a; fixed: v = 0; prescribed: v = v_prescribed).

@@ -6,6 +6,7 @@
 // fork/join) per step.
 #include <Eigen/Dense>
 
+#include "sphimpact/fracture/FailedPoints.h"
 #include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/materials/MaterialUpdate.h"
@@ -63,6 +64,8 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, G geometry, const Gr
   const double h = opt.h();
   std::size_t fallbacks = 0;
   for (const Body& body : c.bodies) {
+    // A failed point (FailedPoints.h) holds no stress: no gradient, no update.
+    const bool may_have_failed = body.material.failure.active();
     with_eos(body.material, [&](const auto& eos) {
       auto update = [&](std::size_t i) {
         Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
@@ -129,6 +132,10 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, G geometry, const Gr
         }
       };
       auto point = [&](std::size_t i) SPHIMPACT_INLINE {
+        if (may_have_failed && p.failed[i] != 0.0) {
+          detail::hold_failed_point(c, i);
+          return std::size_t{0};
+        }
         const std::size_t fallback = gradient(i);
         update(i);
         return fallback;

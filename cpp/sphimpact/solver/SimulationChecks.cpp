@@ -25,7 +25,7 @@ double Simulation<Dim>::stable_dt() {
     for (std::int64_t i = 0; i < N; ++i) {
       double v2 = 0.0;
       for (int a = 0; a < Dim; ++a) v2 += c_.p.velocity[a * N + i] * c_.p.velocity[a * N + i];
-      if (std::sqrt(v2) > limit * c_.p.sound_speed[i]) {
+      if (c_.p.sound_speed[i] > 0.0 && std::sqrt(v2) > limit * c_.p.sound_speed[i]) {
         std::ostringstream s;
         s << unstable_at() << ": the speed of " << particle(i) << " is " << std::sqrt(v2)
           << " m/s, more than speed_limit = " << limit << " times its sound speed " << c_.p.sound_speed[i]

@@ -22,7 +22,7 @@ axis, x = r, the impact along -y):
   format of sphimpact.outline, m, r >= 0); then D and L_p are the profile's extent.
 
 Measured (summary ``results``; whole-body values, the per-radian sums x 2 pi): ``perforated``,
-``residual_velocity`` (m/s), ``plug_mass`` (kg), ``perforation_time``, the energies (J),
+``residual_velocity`` (m/s), ``plug_mass`` (kg, as it clears the plate) and ``final_plug_mass``, ``perforation_time``, the energies (J),
 ``projectile_mass`` (kg, the profile's volume x density) and ``projectile_particle_mass`` (kg, the
 particles' sum) and the rest as in ``plate-perforation`` (the same PerforationProbes and end-of-run rule, common/perforation.py). The time series are
 per radian (kg/rad).

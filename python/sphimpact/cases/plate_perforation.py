@@ -42,20 +42,24 @@ Measured (summary ``results``; the per-metre quantities are per metre of depth):
   has passed the plate's original rear face y = -h, and (iii) the projectile still moves forward;
 - ``residual_velocity``: the projectile's mean velocity along the impact (-y) at the end, m/s,
   whatever the outcome: about 0 or negative when it is stopped;
-- ``plug_mass``: the mass of the pieces counted for the plug, kg/m (0 if none);
+- ``plug_mass``: the mass of the pieces counted for the plug at the first sample at which (i)-(iii)
+  hold, as it clears the plate, kg/m (0 if none); ``final_plug_mass`` the same pieces' mass at the
+  end (the plug's edge may shed single particles in flight, which count as debris);
 - ``perforation_time``: the first sample at which (i)-(iii) hold (None if never);
 - ``energy_error`` (runner.energy_error), ``fracture_work``, ``plastic_work`` (the plate's and the
   projectile's), ``input_energy`` = the projectile's kinetic energy, J/m; ``broken_bond_count``,
-  ``t_end``, ``end_time``, ``nose_position`` (the nose's final y, m); ``eroded_particles`` and
-  ``time_step_collapsed`` (below).
+  ``t_end``, ``end_time``, ``nose_position`` (the nose's final y, m); ``failed_particles`` (the plate's
+  failed material points, below) and ``time_step_collapsed`` (below).
 
 End of the run (``PerforationProbes.decided`` in common/perforation.py, shared with borvik-plate): at the first sample at which the projectile no longer
 moves forward and no plug is out (stopped), or ``AFTER_THICKNESSES`` plate thicknesses of travel at
 v_impact after (i)-(iii) first hold (the plug cleared, the residual velocity settled). At the
 latest it ends at ``t_end``, by default ``T_END_THICKNESSES`` h / v_impact. A plate particle whose
-deformation has run away (a family near degenerate before its last bonds broke, its density then
-kept and its sound speed extreme) is eroded at each sample, its bonds cut and its density set back to
-the reference. A run whose stable time step still collapses ends flagged ``time_step_collapsed``.
+deformation has run away (a family near degenerate before its last bonds broke, its sound speed
+extreme) fails inside the step, as one whose bonds are all broken does: the material's
+``erosion_sound_speed_ratio`` (3 times its longitudinal speed) cuts its bonds, and the core zeroes its
+stress and keeps it as mass in contact only, out of the time step (fracture.py). A run whose stable
+time step still collapses ends flagged ``time_step_collapsed``.
 """
 from __future__ import annotations
 

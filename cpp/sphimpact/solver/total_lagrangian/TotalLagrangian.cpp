@@ -154,7 +154,19 @@ void TotalLagrangian<Dim>::set_factors(SolverContext<Dim>& c, const PairFactors&
       store_mat<Dim>(c.p.correction, N, i, correction_of(c, i, det));
     }
   }
-  if (bonds_.fracturing()) damage_outputs(c);
+  if (bonds_.fracturing()) {
+    // A pair cut from outside after the set-up: its contact starts at the length it has now (as a
+    // bond's that breaks in the run), not at none.
+    const NeighbourList& list = pairs_.list();
+    for (std::size_t i = 0; i < N; ++i)
+      for (std::size_t q = pairs_.split(i); q < list.offset[i + 1]; ++q) {
+        const std::size_t u = pairs_.entry_pairs()[q];
+        if (bonds_.damage[u] >= 1.0 && bonds_.break_length[u] == 0.0)
+          bonds_.break_length[u] =
+              (load_vec<Dim>(c.p.position, N, i) - load_vec<Dim>(c.p.position, N, list.index[q])).norm();
+      }
+    damage_outputs(c);
+  }
 }
 
 // F, Fdot and L = Fdot F^-1 of each particle, fused with its material update (MaterialPass.h).

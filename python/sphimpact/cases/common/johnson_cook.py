@@ -16,8 +16,9 @@ _POS = dict(low=0.0, low_open=True)
 
 def parameters(*, a: float, b: float, n: float, c: float, reference_rate: float, m: float, melt: float,
                specific_heat: float, d: tuple, fracture_energy: float, room: float = 293.0,
-               taylor_quinney: float = 0.9, bond_ends: str = "mean", nonlocal_radius: float = 0.0) -> tuple:
-    """The table jc_a .. nonlocal_radius with these defaults (d: D1..D5)."""
+               taylor_quinney: float = 0.9, bond_ends: str = "mean", nonlocal_radius: float = 0.0,
+               erosion_sound_speed_ratio: float = 0.0) -> tuple:
+    """The table jc_a .. erosion_sound_speed_ratio with these defaults (d: D1..D5)."""
     return (
         Parameter("jc_a", a, "Pa", "Johnson-Cook A (yield stress)", **_POS),
         Parameter("jc_b", b, "Pa", "Johnson-Cook B (hardening)", low=0.0),
@@ -40,8 +41,17 @@ def parameters(*, a: float, b: float, n: float, c: float, reference_rate: float,
         Parameter("bond_ends", bond_ends, "", "a bond fails on the mean damage of its ends or on the larger (max: "
                   "a failed point breaks all its bonds, as an eroded element)", choices=("mean", "max")),
         nonlocal_parameter(nonlocal_radius),
+        Parameter("erosion_sound_speed_ratio", erosion_sound_speed_ratio, "",
+                  "a point whose sound speed passes this multiple of the material's longitudinal speed fails "
+                  "(bonds cut, stress zeroed, contact only: a runaway state, as an eroded element; 0: never)",
+                  low=0.0),
     )
 
+
+
+# The perforation cases' erosion ratio: a plate particle three times its material's sound speed has a
+# runaway deformation (a family near degenerate before its last bonds broke).
+PLATE_EROSION_SOUND_SPEED_RATIO = 3.0
 
 
 def weldox_460e(*, bond_ends: str = "mean") -> tuple:
@@ -53,7 +63,7 @@ def weldox_460e(*, bond_ends: str = "mean") -> tuple:
         Parameter("nu", 0.33, "", "plate Poisson's ratio", low=-1.0, high=0.5, low_open=True, high_open=True),
         *parameters(a=490e6, b=807e6, n=0.73, c=0.0114, reference_rate=5e-4, m=0.94, melt=1800.0,
                     specific_heat=452.0, d=(0.0705, 1.732, -0.54, -0.015, 0.0), fracture_energy=0.0,
-                    bond_ends=bond_ends),
+                    bond_ends=bond_ends, erosion_sound_speed_ratio=PLATE_EROSION_SOUND_SPEED_RATIO),
     )
 
 def material(p: dict):
@@ -61,7 +71,8 @@ def material(p: dict):
     failure = fr.FailureCriterion("johnson_cook", jc_d1=p["jc_d1"], jc_d2=p["jc_d2"], jc_d3=p["jc_d3"],
                                   jc_d4=p["jc_d4"], jc_d5=p["jc_d5"], jc_reference_rate=p["jc_reference_rate"],
                                   fracture_energy=p["fracture_energy"], bond_ends=p["bond_ends"],
-                                  nonlocal_radius=p["nonlocal_radius"])
+                                  nonlocal_radius=p["nonlocal_radius"],
+                                  erosion_sound_speed_ratio=p["erosion_sound_speed_ratio"])
     return JohnsonCookMaterial(p["rho"], p["E"], p["nu"], a=p["jc_a"], b=p["jc_b"], n=p["jc_n"], c=p["jc_c"],
                                reference_rate=p["jc_reference_rate"], m=p["jc_m"],
                                room_temperature=p["room_temperature"], melt_temperature=p["melt_temperature"],

@@ -1,7 +1,8 @@
 """A projectile through a clamped plate, shared by ``plate-perforation`` (plane strain) and
 ``borvik-plate`` (axisymmetric): the run's parameters, the clamp's depth, the probes (the plate's
-pieces over its intact bonds, the projectile's motion), the end-of-run rule and the erosion of runaway
-particles (``PerforationProbes``; plate_perforation.py describes them), the run, the summary's
+pieces over its intact bonds, the projectile's motion) and the end-of-run rule (``PerforationProbes``;
+plate_perforation.py describes them; they only read the state: runaway plate particles fail inside the
+step, by the material's ``erosion_sound_speed_ratio``), the run, the summary's
 figures and the final-state figure. Masses and energies of a run are per metre of depth (plane
 strain) or per radian (axisymmetric); ``summary`` gives the case's values (``whole``).
 """
@@ -28,12 +29,6 @@ AFTER_THICKNESSES = 1.0
 DT_COLLAPSE = 0.01
 # Steps allowed between two samples, in multiples of their count at the first time step.
 STEP_BUDGET = 20.0
-# A plate particle whose sound speed exceeds this multiple of the plate's initial one has a runaway
-# deformation (a family near degenerate before its last bonds broke, its density then frozen): at
-# each sample it is eroded, its bonds cut and its density set back to the reference, as a finite-
-# element code erodes a distorted element, so that it no longer sets the time step.
-RUNAWAY_SOUND_SPEED = 3.0
-
 _POS = dict(low=0.0, low_open=True)
 
 
@@ -68,22 +63,21 @@ class PerforationProbes:
         self.stretch_limit = p["stretch_limit"]
         self.after = AFTER_THICKNESSES * p["plate_thickness"] / p["v_impact"]
         self.through_since = None
+        self.plug_at_through = 0.0  # the plug as it first cleared the rear face (run's mass unit)
         self.first_dt = None
         self.collapsed = False
-        self.eroded = 0
-        self.c0 = float(sim.get("sound_speed")[self.plate].max())
-        self.rho0 = p["rho"]
         self._key = None
         self._values = {}
 
     def checkpoint_state(self) -> dict:
         """What ``decided`` remembers between samples, for a checkpoint."""
-        return {"through_since": self.through_since, "first_dt": self.first_dt, "collapsed": self.collapsed,
-                "eroded": self.eroded}
+        return {"through_since": self.through_since, "plug_at_through": self.plug_at_through,
+                "first_dt": self.first_dt, "collapsed": self.collapsed}
 
     def restore_state(self, state: dict) -> None:
         self.through_since, self.first_dt = state["through_since"], state["first_dt"]
-        self.collapsed, self.eroded = state["collapsed"], state["eroded"]
+        self.plug_at_through = state["plug_at_through"]
+        self.collapsed = state["collapsed"]
         self._key = None
 
     def pieces(self) -> dict:
@@ -129,7 +123,7 @@ class PerforationProbes:
                 plug_mass = float(pc["mass"][pc["plug"]].sum())
             through = plug_mass > 0.0 and nose < self.rear and velocity > 0.0
             if through and self.through_since is None:
-                self.through_since = sim.time
+                self.through_since, self.plug_at_through = sim.time, plug_mass
             self._values = {"projectile_velocity": velocity, "nose_position": nose, "plug_mass": plug_mass,
                             "through": float(through)}
             self._key = key
@@ -138,28 +132,9 @@ class PerforationProbes:
     def probes(self) -> dict:
         return {name: (lambda s, n=name: self.compute()[n]) for name in PROBES}
 
-    def erode(self, sim) -> None:
-        """Erode the plate's runaway particles (RUNAWAY_SOUND_SPEED): cut their bonds, reference density."""
-        c = sim.get("sound_speed")[self.plate]
-        runaway = np.nonzero(c > RUNAWAY_SOUND_SPEED * self.c0)[0] + self.plate.start
-        if not len(runaway):
-            return
-        ids = sim.get("id")[runaway]
-        bonds = sim.bonds()
-        cut = np.isin(bonds["id_a"], ids) | np.isin(bonds["id_b"], ids)
-        for a, b in zip(bonds["id_a"][cut & (bonds["damage"] < 1.0)], bonds["id_b"][cut & (bonds["damage"] < 1.0)]):
-            sim.set_pair_factor(a, b, 0.0)
-        rows = np.nonzero(np.isin(sim.storage_ids(), ids))[0]
-        density = sim.view("density", writable=True)
-        density[rows] = self.rho0
-        del density
-        self.eroded += len(ids)
-        self._key = None
-
     def decided(self, sim) -> bool:
         """The run can end: the projectile is stopped (it no longer moves forward and no plug is
         out), or it has been through for ``after``, or the time step has collapsed (DT_COLLAPSE)."""
-        self.erode(sim)
         v = self.compute()
         if sim.step_count > 0:
             # The stable step, not the last one: that is shortened to land on the sample's time.
@@ -199,7 +174,9 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
 def summary(p: dict, sim, setup: Setup, series: dict, projectile_mass: float, whole: float = 1.0) -> dict:
     """The summary's figures (plate_perforation.py): masses and energies of the run times ``whole``
     (1, or 2 pi for the whole body of an axisymmetric run); ``projectile_mass`` in the case's unit
-    (the shape's volume x density), beside it ``projectile_particle_mass``, its particles' sum."""
+    (the shape's volume x density), beside it ``projectile_particle_mass``, its particles' sum. The
+    plug is taken as it cleared the rear face, which the run's end time does not move; by the end
+    single particles may have come off it as debris (``final_plug_mass``)."""
     probes = setup.info["probes"]
     final = probes.compute()
     pieces = probes.pieces()
@@ -208,7 +185,8 @@ def summary(p: dict, sim, setup: Setup, series: dict, projectile_mass: float, wh
     return {
         "perforated": bool(final["through"]),
         "residual_velocity": final["projectile_velocity"],
-        "plug_mass": float(pieces["mass"][pieces["plug"]].sum()) * whole,
+        "plug_mass": probes.plug_at_through * whole if final["through"] else 0.0,
+        "final_plug_mass": float(pieces["mass"][pieces["plug"]].sum()) * whole,
         "perforation_time": float(series["time"][np.argmax(through)]) if through.any() else None,
         "nose_position": final["nose_position"],
         "energy_error": energy_error(series),
@@ -221,7 +199,7 @@ def summary(p: dict, sim, setup: Setup, series: dict, projectile_mass: float, wh
         "t_end": p["t_end"],
         "end_time": float(sim.time),
         "time_step_collapsed": probes.collapsed,
-        "eroded_particles": probes.eroded,
+        "failed_particles": int(np.count_nonzero(sim.get("failed")[setup.info["plate"]])),
     }
 
 

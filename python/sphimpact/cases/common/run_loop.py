@@ -42,10 +42,10 @@ UNLIMITED = 2**62
 
 FRAME_FIELDS = ("velocity", "density", "pressure", "deviatoric_stress", "internal_energy", "plastic_strain",
                 "kind", "body")
-# Of a run with a failure criterion: per particle the largest damage of its bonds, its broken bonds
-# and the label of its fragment; per frame the table of fragments; in the series the fracture work,
+# Of a run with a failure criterion: per particle the largest damage of its bonds, its broken bonds,
+# whether it failed (no stress, contact only) and the label of its fragment; per frame the table of fragments; in the series the fracture work,
 # the broken bonds, the fragments of more than one particle and the debris (single particles).
-FRACTURE_FIELDS = ("damage", "broken_bonds")
+FRACTURE_FIELDS = ("damage", "broken_bonds", "failed")
 FRAGMENT_COLUMNS = ("particles", "mass", "momentum", "centre_of_mass", "kinetic_energy")
 
 
@@ -82,7 +82,8 @@ class StopRule:
                 or self.steps_left(steps_taken) <= 0)
 
     def done(self, sim, steps_taken: int) -> bool:
-        # The case's rule first and always: it may act on the state (perforation erodes runaway particles).
+        # The case's rule first and always: it may keep state of its own between samples (a checkpoint
+        # carries it), never the solver's.
         decided = self.stop is not None and self.stop(sim)
         return decided or self.steps_left(steps_taken) <= 0
 

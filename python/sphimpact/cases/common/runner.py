@@ -17,7 +17,7 @@ from .run_loop import RunLoop
 # kg m/s), which a 2D run holds per metre of depth or, axisymmetric, per radian (``extensive_unit``).
 INTENSIVE_UNITS = {"position": "m", "velocity": "m/s", "density": "kg/m^3", "pressure": "Pa",
                    "deviatoric_stress": "Pa", "internal_energy": "J/kg", "displacement": "m", "time": "s",
-                   "plastic_strain": "", "kind": "", "body": "", "damage": "", "broken_bonds": "", "fragment": "",
+                   "plastic_strain": "", "kind": "", "body": "", "damage": "", "broken_bonds": "", "failed": "", "fragment": "",
                    "fragment_count": "", "debris_count": "", "broken_bond_count": "", "centre_of_mass": "m",
                    "particles": ""}
 EXTENSIVE_UNITS = {"kinetic_energy": "J", "internal_energy_total": "J", "viscous_heat": "J", "external_work": "J",
