@@ -168,6 +168,8 @@ void bind_simulation(py::module_& m, const char* name) {
         d["contact"] = e.contact;
         d["hourglass_work"] = e.hourglass_work;
         d["fracture_work"] = e.fracture_work;
+        d["friction_work"] = e.friction_work;
+        d["gravity_work"] = e.gravity_work;
         // What is left of the internal energy: elastic strain energy (deviatoric + volumetric).
         d["elastic"] = e.internal - e.viscous_heat - e.plastic_work;
         d["artificial_stress_work"] = e.artificial_stress_work; d["external_work"] = e.external_work;

@@ -45,20 +45,38 @@ PenaltyContact BodyContact<Dim>::law(const SolverContext<Dim>& c) const {
 
 // Gathered per particle over its contact candidates.
 template <int Dim>
-void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const double* break_length) {
+void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const double* break_length, double dt) {
   energy_ = 0.0;
+  const Friction friction = BodyContact::friction(c.opt);
+  const std::size_t N = c.p.n;
+  if (friction.active() && friction_force_.size() != static_cast<std::size_t>(Dim) * N) {
+    // First evaluation (or bodies added since): no force yet that a kick has used.
+    friction_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+    friction_power_.assign(N, 0.0);
+  }
   if (list_.size() == 0) return;
   PhaseTimer timer(c.times.forces);
   const PenaltyContact law = this->law(c);
-  pot_.assign(c.p.n, 0.0);
-  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) { apply_pairs(c, damage, break_length, law, geometry); });
-  for (std::size_t i = 0; i < c.p.n; ++i) energy_ += pot_[i];  // serial: thread-independent sum
+  pot_.assign(N, 0.0);
+  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
+    if (friction.active()) apply_pairs<true>(c, damage, break_length, law, friction, geometry);
+    else apply_pairs<false>(c, damage, break_length, law, friction, geometry);
+  });
+  for (std::size_t i = 0; i < N; ++i) energy_ += pot_[i];  // serial: thread-independent sum
+  if (friction.active() && dt > 0.0) friction_work_ -= 0.5 * dt * fixed_order_sum(friction_power_.data(), N);
 }
 
 template <int Dim>
-template <class G>
+void BodyContact<Dim>::permute(const ParticleStore<Dim>& p, const std::vector<std::uint32_t>& order) {
+  std::vector<double> tmp;
+  p.permute_field(friction_force_, Dim, order, tmp);
+  p.permute_field(friction_power_, 1, order, tmp);
+}
+
+template <int Dim>
+template <bool kFriction, class G>
 void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length,
-                                   const PenaltyContact law, G) {
+                                   const PenaltyContact law, const Friction friction, G) {
   ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
@@ -69,6 +87,11 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
     const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
     Vec<Dim> F = Vec<Dim>::Zero();
     double u = 0.0;
+    [[maybe_unused]] Vec<Dim> vi, Ft;
+    if constexpr (kFriction) {
+      vi = load_vec<Dim>(p.velocity, N, i);
+      Ft = Vec<Dim>::Zero();
+    }
     for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
       const std::size_t j = list_.index[q];
       const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
@@ -87,8 +110,32 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
       }
       // A body of revolution: the rings' contact per radian, over the arc of their mean radius.
       const double arc = G::contact_arc(xi(0), p.position[j]);
-      F += (arc * pair_law.force(r) / r) * xij;
+      const double normal = arc * pair_law.force(r);
+      F += (normal / r) * xij;
       u += 0.5 * arc * pair_law.potential(r);  // half: the pair is met again from j
+      if constexpr (kFriction) {
+        // Every quantity below is the same seen from j (negated vectors, symmetric scalars), so
+        // j's gather adds exactly minus this force.
+        const Vec<Dim> n = xij / r;
+        const Vec<Dim> vij = vi - load_vec<Dim>(p.velocity, N, j);
+        const Vec<Dim> vt = vij - vij.dot(n) * n;
+        const double s = vt.norm();
+        if (s > 0.0) {
+          const double mi = p.mass[i] + p.added_mass[i], mj = p.mass[j] + p.added_mass[j];
+          const double stiffness = arc * pair_law.modulus * pair_law.area / pair_law.distance;
+          Ft -= friction.factor(normal, stiffness, mi * mj / (mi + mj), s) * vt;
+        }
+      }
+    }
+    if constexpr (kFriction) {
+      // Stored whether or not i is in contact now: the next step's trapezoid starts from it.
+      double power = 0.0;
+      for (int a = 0; a < Dim; ++a) {
+        power += vi(a) * (friction_force_[a * N + i] + Ft(a));
+        friction_force_[a * N + i] = Ft(a);
+      }
+      friction_power_[i] = power;
+      F += Ft;
     }
     if (u == 0.0) continue;
     const double inertia = p.mass[i] + p.added_mass[i];

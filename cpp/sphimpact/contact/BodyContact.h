@@ -4,11 +4,16 @@
 // forces. Each pair is seen from both sides, so the forces are equal and opposite to round-off
 // and thread-independent. A fracturing body is in contact with itself too, between particles no
 // longer bonded (broken bonds and pairs that were never neighbours): the law pushes apart and
-// never pulls, so crack faces neither pass through each other nor glue back together.
+// never pulls, so crack faces neither pass through each other nor glue back together. With the
+// friction options (Friction.h) each pair also takes a tangential force against its relative slip,
+// by the same gather from both sides, and the work friction dissipates is integrated here.
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <utility>
 #include <vector>
 
+#include "sphimpact/contact/Friction.h"
 #include "sphimpact/contact/PenaltyContact.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/solver/SolverContext.h"
@@ -20,14 +25,34 @@ class BodyContact {
  public:
   /// The pair law of these bodies (the stiffest body's modulus unless the options give one).
   PenaltyContact law(const SolverContext<Dim>& c) const;
+  /// The friction law of the options (inactive with contact_friction_static 0).
+  static Friction friction(const SolverOptions& o) {
+    return Friction{o.contact_friction_static, o.contact_friction_kinetic, o.contact_friction_decay,
+                    o.contact_friction_damping};
+  }
   /// Candidates: other bodies' particles within the contact distance plus skin, and a fracturing
   /// body's own (none with one body that does not fracture). bond_of(i, j): the scheme's bond
   /// index of a same-body pair, or kNoBond (asked once per candidate here, not per step).
   void build(const SolverContext<Dim>& c, double skin, const std::function<std::size_t(std::size_t, std::size_t)>& bond_of);
   /// Adds the contact forces to force and acceleration and sums the stored contact energy. damage,
   /// break_length: the scheme's per-bond arrays (a bond with D < 1 holds its pair, which is not in
-  /// contact; a broken one's contact starts at its length when it broke), or nullptr.
-  void apply(SolverContext<Dim>& c, const double* damage, const double* break_length);
+  /// contact; a broken one's contact starts at its length when it broke), or nullptr. With friction,
+  /// dt > 0 adds the step's dissipated work: trapezoidal in the force (the one the opening kick
+  /// used and the new one) with the half-step velocity, as the hourglass work; dt = 0 (a set-up or
+  /// the forces again after damage) only replaces the stored force.
+  void apply(SolverContext<Dim>& c, const double* damage, const double* break_length, double dt);
+  /// Friction state moves with its particles (Simulation::reorder_particles).
+  void permute(const ParticleStore<Dim>& p, const std::vector<std::uint32_t>& order);
+  /// Energy friction has dissipated since the start, J (2D J/m, axisymmetric J/rad), >= 0.
+  double friction_work() const { return friction_work_; }
+  /// The per-particle friction force of the last evaluation (component-major; empty without friction).
+  const std::vector<double>& friction_force() const { return friction_force_; }
+  /// Checkpoint: the carried friction state, as saved.
+  void restore_friction(std::vector<double> force, double work) {
+    friction_power_.assign(force.size() / Dim, 0.0);  // scratch, recomputed from the force before it is read
+    friction_force_ = std::move(force);
+    friction_work_ = work;
+  }
   static constexpr std::size_t kNoBond = ~std::size_t{0};
   double energy() const { return energy_; }
   std::size_t candidates() const { return list_.size(); }
@@ -35,14 +60,19 @@ class BodyContact {
 
  private:
   // apply's loop over the candidates in the geometry G (Geometry.h: the contact arc of a pair).
-  template <class G>
-  void apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length, PenaltyContact law, G);
+  // kFriction: the tangential law too (a separate instantiation, so frictionless runs keep their loop).
+  template <bool kFriction, class G>
+  void apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length, PenaltyContact law,
+                   Friction friction, G);
 
   NeighbourList list_;       // pairs of particles of different bodies (or a fracturing one) within r_c + skin
   std::vector<std::int32_t> group_;  // the candidates' grouping: the body, or each particle its own
   std::vector<std::size_t> candidate_bond_;  // per candidate entry its bond, or kNoBond
   double energy_ = 0.0;      // sum of the contact pair potentials, last evaluation
   std::vector<double> pot_;  // per particle: its half of the contact potentials
+  std::vector<double> friction_force_;  // per particle (Dim components): the friction force of the last evaluation
+  std::vector<double> friction_power_;  // per particle: v . (old + new friction force), the trapezoid's integrand
+  double friction_work_ = 0.0;          // dissipated by friction since the start
 };
 
 }  // namespace sphimpact

@@ -14,8 +14,8 @@ namespace sphimpact {
 namespace {
 
 // Changed whenever what a checkpoint holds changes; a reader refuses any other. 2: the schemes and
-// the bonds save their own state (the bonds under tl/bonds/ or ul/bonds/).
-constexpr std::int64_t kCheckpointFormat = 3;
+// the bonds save their own state (the bonds under tl/bonds/ or ul/bonds/). 4: friction and gravity.
+constexpr std::int64_t kCheckpointFormat = 4;
 
 // A parameter struct by name, member by member (its for_each_field): a reader of another layout
 // finds a name missing, of another type or shape, and says which, instead of misreading bytes.
@@ -129,6 +129,9 @@ SolverState Simulation<Dim>::save_state() const {
   s.put("run/last_dt", last_dt_);
   s.put("run/first_dt", first_dt_);
   s.put("run/external_work", external_work_);
+  s.put("run/gravity_work", gravity_work_);
+  s.put("contact/friction_force", contact_.friction_force());
+  s.put("contact/friction_work", contact_.friction_work());
   s.put_count("run/steps", static_cast<std::int64_t>(n_steps_));
   s.put_count("run/rebuilds", static_cast<std::int64_t>(n_rebuilds_));
   s.put_count("run/reorders", static_cast<std::int64_t>(n_reorders_));
@@ -234,6 +237,8 @@ void Simulation<Dim>::load_state(const SolverState& s) {
   last_dt_ = s.scalar("run/last_dt");
   first_dt_ = s.scalar("run/first_dt");
   external_work_ = s.scalar("run/external_work");
+  gravity_work_ = s.scalar("run/gravity_work");
+  contact_.restore_friction(s.real("contact/friction_force"), s.scalar("contact/friction_work"));
   n_steps_ = static_cast<std::size_t>(s.count("run/steps"));
   n_rebuilds_ = static_cast<std::size_t>(s.count("run/rebuilds"));
   n_reorders_ = static_cast<std::size_t>(s.count("run/reorders"));

@@ -14,9 +14,13 @@ struct Energies {
   double contact = 0.0;         // energy stored in the contact springs between bodies
   double hourglass_work = 0.0;  // work done by the total-Lagrangian hourglass forces (numerical)
   double fracture_work = 0.0;   // part of internal taken by softening bonds (failure criteria)
-  /// Conserved: kinetic + internal + contact - work fed in (prescribed particles, numerical forces).
+  double friction_work = 0.0;   // dissipated by contact friction (>= 0; heat not held by any particle)
+  double gravity_work = 0.0;    // work done on the system by the body force (options gravity_*)
+  /// Conserved: kinetic + internal + contact + what friction dissipated - work fed in (prescribed
+  /// particles, the body force, numerical forces).
   double total() const {
-    return kinetic + internal + contact - external_work - artificial_stress_work - hourglass_work;
+    return kinetic + internal + contact + friction_work - external_work - gravity_work - artificial_stress_work -
+           hourglass_work;
   }
 };
 

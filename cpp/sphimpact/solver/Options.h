@@ -65,6 +65,16 @@ struct SolverOptions {
   // Penalty contact between bodies (PenaltyContact.h): modulus k in Pa (0: the largest Young's
   // modulus of the bodies) and contact distance r_c = contact_distance_factor * spacing.
   double contact_modulus = 0.0;
+  // Coulomb friction in that contact (contact/Friction.h): static and kinetic coefficients (0 =
+  // frictionless), the decay of mu from static to kinetic with slip speed (s/m) and the stick
+  // branch's viscous regularisation as a fraction of the normal spring's critical damping.
+  double contact_friction_static = 0.0;
+  double contact_friction_kinetic = 0.0;
+  double contact_friction_decay = 100.0;
+  double contact_friction_damping = 0.5;
+  // A uniform body force per unit mass (m/s^2) on every particle, e.g. gravity; its work is in
+  // the energy balance (Energies::gravity_work). 2D runs have no z component.
+  double gravity_x = 0.0, gravity_y = 0.0, gravity_z = 0.0;
   // Total-Lagrangian hourglass control (Ganzenmueller 2015): penalty factor alpha (0 = off).
   double hourglass_alpha = 1.0;
   // In elastic-plastic bodies each pair's hourglass spring yields: its strain stays within the
@@ -84,6 +94,7 @@ struct SolverOptions {
   bool fused_step = true;
 
   double h() const { return h_factor * spacing; }
+  bool has_gravity() const { return gravity_x != 0.0 || gravity_y != 0.0 || gravity_z != 0.0; }
   bool axisymmetric() const { return geometry == Geometry::Axisymmetric; }
   bool balsara() const { return viscosity_switch == ViscositySwitch::Balsara; }
   /// The 2D kind of the material update: the hoop rate of an axisymmetric body takes the zz slot.
@@ -265,6 +276,19 @@ inline const std::vector<OptionInfo>& option_table() {
            "penalty contact modulus between bodies (0 = the largest Young's modulus of the bodies)", false),
       real("contact_distance_factor", &S::contact_distance_factor, left_open(0.0, 2.0), "", "contact distance / dx",
            false),
+      real("contact_friction_static", &S::contact_friction_static, closed(0.0, 10.0), "",
+           "static Coulomb friction coefficient of the contact (0 = frictionless)", true),
+      real("contact_friction_kinetic", &S::contact_friction_kinetic, closed(0.0, 10.0), "",
+           "kinetic Coulomb friction coefficient of the contact, at most the static one", true),
+      real("contact_friction_decay", &S::contact_friction_decay, at_least(0.0), "s/m",
+           "decay of the friction coefficient from static to kinetic with slip speed s: exp(-decay s)", true),
+      real("contact_friction_damping", &S::contact_friction_damping, left_open(0.0, 1.0), "",
+           "friction's stick branch: viscous regularisation, a fraction of the normal spring's critical damping",
+           false),
+      real("gravity_x", &S::gravity_x, closed(-1e6, 1e6), "m/s^2", "uniform body force per unit mass, x", false),
+      real("gravity_y", &S::gravity_y, closed(-1e6, 1e6), "m/s^2", "uniform body force per unit mass, y", false),
+      real("gravity_z", &S::gravity_z, closed(-1e6, 1e6), "m/s^2", "uniform body force per unit mass, z (3D only)",
+           false),
       flag("reorder", &S::reorder, "re-sort the particles along a space-filling curve for cache locality", false),
       flag("fused_step", &S::fused_step,
            "total-Lagrangian: a single elastic body in sweep order steps as one wavefront (same results)", false),
@@ -284,6 +308,12 @@ inline void SolverOptions::validate() const {
   need(!axisymmetric() || formulation == Formulation::TotalLagrangian,
        "geometry axisymmetric needs formulation total (the total-Lagrangian scheme)");
   need(!axisymmetric() || gradient_order == 1, "geometry axisymmetric needs gradient_order 1");
+  if (contact_friction_kinetic > contact_friction_static)
+    throw std::invalid_argument("contact_friction_kinetic must be at most contact_friction_static (" +
+                                OptionInfo::format(contact_friction_static) + "), got " +
+                                OptionInfo::format(contact_friction_kinetic));
+  need(!axisymmetric() || gravity_x == 0.0,
+       "geometry axisymmetric takes gravity along its axis only: gravity_x must be 0");
   need(!axisymmetric() || plane == PlaneKind::Strain,
        "geometry axisymmetric takes no plane option: plane must stay 'strain' (the default)");
 }

@@ -31,6 +31,8 @@ Simulation<Dim>::Simulation(const SolverOptions& options) : scheme_(make_scheme(
   c_.opt.validate();
   if (Dim == 3 && c_.opt.axisymmetric())
     throw std::invalid_argument("geometry axisymmetric is 2D only (the meridian plane r-z), got a 3D simulation");
+  if (Dim == 2 && c_.opt.gravity_z != 0.0)
+    throw std::invalid_argument("gravity_z must be 0 in a 2D simulation, got " + OptionInfo::format(c_.opt.gravity_z));
 }
 
 template <int Dim>
@@ -154,8 +156,38 @@ std::function<std::size_t(std::size_t, std::size_t)> Simulation<Dim>::bond_looku
 }
 
 template <int Dim>
-void Simulation<Dim>::apply_contact() {
-  with_scheme([&](const auto& s) { contact_.apply(c_, s.bonds().damage_values(), s.bonds().break_length_values()); });
+void Simulation<Dim>::apply_contact(double dt) {
+  with_scheme([&](const auto& s) {
+    contact_.apply(c_, s.bonds().damage_values(), s.bonds().break_length_values(), dt);
+  });
+  if (c_.opt.has_gravity()) apply_gravity(dt);
+}
+
+// The body force (m + added mass) g on every particle (fixed and prescribed ones too: what holds
+// them also holds their weight, and that work is in external_work). Its work over the step,
+// dt g . sum m v at the half-step velocity, is the drift's m g . dx: summed serially, in index order.
+template <int Dim>
+void Simulation<Dim>::apply_gravity(double dt) {
+  const double g[3] = {c_.opt.gravity_x, c_.opt.gravity_y, c_.opt.gravity_z};
+  ParticleStore<Dim>& p = c_.p;
+  const std::size_t N = p.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+#pragma omp parallel for schedule(static)
+  for (std::int64_t ii = 0; ii < NN; ++ii) {
+    const std::size_t i = static_cast<std::size_t>(ii);
+    const double inertia = p.mass[i] + p.added_mass[i];
+    for (int a = 0; a < Dim; ++a) {
+      p.force[a * N + i] += inertia * g[a];
+      p.acceleration[a * N + i] += g[a];
+    }
+  }
+  if (!(dt > 0.0)) return;
+  double power = 0.0;
+  for (std::size_t i = 0; i < N; ++i) {
+    const double inertia = p.mass[i] + p.added_mass[i];
+    for (int a = 0; a < Dim; ++a) power += inertia * g[a] * p.velocity[a * N + i];
+  }
+  gravity_work_ += dt * power;
 }
 
 template <int Dim>
@@ -212,6 +244,7 @@ void Simulation<Dim>::reorder_particles() {
   with_scheme([&](auto& s) { s.permute(c_, order); });
   std::vector<double> tmp;
   c_.p.permute_field(prescribed_power_, 1, order, tmp);
+  contact_.permute(c_.p, order);
   list_valid_ = false;  // the lists hold indices
   ++n_reorders_;
 }
@@ -291,7 +324,7 @@ void Simulation<Dim>::evaluate(double dt) {
       contact_.build(c_, c_.opt.skin_factor * c_.support_radius(), bond_lookup());
     s.evaluate(c_, dt);
   });
-  apply_contact();
+  apply_contact(dt);
   // Prescribed particles: power fed in by whatever keeps their velocity, -F.v (trapezoidal).
   double power_new = 0.0, power_old = 0.0;
   if (has_prescribed_) prescribed_power(power_old, power_new);
@@ -374,7 +407,7 @@ void Simulation<Dim>::advance(double dt) {
         s.reforce(c_);
         return true;
       })) {
-    apply_contact();
+    apply_contact(0.0);  // the forces again, no work: the step's was counted with the forces it used
     double power_old = 0.0, power_new = 0.0;  // the power of the forces the next step starts with (trapezoidal work)
     if (has_prescribed_) prescribed_power(power_old, power_new);
     motion_valid_ = false;  // new accelerations
@@ -419,6 +452,8 @@ Energies Simulation<Dim>::energies() const {
   }
   with_scheme([&](const auto& s) { s.add_energies(e); });
   e.contact = contact_.energy();
+  e.friction_work = contact_.friction_work();
+  e.gravity_work = gravity_work_;
   e.external_work = external_work_;
   return e;
 }

@@ -163,7 +163,8 @@ class Simulation {
   void check_neighbour_counts(const NeighbourList& list, const char* which, double radius) const;
   static constexpr double kNeighbourGrowth = 4.0;
   // Contact with the scheme's bonds (a fracturing body's self-contact), and the build's lookup.
-  void apply_contact();
+  void apply_contact(double dt);  // and the body force; dt > 0 adds the step's friction and gravity work
+  void apply_gravity(double dt);
   std::function<std::size_t(std::size_t, std::size_t)> bond_lookup() const;
   detail::MotionStats measure_motion() const;
   // The prescribed particles' power -F.v, per particle: into prescribed_power_, returning the sums
@@ -171,11 +172,12 @@ class Simulation {
   void prescribed_power(double& power_old, double& power_new);
   // Whether advance(dt) may run as the scheme's fused step (total-Lagrangian: a single elastic body
   // in ring mode, TotalLagrangian::fusable): nothing summed over other bodies or prescribed
-  // particles, and a real step.
+  // particles or a body force, and a real step.
   template <class S>
   bool fusable(const S& s, double dt) const {
     if constexpr (S::kFusedStep)
-      return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && dt > 0.0 && s.fusable(c_);
+      return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && !c_.opt.has_gravity() && dt > 0.0 &&
+             s.fusable(c_);
     else
       return false;
   }
@@ -195,6 +197,7 @@ class Simulation {
   bool initialised_ = false;
   bool list_valid_ = false;
   double time_ = 0.0, last_dt_ = 0.0, external_work_ = 0.0;
+  double gravity_work_ = 0.0;  // work of the body force since the start (apply_gravity)
   double first_dt_ = 0.0;
   std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_reorders_ = 0;
 };

@@ -97,6 +97,9 @@ class Recorder:
         self.writer, self.probes, self.frame_every, self.t_end = writer, probes, frame_every, t_end
         self.x0 = sim.get("reference_position")
         self.fracturing = sim.fracturing
+        options = sim.options
+        self.friction = options.contact_friction_static > 0.0
+        self.gravity = any(getattr(options, f"gravity_{a}") != 0.0 for a in "xyz")
         self.rows: list[dict] = []
         self.samples = samples                  # samples taken, earlier segments of a resumed run included
         self.last_frame_step = last_frame_step  # the step count of the last frame written
@@ -126,6 +129,10 @@ class Recorder:
                "plastic_work": e["plastic_work"], "elastic_energy": e["elastic"],
                "artificial_stress_work": e["artificial_stress_work"], "hourglass_work": e["hourglass_work"],
                "contact_energy": e["contact"], "total_energy": e["total"]}
+        if self.friction:
+            row["friction_work"] = e["friction_work"]
+        if self.gravity:
+            row["gravity_work"] = e["gravity_work"]
         if self.fracturing:
             sizes = sim.fragments()["particles"]
             row.update({"fracture_work": e["fracture_work"], "broken_bond_count": float(sim.broken_bond_count),
