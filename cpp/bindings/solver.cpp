@@ -157,6 +157,25 @@ void bind_simulation(py::module_& m, const char* name) {
         py::gil_scoped_release r;
         return s.advance_to(t, max_steps);
       }, py::arg("t_end"), py::arg("max_steps"))
+      .def("add_rigid_plane", [](S& s, const std::vector<double>& point, const std::vector<double>& normal) {
+        if (point.size() != static_cast<std::size_t>(Dim) || normal.size() != static_cast<std::size_t>(Dim))
+          throw std::invalid_argument("rigid plane: point and normal need " + std::to_string(Dim) + " components each");
+        return s.add_rigid_plane(point.data(), normal.data());
+      }, py::arg("point"), py::arg("normal"))
+      .def("plane_reactions", [](const S& s) {
+        py::array_t<double> out({s.rigid_plane_count(), static_cast<std::size_t>(Dim)});
+        auto r = out.mutable_unchecked<2>();
+        for (std::size_t w = 0; w < s.rigid_plane_count(); ++w)
+          for (int a = 0; a < Dim; ++a) r(w, a) = s.plane_reaction(w)[a];
+        return out;
+      })
+      .def("plane_impulses", [](const S& s) {
+        py::array_t<double> out({s.rigid_plane_count(), static_cast<std::size_t>(Dim)});
+        auto r = out.mutable_unchecked<2>();
+        for (std::size_t w = 0; w < s.rigid_plane_count(); ++w)
+          for (int a = 0; a < Dim; ++a) r(w, a) = s.plane_impulse(w)[a];
+        return out;
+      })
       .def("stable_dt", &S::stable_dt)
       .def("refresh", &S::refresh)
       .def("rebuild_neighbours", &S::rebuild_neighbours)

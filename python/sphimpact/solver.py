@@ -279,9 +279,25 @@ class Simulation:
     def energies(self) -> dict:
         """kinetic, internal (elastic + heat), viscous_heat (part of internal), external_work (fed in by
         prescribed-velocity particles), artificial_stress_work (done by the numerical artificial
-        stress) and the conserved total = kinetic + internal - external_work - artificial_stress_work,
-        in J (2D: J per metre of depth)."""
+        stress), contact (stored in the penalty springs), friction_work (dissipated by contact friction),
+        gravity_work (done by the body force ``gravity_*``) and the conserved total = kinetic +
+        internal + contact + friction_work - external_work - gravity_work - artificial_stress_work -
+        hourglass_work, in J (2D: J per metre of depth)."""
         return self._core.energies()
+
+    def add_rigid_plane(self, point, normal) -> int:
+        """A fixed rigid plane through ``point`` (m) with the outward ``normal`` (``dim`` components;
+        the half-space behind it is solid), in penalty contact with every particle, with the
+        contact friction of the options. Returns its index (for ``plane_reactions``)."""
+        return self._core.add_rigid_plane([float(v) for v in np.ravel(point)], [float(v) for v in np.ravel(normal)])
+
+    def plane_reactions(self) -> np.ndarray:
+        """(planes, dim): the force the particles exert on each rigid plane, N (2D N/m), last evaluation."""
+        return self._core.plane_reactions()
+
+    def plane_impulses(self) -> np.ndarray:
+        """(planes, dim): the time integral of each plane's reaction since the start, N s (2D N s/m)."""
+        return self._core.plane_impulses()
 
     def storage_ids(self) -> np.ndarray:
         """Id (creation index) of the particle in each row of a view."""

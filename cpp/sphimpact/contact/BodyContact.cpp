@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
@@ -54,16 +55,47 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
     friction_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
     friction_power_.assign(N, 0.0);
   }
-  if (list_.size() == 0) return;
+  if (list_.size() == 0 && planes_.empty()) return;
   PhaseTimer timer(c.times.forces);
   const PenaltyContact law = this->law(c);
   pot_.assign(N, 0.0);
   with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
-    if (friction.active()) apply_pairs<true>(c, damage, break_length, law, friction, geometry);
-    else apply_pairs<false>(c, damage, break_length, law, friction, geometry);
+    if (planes_.empty()) {
+      if (friction.active()) apply_pairs<true, false>(c, damage, break_length, law, friction, geometry);
+      else apply_pairs<false, false>(c, damage, break_length, law, friction, geometry);
+    } else {
+      plane_force_.resize(planes_.size() * Dim * N);
+      if (friction.active()) apply_pairs<true, true>(c, damage, break_length, law, friction, geometry);
+      else apply_pairs<false, true>(c, damage, break_length, law, friction, geometry);
+    }
   });
   for (std::size_t i = 0; i < N; ++i) energy_ += pot_[i];  // serial: thread-independent sum
   if (friction.active() && dt > 0.0) friction_work_ -= 0.5 * dt * fixed_order_sum(friction_power_.data(), N);
+  for (std::size_t k = 0; k < planes_.size() * Dim; ++k) {  // reaction = minus the sum of the planes' forces
+    const double r = -fixed_order_sum(&plane_force_[k * N], N);
+    if (dt > 0.0) impulse_[k] += 0.5 * dt * (reaction_[k] + r);
+    reaction_[k] = r;
+  }
+}
+
+template <int Dim>
+std::size_t BodyContact<Dim>::add_plane(const double* point, const double* normal) {
+  double n2 = 0.0;
+  for (int a = 0; a < Dim; ++a) {
+    if (!std::isfinite(point[a]) || !std::isfinite(normal[a]))
+      throw std::invalid_argument("rigid plane: point and normal must be finite");
+    n2 += normal[a] * normal[a];
+  }
+  if (!(n2 > 0.0)) throw std::invalid_argument("rigid plane: normal must be a nonzero vector, got length 0");
+  RigidPlane w;
+  for (int a = 0; a < Dim; ++a) {
+    w.point[a] = point[a];
+    w.normal[a] = normal[a] / std::sqrt(n2);
+  }
+  planes_.push_back(w);
+  reaction_.resize(planes_.size() * Dim, 0.0);
+  impulse_.resize(planes_.size() * Dim, 0.0);
+  return planes_.size() - 1;
 }
 
 template <int Dim>
@@ -74,7 +106,7 @@ void BodyContact<Dim>::permute(const ParticleStore<Dim>& p, const std::vector<st
 }
 
 template <int Dim>
-template <bool kFriction, class G>
+template <bool kFriction, bool kPlanes, class G>
 void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length,
                                    const PenaltyContact law, const Friction friction, G) {
   ParticleStore<Dim>& p = c.p;
@@ -125,6 +157,35 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
           const double stiffness = arc * pair_law.modulus * pair_law.area / pair_law.distance;
           Ft -= friction.factor(normal, stiffness, mi * mj / (mi + mj), s) * vt;
         }
+      }
+    }
+    if constexpr (kPlanes) {
+      // The mirrored pair: the law at half the contact distance, the particle's own arc and mass.
+      PenaltyContact plane_law = law;
+      plane_law.distance = 0.5 * law.distance;
+      const double arc = G::contact_arc(xi(0), xi(0));
+      const double mi = p.mass[i] + p.added_mass[i];
+      for (std::size_t w = 0; w < planes_.size(); ++w) {
+        const Vec<Dim> n = Eigen::Map<const Vec<Dim>>(planes_[w].normal);
+        const double d = (xi - Eigen::Map<const Vec<Dim>>(planes_[w].point)).dot(n);
+        Vec<Dim> Fw = Vec<Dim>::Zero();
+        if (d < plane_law.distance) {
+          const double normal = arc * plane_law.force(d);
+          Fw = normal * n;
+          u += arc * plane_law.potential(d);  // whole: the plane has no gather of its own
+          if constexpr (kFriction) {
+            const Vec<Dim> vt = vi - vi.dot(n) * n;
+            const double s = vt.norm();
+            if (s > 0.0) {
+              const double stiffness = arc * plane_law.modulus * plane_law.area / plane_law.distance;
+              const Vec<Dim> f = -friction.factor(normal, stiffness, mi, s) * vt;
+              Ft += f;
+              Fw += f;
+            }
+          }
+          F += normal * n;
+        }
+        for (int a = 0; a < Dim; ++a) plane_force_[(w * Dim + a) * N + i] = Fw(a);
       }
     }
     if constexpr (kFriction) {

@@ -7,6 +7,9 @@
 // never pulls, so crack faces neither pass through each other nor glue back together. With the
 // friction options (Friction.h) each pair also takes a tangential force against its relative slip,
 // by the same gather from both sides, and the work friction dissipates is integrated here.
+// Rigid planes (walls, anvils) take part in the same gather: a particle at signed distance d < r_c/2
+// from a plane (its mirror image at 2d) is pushed out by the pair law with r_c / 2, the mirrored
+// pair's spring, and takes the same friction; the plane's reaction and its impulse are summed.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -19,6 +22,12 @@
 #include "sphimpact/solver/SolverContext.h"
 
 namespace sphimpact {
+
+/// A fixed rigid plane: the half-space (x - point) . normal < 0 is solid; normal a unit vector.
+struct RigidPlane {
+  double point[3] = {0.0, 0.0, 0.0};   // m
+  double normal[3] = {0.0, 0.0, 0.0};  // unit, out of the solid
+};
 
 template <int Dim>
 class BodyContact {
@@ -41,6 +50,20 @@ class BodyContact {
   /// used and the new one) with the half-step velocity, as the hourglass work; dt = 0 (a set-up or
   /// the forces again after damage) only replaces the stored force.
   void apply(SolverContext<Dim>& c, const double* damage, const double* break_length, double dt);
+  /// A rigid plane through point with the outward normal (any length > 0); returns its index.
+  std::size_t add_plane(const double* point, const double* normal);
+  const std::vector<RigidPlane>& planes() const { return planes_; }
+  /// The force the particles exert on plane w at the last evaluation, N (2D N/m, axisymmetric N/rad).
+  const double* reaction(std::size_t w) const { return &reaction_[w * Dim]; }
+  /// Its time integral since the start, N s (trapezoidal over the forces each step's kicks used).
+  const double* impulse(std::size_t w) const { return &impulse_[w * Dim]; }
+  /// Checkpoint: the planes' carried sums, as saved (per plane Dim components each).
+  void restore_planes(std::vector<double> reaction, std::vector<double> impulse) {
+    reaction_ = std::move(reaction);
+    impulse_ = std::move(impulse);
+  }
+  const std::vector<double>& reactions() const { return reaction_; }
+  const std::vector<double>& impulses() const { return impulse_; }
   /// Friction state moves with its particles (Simulation::reorder_particles).
   void permute(const ParticleStore<Dim>& p, const std::vector<std::uint32_t>& order);
   /// Energy friction has dissipated since the start, J (2D J/m, axisymmetric J/rad), >= 0.
@@ -60,8 +83,9 @@ class BodyContact {
 
  private:
   // apply's loop over the candidates in the geometry G (Geometry.h: the contact arc of a pair).
-  // kFriction: the tangential law too (a separate instantiation, so frictionless runs keep their loop).
-  template <bool kFriction, class G>
+  // kFriction: the tangential law too; kPlanes: the rigid planes too (separate instantiations, so
+  // that runs without either keep their loop as it was).
+  template <bool kFriction, bool kPlanes, class G>
   void apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length, PenaltyContact law,
                    Friction friction, G);
 
@@ -73,6 +97,9 @@ class BodyContact {
   std::vector<double> friction_force_;  // per particle (Dim components): the friction force of the last evaluation
   std::vector<double> friction_power_;  // per particle: v . (old + new friction force), the trapezoid's integrand
   double friction_work_ = 0.0;          // dissipated by friction since the start
+  std::vector<RigidPlane> planes_;
+  std::vector<double> plane_force_;     // per plane, per component, per particle: the plane's force on it
+  std::vector<double> reaction_, impulse_;  // per plane Dim components
 };
 
 }  // namespace sphimpact

@@ -73,6 +73,16 @@ class Simulation {
   /// Pairs in the neighbour list the SPH sums use (the reference list in total-Lagrangian runs).
   std::size_t pair_count() const { return std::visit([](const auto& s) { return s.pair_count(); }, scheme_); }
   std::size_t contact_candidate_count() const { return contact_.candidates(); }
+  /// A fixed rigid plane through point (m) with the outward normal (Dim components each), in
+  /// penalty contact (and friction) with every particle; returns its index.
+  std::size_t add_rigid_plane(const double* point, const double* normal) {
+    initialised_ = false;  // the next step's forces include it
+    return contact_.add_plane(point, normal);
+  }
+  std::size_t rigid_plane_count() const { return contact_.planes().size(); }
+  /// Force of the particles on plane w (N; 2D N/m, axisymmetric N/rad) and its time integral (N s).
+  const double* plane_reaction(std::size_t w) const { return contact_.reaction(w); }
+  const double* plane_impulse(std::size_t w) const { return contact_.impulse(w); }
   /// Wall time per phase since the start (or the last reset_timings()).
   const PhaseTimes& timings() const { return c_.times; }
   void reset_timings() { c_.times = PhaseTimes{}; }
@@ -172,12 +182,12 @@ class Simulation {
   void prescribed_power(double& power_old, double& power_new);
   // Whether advance(dt) may run as the scheme's fused step (total-Lagrangian: a single elastic body
   // in ring mode, TotalLagrangian::fusable): nothing summed over other bodies or prescribed
-  // particles or a body force, and a real step.
+  // particles, a body force or rigid planes, and a real step.
   template <class S>
   bool fusable(const S& s, double dt) const {
     if constexpr (S::kFusedStep)
-      return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && !c_.opt.has_gravity() && dt > 0.0 &&
-             s.fusable(c_);
+      return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && !c_.opt.has_gravity() &&
+             contact_.planes().empty() && dt > 0.0 && s.fusable(c_);
     else
       return false;
   }
