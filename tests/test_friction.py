@@ -194,3 +194,48 @@ def test_a_checkpoint_with_friction_gravity_and_a_plane_continues_bit_for_bit(tm
     assert np.array_equal(sim.get("position"), other.get("position"))
     assert sim.energies() == other.energies()
     assert np.array_equal(sim.plane_impulses(), other.plane_impulses())
+
+
+TAYLOR_COARSE = {"dx": "0.000635", "frames": "2", "series": "100"}
+
+
+def taylor(tmp_path, name, **over):
+    from sphimpact.cases import get_case
+    return get_case("taylor-bar").run({**TAYLOR_COARSE, **over}, str(tmp_path / name))
+
+
+def check_foot_narrower_with_friction(free, rough, anvil):
+    assert rough["foot_diameter"] < 0.95 * free["foot_diameter"]
+    assert rough["energy_error"] < 0.01
+    # Frictionless on the flat plane the foot's edge slides out freely, and the bar's balance drifts
+    # late in the run (as much with two bars meeting head-on, i.e. not the plane's doing:
+    # docs/validation.md#friction-and-rigid-planes); the particles' bumps hold the edge.
+    if anvil == "particles":
+        assert free["energy_error"] < 0.01
+
+
+@pytest.mark.parametrize("anvil", ["particles", "plane"])
+def test_taylor_bar_foot_is_narrower_with_friction_on_the_anvil_coarse(tmp_path, anvil):
+    free = taylor(tmp_path, "free", anvil=anvil)["results"]
+    rough = taylor(tmp_path, "rough", anvil=anvil, contact_friction_static="0.3", contact_friction_kinetic="0.3")
+    check_foot_narrower_with_friction(free, rough["results"], anvil)
+
+
+def test_taylor_bar_on_a_rigid_plane_writes_its_reaction_series(tmp_path):
+    import h5py
+    run = taylor(tmp_path, "plane", anvil="plane")
+    with h5py.File(tmp_path / "plane" / "results.h5") as f:
+        reaction = f["timeseries/plane_reaction"][...]
+    assert reaction.shape[1:] == (2,) and reaction[:, 1].min() < 0.0  # the bar pushes the plane down
+    assert np.all(reaction[:, 0] == 0.0)  # axisymmetric: the radial forces cancel around the circle
+
+
+@pytest.mark.validate
+@pytest.mark.parametrize("anvil", ["particles", "plane"])
+def test_taylor_bar_foot_is_narrower_with_friction_on_the_anvil(tmp_path, anvil):
+    from sphimpact.cases import get_case
+    case = get_case("taylor-bar")
+    free = case.run({"anvil": anvil}, str(tmp_path / "free"))["results"]
+    rough = case.run({"anvil": anvil, "contact_friction_static": "0.3", "contact_friction_kinetic": "0.3"},
+                     str(tmp_path / "rough"))["results"]
+    check_foot_narrower_with_friction(free, rough, anvil)

@@ -19,6 +19,23 @@ TEST(PenaltyContact, ForceIsMinusTheDerivativeOfThePotential) {
   EXPECT_EQ(c.potential(2e-3), 0.0);
 }
 
+TEST(Friction, StickBranchIsViscousSlipIsCoulombAndTheForceIsContinuousAndBounded) {
+  const Friction f{0.5, 0.3, 100.0, 0.5};
+  const double normal = 40.0, k = 2e6, m = 0.1;
+  const double c = 2.0 * 0.5 * std::sqrt(k * m);
+  const double s_stick = 0.5 * normal / c;
+  EXPECT_DOUBLE_EQ(f.factor(normal, k, m, 0.5 * s_stick), c);  // stick: F = c s
+  // At s* both branches give mu_s F_n; beyond, mu falls towards mu_k, never above mu_s F_n.
+  EXPECT_NEAR(f.factor(normal, k, m, s_stick * (1 + 1e-12)) * s_stick, 0.5 * normal, 1e-9 * normal);
+  for (double s : {1.01 * s_stick, 2 * s_stick, s_stick + 0.01, s_stick + 1.0}) {
+    const double force = f.factor(normal, k, m, s) * s;
+    EXPECT_LE(force, 0.5 * normal);
+    EXPECT_GE(force, 0.3 * normal);
+  }
+  EXPECT_NEAR(f.factor(normal, k, m, s_stick + 1.0) * (s_stick + 1.0), 0.3 * normal, 1e-12 * normal);
+  EXPECT_FALSE(Friction{}.active());
+}
+
 namespace {
 // Two square elastic blocks, one at rest, one moving at v towards it along x.
 Simulation<2> collision(double v) {

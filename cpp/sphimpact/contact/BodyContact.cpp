@@ -72,7 +72,9 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
   for (std::size_t i = 0; i < N; ++i) energy_ += pot_[i];  // serial: thread-independent sum
   if (friction.active() && dt > 0.0) friction_work_ -= 0.5 * dt * fixed_order_sum(friction_power_.data(), N);
   for (std::size_t k = 0; k < planes_.size() * Dim; ++k) {  // reaction = minus the sum of the planes' forces
-    const double r = -fixed_order_sum(&plane_force_[k * N], N);
+    // A body of revolution's radial forces cancel around the circle: its planes' net force is axial.
+    const bool radial = c.axisymmetric() && k % Dim == 0;
+    const double r = radial ? 0.0 : -fixed_order_sum(&plane_force_[k * N], N);
     if (dt > 0.0) impulse_[k] += 0.5 * dt * (reaction_[k] + r);
     reaction_[k] = r;
   }
@@ -184,6 +186,13 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
             }
           }
           F += normal * n;
+          if constexpr (G::kind == Geometry::Axisymmetric) {
+            // The ring's stored energy r U(d) grows with its radius: minus its r-derivative too,
+            // so that the plane's force derives from it (a ring expanding in contact does work).
+            const double hoop = -plane_law.potential(d);
+            F(0) += hoop;
+            Fw(0) += hoop;
+          }
         }
         for (int a = 0; a < Dim; ++a) plane_force_[(w * Dim + a) * N + i] = Fw(a);
       }

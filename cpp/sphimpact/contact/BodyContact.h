@@ -53,7 +53,8 @@ class BodyContact {
   /// A rigid plane through point with the outward normal (any length > 0); returns its index.
   std::size_t add_plane(const double* point, const double* normal);
   const std::vector<RigidPlane>& planes() const { return planes_; }
-  /// The force the particles exert on plane w at the last evaluation, N (2D N/m, axisymmetric N/rad).
+  /// The force the particles exert on plane w at the last evaluation, N (2D N/m, axisymmetric N/rad,
+  /// where its radial component, which cancels around the circle, is 0).
   const double* reaction(std::size_t w) const { return &reaction_[w * Dim]; }
   /// Its time integral since the start, N s (trapezoidal over the forces each step's kicks used).
   const double* impulse(std::size_t w) const { return &impulse_[w * Dim]; }

@@ -11,6 +11,9 @@ r < D0 / 2, z in [0, L0], moving at ``v_impact`` in -z; the wall a block of fixe
 it (z < 0, r up to ``wall_radius_factor`` D0 / 2), in frictionless penalty contact with the bar,
 its top row one contact distance (dx) below the bar's bottom row, so they touch with no force at
 t = 0. The wall's own material is elastic steel; fixed, it only sets the contact stiffness.
+With ``anvil="plane"`` the wall is a rigid plane z = 0 instead (the contact stiffness then the bar's
+modulus), flat where the particles' top row is a row of bumps; its reaction is the series
+``plane_reaction``. Contact friction on the wall: ``--set contact_friction_static=...``.
 Artificial viscosity alpha = beta = 0.5, a value common for the Taylor bar in SPH (default 1 elsewhere),
 with the Balsara switch (``viscosity_switch="balsara"``): the Monaghan term damps every approaching
 pair, and in the bar's plastic flow, which is isochoric, pairs approach along one direction while they
@@ -65,6 +68,8 @@ PARAMETERS = (
     Parameter("specific_heat", 383.0, "J/(kg K)", "specific heat (0: no thermal softening)", low=0.0),
     Parameter("taylor_quinney", 0.9, "", "share of plastic work turned into heat", low=0.0, high=1.0),
     Parameter("wall_radius_factor", 3.0, "", "wall radius over the bar radius", low=1.0, low_open=True),
+    Parameter("anvil", "particles", "", "the wall: a block of fixed particles, or a rigid plane z = 0",
+              choices=("particles", "plane")),
     Parameter("dx", 0.000254, "m", "particle spacing", **_POS),
     Parameter("rest_fraction", 0.01, "", "the run ends once the bar's kinetic energy is below this share "
               "of its initial value", low=0.0, high=1.0, low_open=True, high_open=True),
@@ -104,9 +109,13 @@ def particles(p: dict) -> Setup:
     vel[:, 1] = -p["v_impact"]
     n = len(bar)
     info = {"bar": slice(0, n), "bottom": np.nonzero(bar[:, 1] < dx)[0], "top": np.nonzero(bar[:, 1] > L0 - dx)[0]}
+    bodies = [Body("bar", bar, bar_material(p), vel)]
+    if p["anvil"] == "plane":  # the bottom row at r_c / 2 = dx / 2 from it: touching with no force
+        return Setup(dim=2, spacing=dx, plane="strain", geometry="axisymmetric", info=info, bodies=bodies,
+                     planes=[((0.0, 0.0), (0.0, 1.0))])
     steel = ElasticMaterial(7850.0, 200e9, 0.3)
-    return Setup(dim=2, spacing=dx, plane="strain", geometry="axisymmetric", info=info,
-                 bodies=[Body("bar", bar, bar_material(p), vel), Body("wall", wall, steel, kinds=np.ones(len(wall), int))])
+    bodies.append(Body("wall", wall, steel, kinds=np.ones(len(wall), int)))
+    return Setup(dim=2, spacing=dx, plane="strain", geometry="axisymmetric", info=info, bodies=bodies)
 
 
 def shape(sim, setup: Setup, dx: float) -> tuple[float, float]:

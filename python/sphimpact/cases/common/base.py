@@ -190,8 +190,8 @@ class Body:
 
 @dataclass
 class Setup:
-    """What the particles stage hands to the scheme: the bodies (added in order), per-particle
-    fields set once they are all in (e.g. ``added_mass``), and ``info``, the case's own indices and
+    """What the particles stage hands to the scheme: the bodies (added in order), rigid planes,
+    per-particle fields set once they are all in (e.g. ``added_mass``), and ``info``, the case's own indices and
     values for its probes and analysis. dim, spacing, plane and geometry are the simulation's
     (``geometry="axisymmetric"``: 2D bodies of revolution about y, every extensive quantity per radian)."""
     dim: int = 2
@@ -202,6 +202,7 @@ class Setup:
     fields: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     surfaces: dict = field(default_factory=dict)   # name -> (vertices m, cells): written beside the particles
+    planes: list = field(default_factory=list)     # rigid planes (point m, outward normal), Simulation.add_rigid_plane
 
 
 @dataclass

@@ -135,7 +135,7 @@ class Recorder:
         if self.gravity:
             row["gravity_work"] = e["gravity_work"]
         if self.planes:
-            row["plane_reaction"] = np.asarray(sim.plane_reactions(), dtype=float)
+            row["plane_reaction"] = np.asarray(sim.plane_reactions(), dtype=float).ravel()  # plane by plane, x y [z]
         if self.fracturing:
             sizes = sim.fragments()["particles"]
             row.update({"fracture_work": e["fracture_work"], "broken_bond_count": float(sim.broken_bond_count),

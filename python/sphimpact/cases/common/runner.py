@@ -52,11 +52,13 @@ def make_simulation(params: dict, dim: int, spacing: float, plane: str, geometry
 
 def sph_scheme(p: dict, setup: Setup) -> _solver.Simulation:
     """The scheme stage of an SPH case: the Simulation with the case's numerical options, the
-    setup's bodies added in order, then its per-particle fields set."""
+    setup's bodies added in order and its rigid planes, then its per-particle fields set."""
     sim = make_simulation(p, dim=setup.dim, spacing=setup.spacing, plane=setup.plane, geometry=setup.geometry)
     for body in setup.bodies:
         sim.add_body(body.name, body.positions, body.material, volumes=body.volumes, velocities=body.velocities,
                      kinds=body.kinds)
+    for point, normal in setup.planes:
+        sim.add_rigid_plane(point, normal)
     for name, values in setup.fields.items():
         sim.set(name, values)
     return sim
