@@ -165,10 +165,10 @@ def test_progress_off_a_terminal_is_a_line_a_tenth(tmp_path, rubber, capsys):
     assert "\r" not in err and 1 <= len(err.splitlines()) <= 10 and "block: 100 % (200/200 outputs)" in err
 
 
-@pytest.mark.parametrize("dim,geometry,whole", [(3, "planar", {"J": "J", "kg": "kg", "kg m/s": "kg m/s"}),
-                                                (2, "planar", {"J": "J/m", "kg": "kg/m", "kg m/s": "kg/s"}),
+@pytest.mark.parametrize("dim,geometry,whole", [(3, "planar", {"J": "J", "kg": "kg", "kg m/s": "kg m/s", "N": "N"}),
+                                                (2, "planar", {"J": "J/m", "kg": "kg/m", "kg m/s": "kg/s", "N": "N/m"}),
                                                 (2, "axisymmetric", {"J": "J/rad", "kg": "kg/rad",
-                                                                     "kg m/s": "kg m/(s rad)"})])
+                                                                     "kg m/s": "kg m/(s rad)", "N": "N/rad"})])
 def test_results_label_extensive_quantities_as_the_run_holds_them(tmp_path, rubber, dim, geometry, whole):
     # 3D: whole-body values; 2D: per metre of depth; axisymmetric: per radian.
     import h5py
