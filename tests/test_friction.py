@@ -76,12 +76,12 @@ def test_block_slides_to_rest_at_v2_over_2_mu_g_with_the_energy_in_the_balance(d
     assert worst < 0.01 * kinetic0
 
 
-def incline(tan_theta, decay, time=0.05):
+def incline(tan_theta, decay, time=0.05, E=1e7):
     """Mean velocity along the incline (m/s) of a block released on it, time / 2 and time (s) after
     its release (the incline as gravity tilted by theta from the plane's normal; the block soft and
-    the body force large, so that the run is short), mu_s = 0.5, mu_k = 0.3, decay (s/m)."""
+    the body force large, so that the run is short; modulus E, Pa), mu_s = 0.5, mu_k = 0.3, decay (s/m)."""
     g, theta = 100.0, math.atan(tan_theta)
-    sim = block_on_plane(0.01, 1e7, (g * math.sin(theta), -g * math.cos(theta)), contact_friction_static=0.5,
+    sim = block_on_plane(0.01, E, (g * math.sin(theta), -g * math.cos(theta)), contact_friction_static=0.5,
                          contact_friction_kinetic=0.3, contact_friction_decay=decay)
     t0 = sim.time
     sim.run(t0 + 0.5 * time)
