@@ -173,8 +173,8 @@ def test_block_bouncing_off_a_rigid_plane_keeps_its_energy_and_the_reaction_inte
     kinetic0 = 0.5 * sim.get("mass").sum() * 5.0
     sim.run(0.02)
     assert mean_velocity(sim)[1] > 0.5  # bounced
-    assert np.all(sim.plane_reactions() == 0.0)  # and left the plane
-    impulse = sim.plane_impulses()[0]
+    assert np.all(sim.wall_reactions() == 0.0)  # and left the plane
+    impulse = sim.wall_impulses()[0]
     dp = body_momentum(sim, "block") - p0
     # What the particles gained the plane lost: its reaction's integral is minus their change.
     assert np.allclose(-impulse, dp, rtol=1e-9, atol=1e-12 * np.abs(p0).sum())
@@ -193,7 +193,7 @@ def test_a_checkpoint_with_friction_gravity_and_a_plane_continues_bit_for_bit(tm
     other.step(50)
     assert np.array_equal(sim.get("position"), other.get("position"))
     assert sim.energies() == other.energies()
-    assert np.array_equal(sim.plane_impulses(), other.plane_impulses())
+    assert np.array_equal(sim.wall_impulses(), other.wall_impulses())
 
 
 TAYLOR_COARSE = {"dx": "0.000635", "frames": "2", "series": "100"}
@@ -225,7 +225,7 @@ def test_taylor_bar_on_a_rigid_plane_writes_its_reaction_series(tmp_path):
     import h5py
     run = taylor(tmp_path, "plane", anvil="plane")
     with h5py.File(tmp_path / "plane" / "results.h5") as f:
-        reaction = f["timeseries/plane_reaction"][...]
+        reaction = f["timeseries/wall_reaction"][...]
     assert reaction.shape[1:] == (2,) and reaction[:, 1].min() < 0.0  # the bar pushes the plane down
     assert np.all(reaction[:, 0] == 0.0)  # axisymmetric: the radial forces cancel around the circle
 
@@ -239,3 +239,41 @@ def test_taylor_bar_foot_is_narrower_with_friction_on_the_anvil(tmp_path, anvil)
     rough = case.run({"anvil": anvil, "contact_friction_static": "0.3", "contact_friction_kinetic": "0.3"},
                      str(tmp_path / "rough"))["results"]
     check_foot_narrower_with_friction(free, rough, anvil)
+
+
+def drop_3d(wall):
+    """A soft 3D block falling at (0.5, 0, -2) m/s onto z = 0, a rigid plane or the top face of a
+    rigid triangulated box (trimesh's, 0.4 x 0.4 x 0.1 m under z = 0), with friction."""
+    dx = 0.01
+    sim = si.Simulation(dim=3, spacing=dx, contact_friction_static=0.3, contact_friction_kinetic=0.3)
+    block = si.lattice.box(0.0, 0.05, 0.0, 0.05, 0.0, 0.05, dx) + [0.0, 0.0, 0.5 * dx]
+    if wall == "plane":
+        sim.add_rigid_plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+    else:
+        trimesh = pytest.importorskip("trimesh")
+        box = trimesh.creation.box(extents=(0.4, 0.4, 0.1))
+        box.apply_translation((0.025, 0.025, -0.05))
+        sim.add_rigid_surface(box)
+    sim.add_body("block", block, si.ElasticMaterial(youngs_modulus=1e6, **SOFT), velocities=[0.5, 0.0, -2.0])
+    p0 = body_momentum(sim, "block")
+    sim.run(0.012)
+    return sim, p0
+
+
+def test_block_on_a_rigid_triangulated_surface_meets_it_as_it_meets_the_plane():
+    plane, p0 = drop_3d("plane")
+    surface, _ = drop_3d("surface")
+    assert mean_velocity(surface)[2] > 0.5  # bounced
+    # The face's nearest point is the plane's: the same motion but for round-off.
+    assert np.allclose(surface.get("position"), plane.get("position"), rtol=0, atol=1e-9)
+    dp = body_momentum(surface, "block") - p0
+    assert np.allclose(-surface.wall_impulses()[0], dp, rtol=1e-9, atol=1e-12 * np.abs(p0).sum())
+    assert dp[0] < 0.0 and surface.energies()["friction_work"] > 0.0
+
+
+def test_a_rigid_surface_is_refused_in_2d_and_with_a_bad_triangle():
+    with pytest.raises(ValueError, match="needs a 3D simulation"):
+        si.Simulation(dim=2, spacing=0.01).add_rigid_surface((np.zeros((3, 3)), np.array([[0, 1, 2]])))
+    vertices = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    with pytest.raises(ValueError, match="refers to a vertex the mesh does not have"):
+        si.Simulation(dim=3, spacing=0.01).add_rigid_surface((vertices, np.array([[0, 1, 3]])))

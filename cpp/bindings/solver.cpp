@@ -162,18 +162,26 @@ void bind_simulation(py::module_& m, const char* name) {
           throw std::invalid_argument("rigid plane: point and normal need " + std::to_string(Dim) + " components each");
         return s.add_rigid_plane(point.data(), normal.data());
       }, py::arg("point"), py::arg("normal"))
-      .def("plane_reactions", [](const S& s) {
-        py::array_t<double> out({s.rigid_plane_count(), static_cast<std::size_t>(Dim)});
+      .def("add_rigid_surface", [](S& s, py::array_t<double, py::array::c_style | py::array::forcecast> vertices,
+                                   py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> faces) {
+        if (vertices.ndim() != 2 || vertices.shape(1) != 3 || faces.ndim() != 2 || faces.shape(1) != 3)
+          throw std::invalid_argument("rigid surface: vertices (n, 3) and faces (k, 3) needed");
+        std::vector<double> v(vertices.data(), vertices.data() + vertices.size());
+        std::vector<std::int64_t> f(faces.data(), faces.data() + faces.size());
+        return s.add_rigid_surface(std::move(v), std::move(f));
+      }, py::arg("vertices"), py::arg("faces"))
+      .def("wall_reactions", [](const S& s) {
+        py::array_t<double> out({s.rigid_wall_count(), static_cast<std::size_t>(Dim)});
         auto r = out.mutable_unchecked<2>();
-        for (std::size_t w = 0; w < s.rigid_plane_count(); ++w)
-          for (int a = 0; a < Dim; ++a) r(w, a) = s.plane_reaction(w)[a];
+        for (std::size_t w = 0; w < s.rigid_wall_count(); ++w)
+          for (int a = 0; a < Dim; ++a) r(w, a) = s.wall_reaction(w)[a];
         return out;
       })
-      .def("plane_impulses", [](const S& s) {
-        py::array_t<double> out({s.rigid_plane_count(), static_cast<std::size_t>(Dim)});
+      .def("wall_impulses", [](const S& s) {
+        py::array_t<double> out({s.rigid_wall_count(), static_cast<std::size_t>(Dim)});
         auto r = out.mutable_unchecked<2>();
-        for (std::size_t w = 0; w < s.rigid_plane_count(); ++w)
-          for (int a = 0; a < Dim; ++a) r(w, a) = s.plane_impulse(w)[a];
+        for (std::size_t w = 0; w < s.rigid_wall_count(); ++w)
+          for (int a = 0; a < Dim; ++a) r(w, a) = s.wall_impulse(w)[a];
         return out;
       })
       .def("stable_dt", &S::stable_dt)

@@ -60,7 +60,7 @@ def checks():
         sim.step()
         e0, k0 = sim.energies()["total"], 0.5 * sim.get("mass").sum() * 5.0
         sim.run(0.02)
-        dp, impulse = tf.body_momentum(sim, "block") - p0, sim.plane_impulses()[0]
+        dp, impulse = tf.body_momentum(sim, "block") - p0, sim.wall_impulses()[0]
         print(f"bounce mu={mu}: impulse + dp {np.abs(dp + impulse).max() / np.abs(dp).max():.1e} of dp; "
               f"balance {abs(sim.energies()['total'] - e0) / k0:.2e}")
 

@@ -288,16 +288,27 @@ class Simulation:
     def add_rigid_plane(self, point, normal) -> int:
         """A fixed rigid plane through ``point`` (m) with the outward ``normal`` (``dim`` components;
         the half-space behind it is solid), in penalty contact with every particle, with the
-        contact friction of the options. Returns its index (for ``plane_reactions``)."""
+        contact friction of the options. Returns its wall index (for ``wall_reactions``)."""
         return self._core.add_rigid_plane([float(v) for v in np.ravel(point)], [float(v) for v in np.ravel(normal)])
 
-    def plane_reactions(self) -> np.ndarray:
-        """(planes, dim): the force the particles exert on each rigid plane, N (2D N/m), last evaluation."""
-        return self._core.plane_reactions()
+    def add_rigid_surface(self, path_or_mesh, units: str = "m") -> int:
+        """A fixed rigid triangulated surface (3D only): a mesh file read through trimesh (the
+        optional extra ``sphimpact[mesh]``), a trimesh.Trimesh or a (vertices, faces) pair, in
+        ``units`` ("m" or "mm"), its triangles counter-clockwise seen from the side the particles
+        are on (a closed mesh's outside). In the same penalty contact and friction as a plane; returns
+        its wall index (planes and surfaces numbered together, in the order added)."""
+        from . import mesh as _mesh  # trimesh only when a surface is read
+        vertices, faces, _ = _mesh.load(path_or_mesh, units)
+        return self._core.add_rigid_surface(np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64))
 
-    def plane_impulses(self) -> np.ndarray:
-        """(planes, dim): the time integral of each plane's reaction since the start, N s (2D N s/m)."""
-        return self._core.plane_impulses()
+    def wall_reactions(self) -> np.ndarray:
+        """(walls, dim): the force the particles exert on each rigid wall (plane or surface), N (2D
+        N/m, axisymmetric N/rad with the radial component 0), last evaluation."""
+        return self._core.wall_reactions()
+
+    def wall_impulses(self) -> np.ndarray:
+        """(walls, dim): the time integral of each wall's reaction since the start, N s (2D N s/m)."""
+        return self._core.wall_impulses()
 
     def storage_ids(self) -> np.ndarray:
         """Id (creation index) of the particle in each row of a view."""

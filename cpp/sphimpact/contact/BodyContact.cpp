@@ -55,23 +55,23 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
     friction_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
     friction_power_.assign(N, 0.0);
   }
-  if (list_.size() == 0 && planes_.empty()) return;
+  if (list_.size() == 0 && walls_.empty()) return;
   PhaseTimer timer(c.times.forces);
   const PenaltyContact law = this->law(c);
   pot_.assign(N, 0.0);
   with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
-    if (planes_.empty()) {
+    if (walls_.empty()) {
       if (friction.active()) apply_pairs<true, false>(c, damage, break_length, law, friction, geometry);
       else apply_pairs<false, false>(c, damage, break_length, law, friction, geometry);
     } else {
-      plane_force_.resize(planes_.size() * Dim * N);
+      plane_force_.resize(walls_.size() * Dim * N);
       if (friction.active()) apply_pairs<true, true>(c, damage, break_length, law, friction, geometry);
       else apply_pairs<false, true>(c, damage, break_length, law, friction, geometry);
     }
   });
   for (std::size_t i = 0; i < N; ++i) energy_ += pot_[i];  // serial: thread-independent sum
   if (friction.active() && dt > 0.0) friction_work_ -= 0.5 * dt * fixed_order_sum(friction_power_.data(), N);
-  for (std::size_t k = 0; k < planes_.size() * Dim; ++k) {  // reaction = minus the sum of the planes' forces
+  for (std::size_t k = 0; k < walls_.size() * Dim; ++k) {  // reaction = minus the sum of the planes' forces
     // A body of revolution's radial forces cancel around the circle: its planes' net force is axial.
     const bool radial = c.axisymmetric() && k % Dim == 0;
     const double r = radial ? 0.0 : -fixed_order_sum(&plane_force_[k * N], N);
@@ -89,15 +89,28 @@ std::size_t BodyContact<Dim>::add_plane(const double* point, const double* norma
     n2 += normal[a] * normal[a];
   }
   if (!(n2 > 0.0)) throw std::invalid_argument("rigid plane: normal must be a nonzero vector, got length 0");
-  RigidPlane w;
+  RigidWall w;
   for (int a = 0; a < Dim; ++a) {
     w.point[a] = point[a];
     w.normal[a] = normal[a] / std::sqrt(n2);
   }
-  planes_.push_back(w);
-  reaction_.resize(planes_.size() * Dim, 0.0);
-  impulse_.resize(planes_.size() * Dim, 0.0);
-  return planes_.size() - 1;
+  walls_.push_back(w);
+  reaction_.resize(walls_.size() * Dim, 0.0);
+  impulse_.resize(walls_.size() * Dim, 0.0);
+  return walls_.size() - 1;
+}
+
+template <int Dim>
+std::size_t BodyContact<Dim>::add_surface(const SolverContext<Dim>& c, std::vector<double> vertices,
+                                          std::vector<std::int64_t> faces) {
+  if (Dim != 3) throw std::invalid_argument("rigid surface: a triangulated surface needs a 3D simulation (2D: planes)");
+  surfaces_.emplace_back(std::move(vertices), std::move(faces), 0.5 * law(c).distance);
+  RigidWall w;
+  w.surface = static_cast<std::int32_t>(surfaces_.size() - 1);
+  walls_.push_back(w);
+  reaction_.resize(walls_.size() * Dim, 0.0);
+  impulse_.resize(walls_.size() * Dim, 0.0);
+  return walls_.size() - 1;
 }
 
 template <int Dim>
@@ -167,9 +180,17 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
       plane_law.distance = 0.5 * law.distance;
       const double arc = G::contact_arc(xi(0), xi(0));
       const double mi = p.mass[i] + p.added_mass[i];
-      for (std::size_t w = 0; w < planes_.size(); ++w) {
-        const Vec<Dim> n = Eigen::Map<const Vec<Dim>>(planes_[w].normal);
-        const double d = (xi - Eigen::Map<const Vec<Dim>>(planes_[w].point)).dot(n);
+      for (std::size_t w = 0; w < walls_.size(); ++w) {
+        // The wall's signed distance d and the direction n it pushes in: a plane's normal, or the
+        // nearest point of a surface (3D only).
+        Vec<Dim> n;
+        double d = plane_law.distance;
+        if (walls_[w].surface < 0) {
+          n = Eigen::Map<const Vec<Dim>>(walls_[w].normal);
+          d = (xi - Eigen::Map<const Vec<Dim>>(walls_[w].point)).dot(n);
+        } else if constexpr (Dim == 3) {
+          if (!surfaces_[static_cast<std::size_t>(walls_[w].surface)].nearest(xi, d, n)) d = plane_law.distance;
+        }
         Vec<Dim> Fw = Vec<Dim>::Zero();
         if (d < plane_law.distance) {
           const double normal = arc * plane_law.force(d);

@@ -7,9 +7,10 @@
 // never pulls, so crack faces neither pass through each other nor glue back together. With the
 // friction options (Friction.h) each pair also takes a tangential force against its relative slip,
 // by the same gather from both sides, and the work friction dissipates is integrated here.
-// Rigid planes (walls, anvils) take part in the same gather: a particle at signed distance d < r_c/2
-// from a plane (its mirror image at 2d) is pushed out by the pair law with r_c / 2, the mirrored
-// pair's spring, and takes the same friction; the plane's reaction and its impulse are summed.
+// Rigid walls (planes, and in 3D triangulated surfaces, RigidSurface.h) take part in the same
+// gather: a particle at signed distance d < r_c/2 from a wall (its mirror image at 2d) is pushed out
+// by the pair law with r_c / 2, the mirrored pair's spring, and takes the same friction; each
+// wall's reaction and its impulse are summed.
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -18,15 +19,18 @@
 
 #include "sphimpact/contact/Friction.h"
 #include "sphimpact/contact/PenaltyContact.h"
+#include "sphimpact/contact/RigidSurface.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/solver/SolverContext.h"
 
 namespace sphimpact {
 
-/// A fixed rigid plane: the half-space (x - point) . normal < 0 is solid; normal a unit vector.
-struct RigidPlane {
+/// A fixed rigid wall: a plane, the half-space (x - point) . normal < 0 solid (normal a unit
+/// vector), or (surface >= 0) the triangulated surface of that index.
+struct RigidWall {
   double point[3] = {0.0, 0.0, 0.0};   // m
   double normal[3] = {0.0, 0.0, 0.0};  // unit, out of the solid
+  std::int32_t surface = -1;
 };
 
 template <int Dim>
@@ -50,10 +54,14 @@ class BodyContact {
   /// used and the new one) with the half-step velocity, as the hourglass work; dt = 0 (a set-up or
   /// the forces again after damage) only replaces the stored force.
   void apply(SolverContext<Dim>& c, const double* damage, const double* break_length, double dt);
-  /// A rigid plane through point with the outward normal (any length > 0); returns its index.
+  /// A rigid plane through point with the outward normal (any length > 0); returns its wall index.
   std::size_t add_plane(const double* point, const double* normal);
-  const std::vector<RigidPlane>& planes() const { return planes_; }
-  /// The force the particles exert on plane w at the last evaluation, N (2D N/m, axisymmetric N/rad,
+  /// A fixed rigid triangulated surface (3D only; RigidSurface.h): vertices m, 3 per vertex; faces
+  /// 3 vertex indices each, counter-clockwise seen from outside. Returns its wall index.
+  std::size_t add_surface(const SolverContext<Dim>& c, std::vector<double> vertices, std::vector<std::int64_t> faces);
+  const std::vector<RigidWall>& walls() const { return walls_; }
+  const std::vector<RigidSurface>& surfaces() const { return surfaces_; }
+  /// The force the particles exert on wall w at the last evaluation, N (2D N/m, axisymmetric N/rad,
   /// where its radial component, which cancels around the circle, is 0).
   const double* reaction(std::size_t w) const { return &reaction_[w * Dim]; }
   /// Its time integral since the start, N s (trapezoidal over the forces each step's kicks used).
@@ -98,7 +106,8 @@ class BodyContact {
   std::vector<double> friction_force_;  // per particle (Dim components): the friction force of the last evaluation
   std::vector<double> friction_power_;  // per particle: v . (old + new friction force), the trapezoid's integrand
   double friction_work_ = 0.0;          // dissipated by friction since the start
-  std::vector<RigidPlane> planes_;
+  std::vector<RigidWall> walls_;
+  std::vector<RigidSurface> surfaces_;
   std::vector<double> plane_force_;     // per plane, per component, per particle: the plane's force on it
   std::vector<double> reaction_, impulse_;  // per plane Dim components
 };

@@ -133,13 +133,20 @@ SolverState Simulation<Dim>::save_state() const {
   s.put("contact/friction_force", contact_.friction_force());
   s.put("contact/friction_work", contact_.friction_work());
   std::vector<double> planes;
-  for (const RigidPlane& w : contact_.planes())
+  for (const RigidWall& w : contact_.walls())
     for (int a = 0; a < Dim; ++a) planes.push_back(w.point[a]);
-  for (const RigidPlane& w : contact_.planes())
+  for (const RigidWall& w : contact_.walls())
     for (int a = 0; a < Dim; ++a) planes.push_back(w.normal[a]);
-  s.put("contact/planes", planes);
-  s.put("contact/plane_reaction", contact_.reactions());
-  s.put("contact/plane_impulse", contact_.impulses());
+  s.put("contact/planes", planes);  // every wall's (a surface's unused)
+  std::vector<std::int64_t> wall_surface;
+  for (const RigidWall& w : contact_.walls()) wall_surface.push_back(w.surface);
+  s.put_int("contact/wall_surface", wall_surface);
+  for (std::size_t k = 0; k < contact_.surfaces().size(); ++k) {
+    s.put("contact/surface/" + std::to_string(k) + "/vertices", contact_.surfaces()[k].vertices());
+    s.put_int("contact/surface/" + std::to_string(k) + "/faces", contact_.surfaces()[k].faces());
+  }
+  s.put("contact/wall_reaction", contact_.reactions());
+  s.put("contact/wall_impulse", contact_.impulses());
   s.put_count("run/steps", static_cast<std::int64_t>(n_steps_));
   s.put_count("run/rebuilds", static_cast<std::int64_t>(n_rebuilds_));
   s.put_count("run/reorders", static_cast<std::int64_t>(n_reorders_));
@@ -184,9 +191,18 @@ std::unique_ptr<Simulation<Dim>> Simulation<Dim>::from_state(const SolverState& 
     sim->add_body(std::string(name.begin(), name.end()), end - begin, pos.data(), nullptr, nullptr, kinds.data(),
                  get_fields<MaterialParameters>(s, "bodies/" + std::to_string(b) + "/material/"));
   }
-  const std::vector<double>& planes = s.real("contact/planes");  // points, then normals
-  const std::size_t n_planes = planes.size() / (2 * Dim);
-  for (std::size_t w = 0; w < n_planes; ++w) sim->add_rigid_plane(&planes[w * Dim], &planes[(n_planes + w) * Dim]);
+  // The walls in the order they were added: planes (points, then normals) and surfaces.
+  const std::vector<double>& planes = s.real("contact/planes");
+  const std::vector<std::int64_t>& wall_surface = s.integer("contact/wall_surface");
+  const std::size_t n_walls = wall_surface.size();
+  for (std::size_t w = 0; w < n_walls; ++w) {
+    if (wall_surface[w] < 0) {
+      sim->add_rigid_plane(&planes[w * Dim], &planes[(n_walls + w) * Dim]);
+      continue;
+    }
+    const std::string key = "contact/surface/" + std::to_string(wall_surface[w]);
+    sim->add_rigid_surface(s.real(key + "/vertices"), s.integer(key + "/faces"));
+  }
   sim->load_state(s);
   return sim;
 }
@@ -250,11 +266,11 @@ void Simulation<Dim>::load_state(const SolverState& s) {
   external_work_ = s.scalar("run/external_work");
   gravity_work_ = s.scalar("run/gravity_work");
   contact_.restore_friction(s.real("contact/friction_force"), s.scalar("contact/friction_work"));
-  const std::size_t planes = contact_.planes().size();
+  const std::size_t planes = contact_.walls().size();
   if (s.real("contact/planes").size() != 2 * Dim * planes)
     throw std::invalid_argument("checkpoint: " + std::to_string(s.real("contact/planes").size() / (2 * Dim)) +
-                                " rigid planes, this simulation has " + std::to_string(planes));
-  contact_.restore_planes(s.real("contact/plane_reaction", Dim * planes), s.real("contact/plane_impulse", Dim * planes));
+                                " rigid walls, this simulation has " + std::to_string(planes));
+  contact_.restore_planes(s.real("contact/wall_reaction", Dim * planes), s.real("contact/wall_impulse", Dim * planes));
   n_steps_ = static_cast<std::size_t>(s.count("run/steps"));
   n_rebuilds_ = static_cast<std::size_t>(s.count("run/rebuilds"));
   n_reorders_ = static_cast<std::size_t>(s.count("run/reorders"));

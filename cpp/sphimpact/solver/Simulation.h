@@ -79,10 +79,16 @@ class Simulation {
     initialised_ = false;  // the next step's forces include it
     return contact_.add_plane(point, normal);
   }
-  std::size_t rigid_plane_count() const { return contact_.planes().size(); }
-  /// Force of the particles on plane w (N; 2D N/m, axisymmetric N/rad) and its time integral (N s).
-  const double* plane_reaction(std::size_t w) const { return contact_.reaction(w); }
-  const double* plane_impulse(std::size_t w) const { return contact_.impulse(w); }
+  /// A fixed rigid triangulated surface (3D; contact/RigidSurface.h), in the same contact as a
+  /// plane's; returns its wall index (planes and surfaces share the numbering, in the order added).
+  std::size_t add_rigid_surface(std::vector<double> vertices, std::vector<std::int64_t> faces) {
+    initialised_ = false;
+    return contact_.add_surface(c_, std::move(vertices), std::move(faces));
+  }
+  std::size_t rigid_wall_count() const { return contact_.walls().size(); }
+  /// Force of the particles on wall w (N; 2D N/m, axisymmetric N/rad) and its time integral (N s).
+  const double* wall_reaction(std::size_t w) const { return contact_.reaction(w); }
+  const double* wall_impulse(std::size_t w) const { return contact_.impulse(w); }
   /// Wall time per phase since the start (or the last reset_timings()).
   const PhaseTimes& timings() const { return c_.times; }
   void reset_timings() { c_.times = PhaseTimes{}; }
@@ -187,7 +193,7 @@ class Simulation {
   bool fusable(const S& s, double dt) const {
     if constexpr (S::kFusedStep)
       return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && !c_.opt.has_gravity() &&
-             contact_.planes().empty() && dt > 0.0 && s.fusable(c_);
+             contact_.walls().empty() && dt > 0.0 && s.fusable(c_);
     else
       return false;
   }

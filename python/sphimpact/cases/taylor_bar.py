@@ -13,7 +13,7 @@ its top row one contact distance (dx) below the bar's bottom row, so they touch 
 t = 0. The wall's own material is elastic steel; fixed, it only sets the contact stiffness.
 With ``anvil="plane"`` the wall is a rigid plane z = 0 instead (the contact stiffness then the bar's
 modulus), flat where the particles' top row is a row of bumps; its reaction is the series
-``plane_reaction``. Contact friction on the wall: ``--set contact_friction_static=...``.
+``wall_reaction``. Contact friction on the wall: ``--set contact_friction_static=...``.
 Artificial viscosity alpha = beta = 0.5, a value common for the Taylor bar in SPH (default 1 elsewhere),
 with the Balsara switch (``viscosity_switch="balsara"``): the Monaghan term damps every approaching
 pair, and in the bar's plastic flow, which is isochoric, pairs approach along one direction while they

@@ -100,7 +100,7 @@ class Recorder:
         options = sim.options
         self.friction = options.contact_friction_static > 0.0
         self.gravity = any(getattr(options, f"gravity_{a}") != 0.0 for a in "xyz")
-        self.planes = len(sim.plane_reactions()) > 0
+        self.planes = len(sim.wall_reactions()) > 0
         self.rows: list[dict] = []
         self.samples = samples                  # samples taken, earlier segments of a resumed run included
         self.last_frame_step = last_frame_step  # the step count of the last frame written
@@ -135,7 +135,7 @@ class Recorder:
         if self.gravity:
             row["gravity_work"] = e["gravity_work"]
         if self.planes:
-            row["plane_reaction"] = np.asarray(sim.plane_reactions(), dtype=float).ravel()  # plane by plane, x y [z]
+            row["wall_reaction"] = np.asarray(sim.wall_reactions(), dtype=float).ravel()  # plane by plane, x y [z]
         if self.fracturing:
             sizes = sim.fragments()["particles"]
             row.update({"fracture_work": e["fracture_work"], "broken_bond_count": float(sim.broken_bond_count),
