@@ -64,17 +64,17 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
       if (friction.active()) apply_pairs<true, false>(c, damage, break_length, law, friction, geometry);
       else apply_pairs<false, false>(c, damage, break_length, law, friction, geometry);
     } else {
-      plane_force_.resize(walls_.size() * Dim * N);
+      wall_force_.resize(walls_.size() * Dim * N);
       if (friction.active()) apply_pairs<true, true>(c, damage, break_length, law, friction, geometry);
       else apply_pairs<false, true>(c, damage, break_length, law, friction, geometry);
     }
   });
   for (std::size_t i = 0; i < N; ++i) energy_ += pot_[i];  // serial: thread-independent sum
   if (friction.active() && dt > 0.0) friction_work_ -= 0.5 * dt * fixed_order_sum(friction_power_.data(), N);
-  for (std::size_t k = 0; k < walls_.size() * Dim; ++k) {  // reaction = minus the sum of the planes' forces
-    // A body of revolution's radial forces cancel around the circle: its planes' net force is axial.
+  for (std::size_t k = 0; k < walls_.size() * Dim; ++k) {  // reaction = minus the sum of the walls' forces
+    // A body of revolution's radial forces cancel around the circle: its walls' net force is axial.
     const bool radial = c.axisymmetric() && k % Dim == 0;
-    const double r = radial ? 0.0 : -fixed_order_sum(&plane_force_[k * N], N);
+    const double r = radial ? 0.0 : -fixed_order_sum(&wall_force_[k * N], N);
     if (dt > 0.0) impulse_[k] += 0.5 * dt * (reaction_[k] + r);
     reaction_[k] = r;
   }
@@ -121,7 +121,7 @@ void BodyContact<Dim>::permute(const ParticleStore<Dim>& p, const std::vector<st
 }
 
 template <int Dim>
-template <bool kFriction, bool kPlanes, class G>
+template <bool kFriction, bool kWalls, class G>
 void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length,
                                    const PenaltyContact law, const Friction friction, G) {
   ParticleStore<Dim>& p = c.p;
@@ -174,33 +174,33 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
         }
       }
     }
-    if constexpr (kPlanes) {
+    if constexpr (kWalls) {
       // The mirrored pair: the law at half the contact distance, the particle's own arc and mass.
-      PenaltyContact plane_law = law;
-      plane_law.distance = 0.5 * law.distance;
+      PenaltyContact wall_law = law;
+      wall_law.distance = 0.5 * law.distance;
       const double arc = G::contact_arc(xi(0), xi(0));
       const double mi = p.mass[i] + p.added_mass[i];
       for (std::size_t w = 0; w < walls_.size(); ++w) {
         // The wall's signed distance d and the direction n it pushes in: a plane's normal, or the
         // nearest point of a surface (3D only).
-        Vec<Dim> n;
-        double d = plane_law.distance;
+        Vec<Dim> n = Vec<Dim>::Zero();
+        double d = wall_law.distance;
         if (walls_[w].surface < 0) {
           n = Eigen::Map<const Vec<Dim>>(walls_[w].normal);
           d = (xi - Eigen::Map<const Vec<Dim>>(walls_[w].point)).dot(n);
         } else if constexpr (Dim == 3) {
-          if (!surfaces_[static_cast<std::size_t>(walls_[w].surface)].nearest(xi, d, n)) d = plane_law.distance;
+          if (!surfaces_[static_cast<std::size_t>(walls_[w].surface)].nearest(xi, d, n)) d = wall_law.distance;
         }
         Vec<Dim> Fw = Vec<Dim>::Zero();
-        if (d < plane_law.distance) {
-          const double normal = arc * plane_law.force(d);
+        if (d < wall_law.distance) {
+          const double normal = arc * wall_law.force(d);
           Fw = normal * n;
-          u += arc * plane_law.potential(d);  // whole: the plane has no gather of its own
+          u += arc * wall_law.potential(d);  // whole: the wall has no gather of its own
           if constexpr (kFriction) {
             const Vec<Dim> vt = vi - vi.dot(n) * n;
             const double s = vt.norm();
             if (s > 0.0) {
-              const double stiffness = arc * plane_law.modulus * plane_law.area / plane_law.distance;
+              const double stiffness = arc * wall_law.modulus * wall_law.area / wall_law.distance;
               const Vec<Dim> f = -friction.factor(normal, stiffness, mi, s) * vt;
               Ft += f;
               Fw += f;
@@ -209,13 +209,13 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
           F += normal * n;
           if constexpr (G::kind == Geometry::Axisymmetric) {
             // The ring's stored energy r U(d) grows with its radius: minus its r-derivative too,
-            // so that the plane's force derives from it (a ring expanding in contact does work).
-            const double hoop = -plane_law.potential(d);
+            // so that the wall's force derives from it (a ring expanding in contact does work).
+            const double hoop = -wall_law.potential(d);
             F(0) += hoop;
             Fw(0) += hoop;
           }
         }
-        for (int a = 0; a < Dim; ++a) plane_force_[(w * Dim + a) * N + i] = Fw(a);
+        for (int a = 0; a < Dim; ++a) wall_force_[(w * Dim + a) * N + i] = Fw(a);
       }
     }
     if constexpr (kFriction) {

@@ -66,8 +66,8 @@ class BodyContact {
   const double* reaction(std::size_t w) const { return &reaction_[w * Dim]; }
   /// Its time integral since the start, N s (trapezoidal over the forces each step's kicks used).
   const double* impulse(std::size_t w) const { return &impulse_[w * Dim]; }
-  /// Checkpoint: the planes' carried sums, as saved (per plane Dim components each).
-  void restore_planes(std::vector<double> reaction, std::vector<double> impulse) {
+  /// Checkpoint: the walls' carried sums, as saved (per wall Dim components each).
+  void restore_walls(std::vector<double> reaction, std::vector<double> impulse) {
     reaction_ = std::move(reaction);
     impulse_ = std::move(impulse);
   }
@@ -92,9 +92,9 @@ class BodyContact {
 
  private:
   // apply's loop over the candidates in the geometry G (Geometry.h: the contact arc of a pair).
-  // kFriction: the tangential law too; kPlanes: the rigid planes too (separate instantiations, so
+  // kFriction: the tangential law too; kWalls: the rigid walls too (separate instantiations, so
   // that runs without either keep their loop as it was).
-  template <bool kFriction, bool kPlanes, class G>
+  template <bool kFriction, bool kWalls, class G>
   void apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length, PenaltyContact law,
                    Friction friction, G);
 
@@ -108,8 +108,8 @@ class BodyContact {
   double friction_work_ = 0.0;          // dissipated by friction since the start
   std::vector<RigidWall> walls_;
   std::vector<RigidSurface> surfaces_;
-  std::vector<double> plane_force_;     // per plane, per component, per particle: the plane's force on it
-  std::vector<double> reaction_, impulse_;  // per plane Dim components
+  std::vector<double> wall_force_;     // per wall, per component, per particle: the wall's force on it
+  std::vector<double> reaction_, impulse_;  // per wall Dim components
 };
 
 }  // namespace sphimpact

@@ -270,7 +270,7 @@ void Simulation<Dim>::load_state(const SolverState& s) {
   if (s.real("contact/planes").size() != 2 * Dim * planes)
     throw std::invalid_argument("checkpoint: " + std::to_string(s.real("contact/planes").size() / (2 * Dim)) +
                                 " rigid walls, this simulation has " + std::to_string(planes));
-  contact_.restore_planes(s.real("contact/wall_reaction", Dim * planes), s.real("contact/wall_impulse", Dim * planes));
+  contact_.restore_walls(s.real("contact/wall_reaction", Dim * planes), s.real("contact/wall_impulse", Dim * planes));
   n_steps_ = static_cast<std::size_t>(s.count("run/steps"));
   n_rebuilds_ = static_cast<std::size_t>(s.count("run/rebuilds"));
   n_reorders_ = static_cast<std::size_t>(s.count("run/reorders"));
