@@ -157,6 +157,33 @@ void bind_simulation(py::module_& m, const char* name) {
         py::gil_scoped_release r;
         return s.advance_to(t, max_steps);
       }, py::arg("t_end"), py::arg("max_steps"))
+      .def("add_rigid_plane", [](S& s, const std::vector<double>& point, const std::vector<double>& normal) {
+        if (point.size() != static_cast<std::size_t>(Dim) || normal.size() != static_cast<std::size_t>(Dim))
+          throw std::invalid_argument("rigid plane: point and normal need " + std::to_string(Dim) + " components each");
+        return s.add_rigid_plane(point.data(), normal.data());
+      }, py::arg("point"), py::arg("normal"))
+      .def("add_rigid_surface", [](S& s, py::array_t<double, py::array::c_style | py::array::forcecast> vertices,
+                                   py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> faces) {
+        if (vertices.ndim() != 2 || vertices.shape(1) != 3 || faces.ndim() != 2 || faces.shape(1) != 3)
+          throw std::invalid_argument("rigid surface: vertices (n, 3) and faces (k, 3) needed");
+        std::vector<double> v(vertices.data(), vertices.data() + vertices.size());
+        std::vector<std::int64_t> f(faces.data(), faces.data() + faces.size());
+        return s.add_rigid_surface(std::move(v), std::move(f));
+      }, py::arg("vertices"), py::arg("faces"))
+      .def("wall_reactions", [](const S& s) {
+        py::array_t<double> out({s.rigid_wall_count(), static_cast<std::size_t>(Dim)});
+        auto r = out.mutable_unchecked<2>();
+        for (std::size_t w = 0; w < s.rigid_wall_count(); ++w)
+          for (int a = 0; a < Dim; ++a) r(w, a) = s.wall_reaction(w)[a];
+        return out;
+      })
+      .def("wall_impulses", [](const S& s) {
+        py::array_t<double> out({s.rigid_wall_count(), static_cast<std::size_t>(Dim)});
+        auto r = out.mutable_unchecked<2>();
+        for (std::size_t w = 0; w < s.rigid_wall_count(); ++w)
+          for (int a = 0; a < Dim; ++a) r(w, a) = s.wall_impulse(w)[a];
+        return out;
+      })
       .def("stable_dt", &S::stable_dt)
       .def("refresh", &S::refresh)
       .def("rebuild_neighbours", &S::rebuild_neighbours)
@@ -168,6 +195,8 @@ void bind_simulation(py::module_& m, const char* name) {
         d["contact"] = e.contact;
         d["hourglass_work"] = e.hourglass_work;
         d["fracture_work"] = e.fracture_work;
+        d["friction_work"] = e.friction_work;
+        d["gravity_work"] = e.gravity_work;
         // What is left of the internal energy: elastic strain energy (deviatoric + volumetric).
         d["elastic"] = e.internal - e.viscous_heat - e.plastic_work;
         d["artificial_stress_work"] = e.artificial_stress_work; d["external_work"] = e.external_work;

@@ -279,9 +279,36 @@ class Simulation:
     def energies(self) -> dict:
         """kinetic, internal (elastic + heat), viscous_heat (part of internal), external_work (fed in by
         prescribed-velocity particles), artificial_stress_work (done by the numerical artificial
-        stress) and the conserved total = kinetic + internal - external_work - artificial_stress_work,
-        in J (2D: J per metre of depth)."""
+        stress), contact (stored in the penalty springs), friction_work (dissipated by contact friction),
+        gravity_work (done by the body force ``gravity_*``) and the conserved total = kinetic +
+        internal + contact + friction_work - external_work - gravity_work - artificial_stress_work -
+        hourglass_work, in J (2D: J per metre of depth)."""
         return self._core.energies()
+
+    def add_rigid_plane(self, point, normal) -> int:
+        """A fixed rigid plane through ``point`` (m) with the outward ``normal`` (``dim`` components;
+        the half-space behind it is solid), in penalty contact with every particle, with the
+        contact friction of the options. Returns its wall index (for ``wall_reactions``)."""
+        return self._core.add_rigid_plane([float(v) for v in np.ravel(point)], [float(v) for v in np.ravel(normal)])
+
+    def add_rigid_surface(self, path_or_mesh, units: str = "m") -> int:
+        """A fixed rigid triangulated surface (3D only): a mesh file read through trimesh (the
+        optional extra ``sphimpact[mesh]``), a trimesh.Trimesh or a (vertices, faces) pair, in
+        ``units`` ("m" or "mm"), its triangles counter-clockwise seen from the side the particles
+        are on (a closed mesh's outside). In the same penalty contact and friction as a plane; returns
+        its wall index (planes and surfaces numbered together, in the order added)."""
+        from . import mesh as _mesh  # trimesh only when a surface is read
+        vertices, faces, _ = _mesh.load(path_or_mesh, units)
+        return self._core.add_rigid_surface(np.asarray(vertices, dtype=float), np.asarray(faces, dtype=np.int64))
+
+    def wall_reactions(self) -> np.ndarray:
+        """(walls, dim): the force the particles exert on each rigid wall (plane or surface), N (2D
+        N/m, axisymmetric N/rad with the radial component 0), last evaluation."""
+        return self._core.wall_reactions()
+
+    def wall_impulses(self) -> np.ndarray:
+        """(walls, dim): the time integral of each wall's reaction since the start, N s (2D N s/m)."""
+        return self._core.wall_impulses()
 
     def storage_ids(self) -> np.ndarray:
         """Id (creation index) of the particle in each row of a view."""

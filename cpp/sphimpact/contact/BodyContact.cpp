@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
@@ -45,20 +46,84 @@ PenaltyContact BodyContact<Dim>::law(const SolverContext<Dim>& c) const {
 
 // Gathered per particle over its contact candidates.
 template <int Dim>
-void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const double* break_length) {
+void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const double* break_length, double dt) {
   energy_ = 0.0;
-  if (list_.size() == 0) return;
+  const Friction friction = BodyContact::friction(c.opt);
+  const std::size_t N = c.p.n;
+  if (friction.active() && friction_force_.size() != static_cast<std::size_t>(Dim) * N) {
+    // First evaluation (or bodies added since): no force yet that a kick has used.
+    friction_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
+    friction_power_.assign(N, 0.0);
+  }
+  if (list_.size() == 0 && walls_.empty()) return;
   PhaseTimer timer(c.times.forces);
   const PenaltyContact law = this->law(c);
-  pot_.assign(c.p.n, 0.0);
-  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) { apply_pairs(c, damage, break_length, law, geometry); });
-  for (std::size_t i = 0; i < c.p.n; ++i) energy_ += pot_[i];  // serial: thread-independent sum
+  pot_.assign(N, 0.0);
+  with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
+    if (walls_.empty()) {
+      if (friction.active()) apply_pairs<true, false>(c, damage, break_length, law, friction, geometry);
+      else apply_pairs<false, false>(c, damage, break_length, law, friction, geometry);
+    } else {
+      wall_force_.resize(walls_.size() * Dim * N);
+      if (friction.active()) apply_pairs<true, true>(c, damage, break_length, law, friction, geometry);
+      else apply_pairs<false, true>(c, damage, break_length, law, friction, geometry);
+    }
+  });
+  for (std::size_t i = 0; i < N; ++i) energy_ += pot_[i];  // serial: thread-independent sum
+  if (friction.active() && dt > 0.0) friction_work_ -= 0.5 * dt * fixed_order_sum(friction_power_.data(), N);
+  for (std::size_t k = 0; k < walls_.size() * Dim; ++k) {  // reaction = minus the sum of the walls' forces
+    // A body of revolution's radial forces cancel around the circle: its walls' net force is axial.
+    const bool radial = c.axisymmetric() && k % Dim == 0;
+    const double r = radial ? 0.0 : -fixed_order_sum(&wall_force_[k * N], N);
+    if (dt > 0.0) impulse_[k] += 0.5 * dt * (reaction_[k] + r);
+    reaction_[k] = r;
+  }
 }
 
 template <int Dim>
-template <class G>
+std::size_t BodyContact<Dim>::add_plane(const double* point, const double* normal) {
+  double n2 = 0.0;
+  for (int a = 0; a < Dim; ++a) {
+    if (!std::isfinite(point[a]) || !std::isfinite(normal[a]))
+      throw std::invalid_argument("rigid plane: point and normal must be finite");
+    n2 += normal[a] * normal[a];
+  }
+  if (!(n2 > 0.0)) throw std::invalid_argument("rigid plane: normal must be a nonzero vector, got length 0");
+  RigidWall w;
+  for (int a = 0; a < Dim; ++a) {
+    w.point[a] = point[a];
+    w.normal[a] = normal[a] / std::sqrt(n2);
+  }
+  walls_.push_back(w);
+  reaction_.resize(walls_.size() * Dim, 0.0);
+  impulse_.resize(walls_.size() * Dim, 0.0);
+  return walls_.size() - 1;
+}
+
+template <int Dim>
+std::size_t BodyContact<Dim>::add_surface(const SolverContext<Dim>& c, std::vector<double> vertices,
+                                          std::vector<std::int64_t> faces) {
+  if (Dim != 3) throw std::invalid_argument("rigid surface: a triangulated surface needs a 3D simulation (2D: planes)");
+  surfaces_.emplace_back(std::move(vertices), std::move(faces), 0.5 * law(c).distance);
+  RigidWall w;
+  w.surface = static_cast<std::int32_t>(surfaces_.size() - 1);
+  walls_.push_back(w);
+  reaction_.resize(walls_.size() * Dim, 0.0);
+  impulse_.resize(walls_.size() * Dim, 0.0);
+  return walls_.size() - 1;
+}
+
+template <int Dim>
+void BodyContact<Dim>::permute(const ParticleStore<Dim>& p, const std::vector<std::uint32_t>& order) {
+  std::vector<double> tmp;
+  p.permute_field(friction_force_, Dim, order, tmp);
+  p.permute_field(friction_power_, 1, order, tmp);
+}
+
+template <int Dim>
+template <bool kFriction, bool kWalls, class G>
 void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length,
-                                   const PenaltyContact law, G) {
+                                   const PenaltyContact law, const Friction friction, G) {
   ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
@@ -69,6 +134,11 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
     const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
     Vec<Dim> F = Vec<Dim>::Zero();
     double u = 0.0;
+    [[maybe_unused]] Vec<Dim> vi, Ft;
+    if constexpr (kFriction) {
+      vi = load_vec<Dim>(p.velocity, N, i);
+      Ft = Vec<Dim>::Zero();
+    }
     for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q) {
       const std::size_t j = list_.index[q];
       const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
@@ -87,8 +157,76 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
       }
       // A body of revolution: the rings' contact per radian, over the arc of their mean radius.
       const double arc = G::contact_arc(xi(0), p.position[j]);
-      F += (arc * pair_law.force(r) / r) * xij;
+      const double normal = arc * pair_law.force(r);
+      F += (normal / r) * xij;
       u += 0.5 * arc * pair_law.potential(r);  // half: the pair is met again from j
+      if constexpr (kFriction) {
+        // Every quantity below is the same seen from j (negated vectors, symmetric scalars), so
+        // j's gather adds exactly minus this force.
+        const Vec<Dim> n = xij / r;
+        const Vec<Dim> vij = vi - load_vec<Dim>(p.velocity, N, j);
+        const Vec<Dim> vt = vij - vij.dot(n) * n;
+        const double s = vt.norm();
+        if (s > 0.0) {
+          const double mi = p.mass[i] + p.added_mass[i], mj = p.mass[j] + p.added_mass[j];
+          const double stiffness = arc * pair_law.modulus * pair_law.area / pair_law.distance;
+          Ft -= friction.factor(normal, stiffness, mi * mj / (mi + mj), s) * vt;
+        }
+      }
+    }
+    if constexpr (kWalls) {
+      // The mirrored pair: the law at half the contact distance, the particle's own arc and mass.
+      PenaltyContact wall_law = law;
+      wall_law.distance = 0.5 * law.distance;
+      const double arc = G::contact_arc(xi(0), xi(0));
+      const double mi = p.mass[i] + p.added_mass[i];
+      for (std::size_t w = 0; w < walls_.size(); ++w) {
+        // The wall's signed distance d and the direction n it pushes in: a plane's normal, or the
+        // nearest point of a surface (3D only).
+        Vec<Dim> n = Vec<Dim>::Zero();
+        double d = wall_law.distance;
+        if (walls_[w].surface < 0) {
+          n = Eigen::Map<const Vec<Dim>>(walls_[w].normal);
+          d = (xi - Eigen::Map<const Vec<Dim>>(walls_[w].point)).dot(n);
+        } else if constexpr (Dim == 3) {
+          if (!surfaces_[static_cast<std::size_t>(walls_[w].surface)].nearest(xi, d, n)) d = wall_law.distance;
+        }
+        Vec<Dim> Fw = Vec<Dim>::Zero();
+        if (d < wall_law.distance) {
+          const double normal = arc * wall_law.force(d);
+          Fw = normal * n;
+          u += arc * wall_law.potential(d);  // whole: the wall has no gather of its own
+          if constexpr (kFriction) {
+            const Vec<Dim> vt = vi - vi.dot(n) * n;
+            const double s = vt.norm();
+            if (s > 0.0) {
+              const double stiffness = arc * wall_law.modulus * wall_law.area / wall_law.distance;
+              const Vec<Dim> f = -friction.factor(normal, stiffness, mi, s) * vt;
+              Ft += f;
+              Fw += f;
+            }
+          }
+          F += normal * n;
+          if constexpr (G::kind == Geometry::Axisymmetric) {
+            // The ring's stored energy r U(d) grows with its radius: minus its r-derivative too,
+            // so that the wall's force derives from it (a ring expanding in contact does work).
+            const double hoop = -wall_law.potential(d);
+            F(0) += hoop;
+            Fw(0) += hoop;
+          }
+        }
+        for (int a = 0; a < Dim; ++a) wall_force_[(w * Dim + a) * N + i] = Fw(a);
+      }
+    }
+    if constexpr (kFriction) {
+      // Stored whether or not i is in contact now: the next step's trapezoid starts from it.
+      double power = 0.0;
+      for (int a = 0; a < Dim; ++a) {
+        power += vi(a) * (friction_force_[a * N + i] + Ft(a));
+        friction_force_[a * N + i] = Ft(a);
+      }
+      friction_power_[i] = power;
+      F += Ft;
     }
     if (u == 0.0) continue;
     const double inertia = p.mass[i] + p.added_mass[i];

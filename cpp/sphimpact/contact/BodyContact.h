@@ -4,30 +4,87 @@
 // forces. Each pair is seen from both sides, so the forces are equal and opposite to round-off
 // and thread-independent. A fracturing body is in contact with itself too, between particles no
 // longer bonded (broken bonds and pairs that were never neighbours): the law pushes apart and
-// never pulls, so crack faces neither pass through each other nor glue back together.
+// never pulls, so crack faces neither pass through each other nor glue back together. With the
+// friction options (Friction.h) each pair also takes a tangential force against its relative slip,
+// by the same gather from both sides, and the work friction dissipates is integrated here.
+// Rigid walls (planes, and in 3D triangulated surfaces, RigidSurface.h) take part in the same
+// gather: a particle at signed distance d < r_c/2 from a wall (its mirror image at 2d) is pushed out
+// by the pair law with r_c / 2, the mirrored pair's spring, and takes the same friction; each
+// wall's reaction and its impulse are summed.
 #include <cstddef>
+#include <cstdint>
 #include <functional>
+#include <utility>
 #include <vector>
 
+#include "sphimpact/contact/Friction.h"
 #include "sphimpact/contact/PenaltyContact.h"
+#include "sphimpact/contact/RigidSurface.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/solver/SolverContext.h"
 
 namespace sphimpact {
+
+/// A fixed rigid wall: a plane, the half-space (x - point) . normal < 0 solid (normal a unit
+/// vector), or (surface >= 0) the triangulated surface of that index.
+struct RigidWall {
+  double point[3] = {0.0, 0.0, 0.0};   // m
+  double normal[3] = {0.0, 0.0, 0.0};  // unit, out of the solid
+  std::int32_t surface = -1;
+};
 
 template <int Dim>
 class BodyContact {
  public:
   /// The pair law of these bodies (the stiffest body's modulus unless the options give one).
   PenaltyContact law(const SolverContext<Dim>& c) const;
+  /// The friction law of the options (inactive with contact_friction_static 0).
+  static Friction friction(const SolverOptions& o) {
+    return Friction{o.contact_friction_static, o.contact_friction_kinetic, o.contact_friction_decay,
+                    o.contact_friction_damping};
+  }
   /// Candidates: other bodies' particles within the contact distance plus skin, and a fracturing
   /// body's own (none with one body that does not fracture). bond_of(i, j): the scheme's bond
   /// index of a same-body pair, or kNoBond (asked once per candidate here, not per step).
   void build(const SolverContext<Dim>& c, double skin, const std::function<std::size_t(std::size_t, std::size_t)>& bond_of);
   /// Adds the contact forces to force and acceleration and sums the stored contact energy. damage,
   /// break_length: the scheme's per-bond arrays (a bond with D < 1 holds its pair, which is not in
-  /// contact; a broken one's contact starts at its length when it broke), or nullptr.
-  void apply(SolverContext<Dim>& c, const double* damage, const double* break_length);
+  /// contact; a broken one's contact starts at its length when it broke), or nullptr. With friction,
+  /// dt > 0 adds the step's dissipated work: trapezoidal in the force (the one the opening kick
+  /// used and the new one) with the half-step velocity, as the hourglass work; dt = 0 (a set-up or
+  /// the forces again after damage) only replaces the stored force.
+  void apply(SolverContext<Dim>& c, const double* damage, const double* break_length, double dt);
+  /// A rigid plane through point with the outward normal (any length > 0); returns its wall index.
+  std::size_t add_plane(const double* point, const double* normal);
+  /// A fixed rigid triangulated surface (3D only; RigidSurface.h): vertices m, 3 per vertex; faces
+  /// 3 vertex indices each, counter-clockwise seen from outside. Returns its wall index.
+  std::size_t add_surface(const SolverContext<Dim>& c, std::vector<double> vertices, std::vector<std::int64_t> faces);
+  const std::vector<RigidWall>& walls() const { return walls_; }
+  const std::vector<RigidSurface>& surfaces() const { return surfaces_; }
+  /// The force the particles exert on wall w at the last evaluation, N (2D N/m, axisymmetric N/rad,
+  /// where its radial component, which cancels around the circle, is 0).
+  const double* reaction(std::size_t w) const { return &reaction_[w * Dim]; }
+  /// Its time integral since the start, N s (trapezoidal over the forces each step's kicks used).
+  const double* impulse(std::size_t w) const { return &impulse_[w * Dim]; }
+  /// Checkpoint: the walls' carried sums, as saved (per wall Dim components each).
+  void restore_walls(std::vector<double> reaction, std::vector<double> impulse) {
+    reaction_ = std::move(reaction);
+    impulse_ = std::move(impulse);
+  }
+  const std::vector<double>& reactions() const { return reaction_; }
+  const std::vector<double>& impulses() const { return impulse_; }
+  /// Friction state moves with its particles (Simulation::reorder_particles).
+  void permute(const ParticleStore<Dim>& p, const std::vector<std::uint32_t>& order);
+  /// Energy friction has dissipated since the start, J (2D J/m, axisymmetric J/rad), >= 0.
+  double friction_work() const { return friction_work_; }
+  /// The per-particle friction force of the last evaluation (component-major; empty without friction).
+  const std::vector<double>& friction_force() const { return friction_force_; }
+  /// Checkpoint: the carried friction state, as saved.
+  void restore_friction(std::vector<double> force, double work) {
+    friction_power_.assign(force.size() / Dim, 0.0);  // scratch, recomputed from the force before it is read
+    friction_force_ = std::move(force);
+    friction_work_ = work;
+  }
   static constexpr std::size_t kNoBond = ~std::size_t{0};
   double energy() const { return energy_; }
   std::size_t candidates() const { return list_.size(); }
@@ -35,14 +92,24 @@ class BodyContact {
 
  private:
   // apply's loop over the candidates in the geometry G (Geometry.h: the contact arc of a pair).
-  template <class G>
-  void apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length, PenaltyContact law, G);
+  // kFriction: the tangential law too; kWalls: the rigid walls too (separate instantiations, so
+  // that runs without either keep their loop as it was).
+  template <bool kFriction, bool kWalls, class G>
+  void apply_pairs(SolverContext<Dim>& c, const double* damage, const double* break_length, PenaltyContact law,
+                   Friction friction, G);
 
   NeighbourList list_;       // pairs of particles of different bodies (or a fracturing one) within r_c + skin
   std::vector<std::int32_t> group_;  // the candidates' grouping: the body, or each particle its own
   std::vector<std::size_t> candidate_bond_;  // per candidate entry its bond, or kNoBond
   double energy_ = 0.0;      // sum of the contact pair potentials, last evaluation
   std::vector<double> pot_;  // per particle: its half of the contact potentials
+  std::vector<double> friction_force_;  // per particle (Dim components): the friction force of the last evaluation
+  std::vector<double> friction_power_;  // per particle: v . (old + new friction force), the trapezoid's integrand
+  double friction_work_ = 0.0;          // dissipated by friction since the start
+  std::vector<RigidWall> walls_;
+  std::vector<RigidSurface> surfaces_;
+  std::vector<double> wall_force_;     // per wall, per component, per particle: the wall's force on it
+  std::vector<double> reaction_, impulse_;  // per wall Dim components
 };
 
 }  // namespace sphimpact

@@ -73,6 +73,22 @@ class Simulation {
   /// Pairs in the neighbour list the SPH sums use (the reference list in total-Lagrangian runs).
   std::size_t pair_count() const { return std::visit([](const auto& s) { return s.pair_count(); }, scheme_); }
   std::size_t contact_candidate_count() const { return contact_.candidates(); }
+  /// A fixed rigid plane through point (m) with the outward normal (Dim components each), in
+  /// penalty contact (and friction) with every particle; returns its index.
+  std::size_t add_rigid_plane(const double* point, const double* normal) {
+    initialised_ = false;  // the next step's forces include it
+    return contact_.add_plane(point, normal);
+  }
+  /// A fixed rigid triangulated surface (3D; contact/RigidSurface.h), in the same contact as a
+  /// plane's; returns its wall index (planes and surfaces share the numbering, in the order added).
+  std::size_t add_rigid_surface(std::vector<double> vertices, std::vector<std::int64_t> faces) {
+    initialised_ = false;
+    return contact_.add_surface(c_, std::move(vertices), std::move(faces));
+  }
+  std::size_t rigid_wall_count() const { return contact_.walls().size(); }
+  /// Force of the particles on wall w (N; 2D N/m, axisymmetric N/rad) and its time integral (N s).
+  const double* wall_reaction(std::size_t w) const { return contact_.reaction(w); }
+  const double* wall_impulse(std::size_t w) const { return contact_.impulse(w); }
   /// Wall time per phase since the start (or the last reset_timings()).
   const PhaseTimes& timings() const { return c_.times; }
   void reset_timings() { c_.times = PhaseTimes{}; }
@@ -163,7 +179,8 @@ class Simulation {
   void check_neighbour_counts(const NeighbourList& list, const char* which, double radius) const;
   static constexpr double kNeighbourGrowth = 4.0;
   // Contact with the scheme's bonds (a fracturing body's self-contact), and the build's lookup.
-  void apply_contact();
+  void apply_contact(double dt);  // and the body force; dt > 0 adds the step's friction and gravity work
+  void apply_gravity(double dt);
   std::function<std::size_t(std::size_t, std::size_t)> bond_lookup() const;
   detail::MotionStats measure_motion() const;
   // The prescribed particles' power -F.v, per particle: into prescribed_power_, returning the sums
@@ -171,11 +188,12 @@ class Simulation {
   void prescribed_power(double& power_old, double& power_new);
   // Whether advance(dt) may run as the scheme's fused step (total-Lagrangian: a single elastic body
   // in ring mode, TotalLagrangian::fusable): nothing summed over other bodies or prescribed
-  // particles, and a real step.
+  // particles, a body force or rigid planes, and a real step.
   template <class S>
   bool fusable(const S& s, double dt) const {
     if constexpr (S::kFusedStep)
-      return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && dt > 0.0 && s.fusable(c_);
+      return !s.keeps_current_list(c_) && list_valid_ && !has_prescribed_ && !c_.opt.has_gravity() &&
+             contact_.walls().empty() && dt > 0.0 && s.fusable(c_);
     else
       return false;
   }
@@ -195,6 +213,7 @@ class Simulation {
   bool initialised_ = false;
   bool list_valid_ = false;
   double time_ = 0.0, last_dt_ = 0.0, external_work_ = 0.0;
+  double gravity_work_ = 0.0;  // work of the body force since the start (apply_gravity)
   double first_dt_ = 0.0;
   std::size_t n_steps_ = 0, n_rebuilds_ = 0, n_reorders_ = 0;
 };

@@ -22,10 +22,11 @@ INTENSIVE_UNITS = {"position": "m", "velocity": "m/s", "density": "kg/m^3", "pre
                    "particles": ""}
 EXTENSIVE_UNITS = {"kinetic_energy": "J", "internal_energy_total": "J", "viscous_heat": "J", "external_work": "J",
                    "total_energy": "J", "plastic_work": "J", "elastic_energy": "J", "artificial_stress_work": "J",
-                   "hourglass_work": "J", "contact_energy": "J", "fracture_work": "J", "mass": "kg",
+                   "hourglass_work": "J", "contact_energy": "J", "fracture_work": "J",
+                   "friction_work": "J", "gravity_work": "J", "wall_reaction": "N", "mass": "kg",
                    "momentum": "kg m/s"}
-_PER = {"planar": {"J": "J/m", "kg": "kg/m", "kg m/s": "kg/s"},
-        "axisymmetric": {"J": "J/rad", "kg": "kg/rad", "kg m/s": "kg m/(s rad)"}}
+_PER = {"planar": {"J": "J/m", "kg": "kg/m", "kg m/s": "kg/s", "N": "N/m"},
+        "axisymmetric": {"J": "J/rad", "kg": "kg/rad", "kg m/s": "kg m/(s rad)", "N": "N/rad"}}
 
 
 def extensive_unit(unit: str, dim: int, geometry: str = "planar") -> str:
@@ -51,11 +52,13 @@ def make_simulation(params: dict, dim: int, spacing: float, plane: str, geometry
 
 def sph_scheme(p: dict, setup: Setup) -> _solver.Simulation:
     """The scheme stage of an SPH case: the Simulation with the case's numerical options, the
-    setup's bodies added in order, then its per-particle fields set."""
+    setup's bodies added in order and its rigid planes, then its per-particle fields set."""
     sim = make_simulation(p, dim=setup.dim, spacing=setup.spacing, plane=setup.plane, geometry=setup.geometry)
     for body in setup.bodies:
         sim.add_body(body.name, body.positions, body.material, volumes=body.volumes, velocities=body.velocities,
                      kinds=body.kinds)
+    for point, normal in setup.planes:
+        sim.add_rigid_plane(point, normal)
     for name, values in setup.fields.items():
         sim.set(name, values)
     return sim
