@@ -125,7 +125,7 @@ void bind_simulation(py::module_& m, const char* name) {
       .def(py::init<const SolverOptions&>(), py::arg("options"))
       .def("add_body",
            [](S& s, const std::string& name, DoubleArray positions, py::object volumes, py::object velocities,
-              py::object kinds, const MaterialParameters& material) {
+              py::object kinds, const MaterialParameters& material, py::object spacings) {
              if (positions.ndim() != 2 || positions.shape(1) != Dim)
                throw std::invalid_argument("positions must have shape (n, " + std::to_string(Dim) + ")");
              const std::size_t n = static_cast<std::size_t>(positions.shape(0));
@@ -146,12 +146,19 @@ void bind_simulation(py::module_& m, const char* name) {
                if (kd.ndim() != 1 || static_cast<std::size_t>(kd.shape(0)) != n)
                  throw std::invalid_argument("kinds must have shape (n,)");
              }
+             DoubleArray dx;
+             if (!spacings.is_none()) {
+               dx = spacings.cast<DoubleArray>();
+               if (dx.ndim() != 1 || static_cast<std::size_t>(dx.shape(0)) != n)
+                 throw std::invalid_argument("spacings must have shape (n,)");
+             }
              return s.add_body(name, n, positions.data(), volumes.is_none() ? nullptr : vol.data(),
                                velocities.is_none() ? nullptr : vel.data(), kinds.is_none() ? nullptr : kd.data(),
-                               material);
+                               material, spacings.is_none() ? nullptr : dx.data());
            },
            py::arg("name"), py::arg("positions"), py::arg("volumes") = py::none(),
-           py::arg("velocities") = py::none(), py::arg("kinds") = py::none(), py::arg("material"))
+           py::arg("velocities") = py::none(), py::arg("kinds") = py::none(), py::arg("material"),
+           py::arg("spacings") = py::none())
       .def("step", [](S& s, std::size_t n) { py::gil_scoped_release r; s.steps(n); }, py::arg("n") = 1)
       .def("advance_to", [](S& s, double t, std::size_t max_steps) {
         py::gil_scoped_release r;

@@ -38,8 +38,10 @@ PenaltyContact BodyContact<Dim>::law(const SolverContext<Dim>& c) const {
   pc.modulus = c.opt.contact_modulus;
   if (pc.modulus == 0.0)
     for (const Body& b : c.bodies) pc.modulus = std::max(pc.modulus, b.material.youngs_modulus);
-  pc.area = std::pow(c.opt.spacing, Dim - 1);
-  pc.distance = c.opt.contact_distance_factor * c.opt.spacing;
+  // Graded: the widest pair's law, which the candidates' radius needs; each pair takes its own.
+  const double dx = c.graded() ? c.dx_max : c.opt.spacing;
+  pc.area = std::pow(dx, Dim - 1);
+  pc.distance = c.opt.contact_distance_factor * dx;
   return pc;
 }
 
@@ -63,6 +65,8 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   std::vector<double>& pot = pot_;
+  const double* const dx_of = c.graded() ? c.dx_of.data() : nullptr;
+  const double factor = c.opt.contact_distance_factor;
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
@@ -73,15 +77,20 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
       const std::size_t j = list_.index[q];
       const Vec<Dim> xij = xi - load_vec<Dim>(p.position, N, j);
       const double r = xij.norm();
-      if (r >= law.distance || r == 0.0) continue;
       PenaltyContact pair_law = law;
+      if (dx_of) {  // graded: the distance and area of the pair's mean spacing (fixed: still a potential)
+        const double dx = 0.5 * (dx_of[i] + dx_of[j]);
+        pair_law.area = std::pow(dx, Dim - 1);
+        pair_law.distance = factor * dx;
+      }
+      if (r >= pair_law.distance || r == 0.0) continue;
       if (damage) {
         const std::size_t b = candidate_bond_[q];
         if (b != kNoBond) {
           if (damage[b] < 1.0) continue;  // still bonded: the bond holds the pair
           // A broken bond's contact starts at its length when it broke, so that breaking stores
           // no contact energy (a bond may break shorter than r_c, e.g. across a Poisson contraction).
-          pair_law.distance = std::min(law.distance, break_length[b]);
+          pair_law.distance = std::min(pair_law.distance, break_length[b]);
           if (r >= pair_law.distance) continue;
         }
       }

@@ -45,6 +45,8 @@ struct ParticleStore {
   std::vector<double> johnson_cook_damage; // -, sum d eps_p / eps_f of a johnson_cook failure criterion
   std::vector<double> damage;              // -, the largest damage D of the particle's bonds (0 intact, 1 broken)
   std::vector<double> broken_bonds;        // -, how many of the particle's bonds are fully broken
+  std::vector<double> spacing;             // m, the particle's own reference spacing (graded total-
+                                           // Lagrangian body: h_i = h_factor spacing_i); 0 = the options'
   // --- derived each step -----------------------------------------------------------------
   std::vector<double> pressure;            // Pa
   std::vector<double> sound_speed;         // m/s, longitudinal
@@ -80,6 +82,7 @@ struct ParticleStore {
     f("plastic_strain_rate", plastic_strain_rate, 1); f("flow_stress", flow_stress, 1);
     f("deformation_gradient", deformation_gradient, Dim * Dim);
     f("johnson_cook_damage", johnson_cook_damage, 1); f("damage", damage, 1); f("broken_bonds", broken_bonds, 1);
+    f("spacing", spacing, 1);
   }
 
   /// A named float field and its component count, for bindings and writers.

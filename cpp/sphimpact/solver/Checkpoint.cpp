@@ -202,6 +202,7 @@ void Simulation<Dim>::load_state(const SolverState& s) {
   if (c_.p.pins > 0) throw std::runtime_error("cannot load a checkpoint while views of the particle arrays are alive");
 
   load_particles(c_.p, s);
+  c_.refresh_spacing();  // the saved order's per-particle h, before the set-up below reads it
   factors_ = PairFactors{};
   const std::vector<std::int64_t>& fa = s.integer("factors/id_a");
   const std::vector<std::int64_t>& fb = s.integer("factors/id_b", fa.size());

@@ -61,6 +61,7 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, G geometry, const Gr
   const PlaneKind plane = G::material_plane(opt.plane);
   const bool balsara = !c.visc_factor.empty();
   const double h = opt.h();
+  const double* const h_of = c.graded() ? c.h_of.data() : nullptr;  // graded: each particle's own h
   std::size_t fallbacks = 0;
   for (const Body& body : c.bodies) {
     with_eos(body.material, [&](const auto& eos) {
@@ -103,7 +104,7 @@ std::size_t material_pass(SolverContext<Dim>& c, double dt, G geometry, const Gr
         p.pressure[i] = r.pressure;
         p.sound_speed[i] = r.sound_speed;
         p.flow_stress[i] = r.flow_stress;
-        if (balsara) c.visc_factor[i] = detail::balsara_factor(L, r.sound_speed, h);  // L with its hoop rate
+        if (balsara) c.visc_factor[i] = detail::balsara_factor(L, r.sound_speed, h_of ? h_of[i] : h);  // L with its hoop rate
         if (dt > 0.0) {
           p.plastic_strain[i] = mp.plastic_strain;
           p.plastic_work[i] = mp.plastic_work;

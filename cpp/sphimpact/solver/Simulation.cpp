@@ -44,8 +44,19 @@ std::size_t Simulation<Dim>::fused_step_count() const {
 template <int Dim>
 int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const double* positions,
                               const double* volumes, const double* velocities,
-                              const std::int32_t* kinds, const MaterialParameters& material) {
+                              const std::int32_t* kinds, const MaterialParameters& material,
+                              const double* spacings) {
   material.validate();
+  if (spacings) {  // a graded body: each particle's own spacing and smoothing length
+    if (!c_.total_lagrangian())
+      throw std::invalid_argument("body '" + name + "': a per-particle spacing (graded body) needs formulation 'total'");
+    if (c_.opt.gradient_order != 1)
+      throw std::invalid_argument("body '" + name + "': a per-particle spacing (graded body) needs gradient_order 1, got " +
+                                  std::to_string(c_.opt.gradient_order));
+    for (std::size_t k = 0; k < n; ++k)
+      if (!(spacings[k] > 0.0) || !std::isfinite(spacings[k]))
+        throw std::invalid_argument("body '" + name + "': spacings must be finite values > 0 m");
+  }
   const bool has_F = with_scheme([](const auto& s) { return std::decay_t<decltype(s)>::kHasDeformationGradient; });
   if (material.failure.kind == FailureKind::PrincipalStrain && !has_F)
     throw std::invalid_argument("body '" + name + "': failure criterion principal_strain needs formulation 'total' "
@@ -102,8 +113,10 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
     c_.p.density[i] = material.density;
     // Axisymmetric: per radian, the default volume dx^2 r of a ring of one spacing square.
     const double r = positions[k * Dim];
+    const double v0 = spacings ? std::pow(spacings[k], Dim) : vol0;  // a graded particle's own cell
     c_.p.mass[i] = material.density *
-                   (volumes ? volumes[k] : with_geometry<Dim>(c_.opt.geometry, [&](auto g) { return g.volume(vol0, r); }));
+                   (volumes ? volumes[k] : with_geometry<Dim>(c_.opt.geometry, [&](auto g) { return g.volume(v0, r); }));
+    c_.p.spacing[i] = spacings ? spacings[k] : 0.0;
     c_.p.thickness_ratio[i] = 1.0;
     c_.p.sound_speed[i] = c0;
     c_.p.kind[i] = kinds ? kinds[k] : 0;
@@ -306,6 +319,7 @@ void Simulation<Dim>::refresh() {
     PhaseTimer timer(c_.times.neighbour_search);
     reorder_particles();
   }
+  c_.refresh_spacing();  // per-particle h of a graded body, in the order just fixed
   maybe_rebuild();
   with_scheme([&](auto& s) {
     if constexpr (std::decay_t<decltype(s)>::kStepVolumes) {

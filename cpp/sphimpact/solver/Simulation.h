@@ -50,9 +50,12 @@ class Simulation {
 
   /// Add a body of n particles. positions, velocities: row-major n x Dim (velocities may be null:
   /// at rest); volumes: n values in m^Dim (null: spacing^Dim each); kinds: n ParticleKind values
-  /// (null: all free). Prescribed-velocity particles keep their initial velocity. Returns its index.
+  /// (null: all free); spacings: n values in m (null: the options' spacing), a graded body's own
+  /// spacing per particle, h_i = h_factor spacing_i, and its default volume spacing_i^Dim.
+  /// Prescribed-velocity particles keep their initial velocity. Returns its index.
   int add_body(const std::string& name, std::size_t n, const double* positions, const double* volumes,
-               const double* velocities, const std::int32_t* kinds, const MaterialParameters& material);
+               const double* velocities, const std::int32_t* kinds, const MaterialParameters& material,
+               const double* spacings = nullptr);
 
   void step();                                      // one step, automatic or fixed dt
   void steps(std::size_t count) { for (std::size_t k = 0; k < count; ++k) step(); }
@@ -154,6 +157,7 @@ class Simulation {
     return d2;
   }
   void check_finite(const char* where) const;
+  double graded_dt() const;  // stable_dt of a graded body: each particle's own h
   // The diagnoses' words: "simulation unstable at step n, t = ... s", and a particle with its
   // index, id, body and position.
   std::string unstable_at() const;

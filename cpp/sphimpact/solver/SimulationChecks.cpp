@@ -35,9 +35,33 @@ double Simulation<Dim>::stable_dt() {
     }
   }
   if (c_.opt.fixed_dt > 0.0) return c_.opt.fixed_dt;
+  if (c_.graded()) return graded_dt();
   const double h = c_.opt.h();
   double dt = smax > 0.0 ? c_.opt.cfl * h / smax : std::numeric_limits<double>::infinity();
   if (amax > 0.0) dt = std::min(dt, 0.25 * std::sqrt(h / std::sqrt(amax)));
+  return dt;
+}
+
+// Graded: each particle's own limits, min over i of cfl h_i / (c_i + |v_i|) and
+// 0.25 sqrt(h_i / |a_i|), from the current state (a fine band need not hold the fastest signal).
+// With every h_i = h it is the uniform step to the bit: both are monotone in the particle's maxima.
+template <int Dim>
+double Simulation<Dim>::graded_dt() const {
+  const std::int64_t N = static_cast<std::int64_t>(c_.p.n);
+  const double cfl = c_.opt.cfl;
+  const double* const h = c_.h_of.data();
+  double dt = std::numeric_limits<double>::infinity();
+#pragma omp parallel for schedule(static) reduction(min : dt)
+  for (std::int64_t i = 0; i < N; ++i) {
+    double v2 = 0.0, a2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      v2 += c_.p.velocity[a * N + i] * c_.p.velocity[a * N + i];
+      a2 += c_.p.acceleration[a * N + i] * c_.p.acceleration[a * N + i];
+    }
+    const double s = c_.p.sound_speed[i] + std::sqrt(v2);
+    if (s > 0.0) dt = std::min(dt, cfl * h[i] / s);
+    if (a2 > 0.0) dt = std::min(dt, 0.25 * std::sqrt(h[i] / std::sqrt(a2)));
+  }
   return dt;
 }
 
@@ -144,6 +168,7 @@ double Simulation<Dim>::checked_dt() {
 
 #define SPHIMPACT_CHECKS(D)                                                                   \
   template double Simulation<D>::stable_dt();                                                 \
+  template double Simulation<D>::graded_dt() const;                                           \
   template double Simulation<D>::checked_dt();                                                \
   template std::string Simulation<D>::unstable_at() const;                                    \
   template std::string Simulation<D>::particle(std::size_t) const;                            \

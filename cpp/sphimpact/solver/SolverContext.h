@@ -3,7 +3,9 @@
 // the stress inputs the material pass hands to the force pass, the phase timers and the stealing
 // loops' cursors. Simulation owns one; the schemes (UpdatedLagrangian, TotalLagrangian) and the
 // contact pass keep their own state and are handed this at every call.
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -37,6 +39,11 @@ struct SolverContext {
   // Written by the material pass, read by the force pass: each particle's Balsara factor
   // (viscosity_switch balsara; empty otherwise, and the viscosity is not scaled).
   std::vector<double> visc_factor;
+  // Graded spacing (total-Lagrangian): each particle's spacing dx_i and smoothing length
+  // h_i = h_factor dx_i, in storage order; both empty when no particle has a spacing of its own, so
+  // every pass of a uniform run reads neither (refresh_spacing, once per set-up).
+  std::vector<double> dx_of, h_of;
+  double dx_max = 0.0, h_max = 0.0;
   PhaseTimes times;
   detail::StealingLoop particle_loop;  // its cursors (scratch, reset by each pass that uses it)
   detail::StealingLoop gather_loop;    // a second loop's, for a region that runs two in turn
@@ -55,8 +62,36 @@ struct SolverContext {
   bool identity_correction() const { return total_lagrangian() && opt.gradient_order == 2; }
   // A body of revolution (2D only; a 3D simulation refuses the option): Dim folds the branch away in 3D.
   bool axisymmetric() const { return Dim == 2 && opt.axisymmetric(); }
-  double support_radius() const {  // kernel support, m
-    return with_kernel<Dim>(opt.kernel, [](auto k) { return k.support(); }) * opt.h();
+  bool graded() const { return !h_of.empty(); }
+  double support_radius() const {  // kernel support, m: the largest particle's in a graded run
+    return with_kernel<Dim>(opt.kernel, [](auto k) { return k.support(); }) * (graded() ? h_max : opt.h());
+  }
+  /// dx_of and h_of from the particles' spacing field (after any re-sort: they are in storage
+  /// order). A particle's 0 is the options' spacing; h_i = h_factor dx_i is then opt.h() to the bit.
+  void refresh_spacing() {
+    dx_of.clear();
+    h_of.clear();
+    dx_max = h_max = 0.0;
+    bool any = false;
+    for (std::size_t i = 0; i < p.n; ++i) {
+      const double s = p.spacing[i];
+      if (!(s >= 0.0) || !std::isfinite(s))
+        throw std::invalid_argument("spacing of particle id " + std::to_string(p.id[i]) + " must be finite and >= 0 m, got " +
+                                    std::to_string(s));
+      any = any || s > 0.0;
+    }
+    if (!any) return;
+    if (!total_lagrangian())
+      throw std::invalid_argument("a per-particle spacing (graded body) needs formulation='total'");
+    if (opt.gradient_order != 1) throw std::invalid_argument("a per-particle spacing (graded body) needs gradient_order=1");
+    dx_of.resize(p.n);
+    h_of.resize(p.n);
+    for (std::size_t i = 0; i < p.n; ++i) {
+      dx_of[i] = p.spacing[i] > 0.0 ? p.spacing[i] : opt.spacing;
+      h_of[i] = opt.h_factor * dx_of[i];
+      dx_max = std::max(dx_max, dx_of[i]);
+      h_max = std::max(h_max, h_of[i]);
+    }
   }
 };
 

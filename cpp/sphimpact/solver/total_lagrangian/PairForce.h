@@ -44,7 +44,7 @@ struct PairForce {
         rs2(std::pow(K::support() * h, 2)), eta2(c.opt.av_eta * c.opt.av_eta * h * h), alpha(c.opt.av_alpha),
         beta(c.opt.av_beta), hg(c.opt.hourglass_alpha), quadratic(c.opt.gradient_order == 2),
         slip(tl.pairs_.state(PairState::HourglassSlip)), visc_factor(c.visc_factor.empty() ? nullptr : c.visc_factor.data()),
-        dt(dt_) {}
+        h_of(c.graded() ? c.h_of.data() : nullptr), eta_sq(c.opt.av_eta * c.opt.av_eta), dt(dt_) {}
 
   // 1. Each pair once, by its owner i < j, for the owner's entries [q0, q1): the force on i (j gets
   //    minus it), the hourglass part's coefficient c (force c x_ij on i) and the viscous heating
@@ -53,8 +53,9 @@ struct PairForce {
   //    the pairs across a thread boundary, by each side) is computed by the same arithmetic both
   //    times; only the owner's side (store_slip) writes its hourglass slip, which both read
   //    before either writes (the policy's barrier).
-  //    S: the reference record length; kUnit: every f_ij of row i is 1 (none read, none multiplied).
-  template <std::size_t S, bool kUnit>
+  //    S: the reference record length; kUnit: every f_ij of row i is 1 (none read, none multiplied);
+  //    kGraded: the viscosity takes the pair's mean smoothing length (a uniform run reads no h_i).
+  template <std::size_t S, bool kUnit, bool kGraded>
   SPHIMPACT_INLINE void owner_pairs_of(std::size_t i, std::size_t q0, std::size_t q1, double* out_base,
                                        std::size_t mask, bool store_slip) const {
     if (q0 == q1) return;
@@ -121,12 +122,18 @@ struct PairForce {
         // Monaghan viscosity on the current geometry, between approaching particles in the support
         // (evaluated for every pair: Pi = 0 for receding ones, cheaper than a branch on it).
         double c_visc = 0.0;
-        if (r2 < rs2) {
+        double h_ij = h, rs2_ij = rs2, eta2_ij = eta2;
+        if constexpr (kGraded) {
+          h_ij = 0.5 * (h_of[i] + h_of[j]);  // symmetric, so the viscous pair force stays antisymmetric
+          rs2_ij = (K::support() * h_ij) * (K::support() * h_ij);
+          eta2_ij = eta_sq * h_ij * h_ij;
+        }
+        if (r2 < rs2_ij) {
           const Vec vij = vi - detail::load_vec<Dim>(p.velocity, N, j);
-          double PI = detail::monaghan_viscosity(vij.dot(xij), r2, h, eta2, alpha, beta, ci, p.sound_speed[j],
+          double PI = detail::monaghan_viscosity(vij.dot(xij), r2, h_ij, eta2_ij, alpha, beta, ci, p.sound_speed[j],
                                                  rhoi, p.density[j]);
           if (visc_factor) PI *= 0.5 * (visc_factor[i] + visc_factor[j]);  // Balsara: symmetric, so still antisymmetric
-          double gw = f * kernel.dW(r, h) * inv_r;  // f grad W = gw x_ij
+          double gw = f * kernel.dW(r, h_ij) * inv_r;  // f grad W = gw x_ij
           gw /= G::pair_radius(xi(0), p.position[j]);
           c_visc = -mi * p.mass[j] * PI * gw;
           heat = 0.5 * PI * gw * vij.dot(xij);
@@ -142,14 +149,28 @@ struct PairForce {
   void owner_pairs(std::size_t i, std::size_t q0, std::size_t q1, double* out_base, std::size_t mask,
                    bool store_slip) const {
     const bool unit = unit_rows[i];
-    if (pairs.record_length() == kScalarRecord && unit)
-      owner_pairs_of<kScalarRecord, true>(i, q0, q1, out_base, mask, store_slip);
+    if (h_of)
+      owner_pairs_graded(i, q0, q1, out_base, mask, store_slip, unit);
+    else if (pairs.record_length() == kScalarRecord && unit)
+      owner_pairs_of<kScalarRecord, true, false>(i, q0, q1, out_base, mask, store_slip);
     else if (pairs.record_length() == kScalarRecord)
-      owner_pairs_of<kScalarRecord, false>(i, q0, q1, out_base, mask, store_slip);
+      owner_pairs_of<kScalarRecord, false, false>(i, q0, q1, out_base, mask, store_slip);
     else if (unit)
-      owner_pairs_of<kVectorRecord, true>(i, q0, q1, out_base, mask, store_slip);
+      owner_pairs_of<kVectorRecord, true, false>(i, q0, q1, out_base, mask, store_slip);
     else
-      owner_pairs_of<kVectorRecord, false>(i, q0, q1, out_base, mask, store_slip);
+      owner_pairs_of<kVectorRecord, false, false>(i, q0, q1, out_base, mask, store_slip);
+  }
+  // A graded body's variants, apart so that the uniform ones above stay as they were inlined.
+  void owner_pairs_graded(std::size_t i, std::size_t q0, std::size_t q1, double* out_base, std::size_t mask,
+                          bool store_slip, bool unit) const {
+    if (pairs.record_length() == kScalarRecord && unit)
+      owner_pairs_of<kScalarRecord, true, true>(i, q0, q1, out_base, mask, store_slip);
+    else if (pairs.record_length() == kScalarRecord)
+      owner_pairs_of<kScalarRecord, false, true>(i, q0, q1, out_base, mask, store_slip);
+    else if (unit)
+      owner_pairs_of<kVectorRecord, true, true>(i, q0, q1, out_base, mask, store_slip);
+    else
+      owner_pairs_of<kVectorRecord, false, true>(i, q0, q1, out_base, mask, store_slip);
   }
   // The pairs of all of i's owned entries.
   void owner_pairs(std::size_t i, double* out_base, std::size_t mask, bool store_slip) const {
@@ -222,6 +243,8 @@ struct PairForce {
   const bool quadratic;
   double* const slip;  // hourglass_yield, plastic bodies; nullptr otherwise
   const double* const visc_factor;  // viscosity_switch balsara; nullptr otherwise
+  const double* const h_of;  // graded: each particle's smoothing length; nullptr otherwise
+  const double eta_sq;
   const double dt;
 };
 

@@ -1,14 +1,17 @@
 #include "sphimpact/solver/total_lagrangian/PairStore.h"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace sphimpact {
 
 template <int Dim>
-void PairStore<Dim>::build(const std::vector<double>& X, std::size_t n, double radius, const std::int32_t* body) {
+void PairStore<Dim>::build(const std::vector<double>& X, std::size_t n, double radius, const std::int32_t* body,
+                           const double* h, double support) {
   const std::int64_t NN = static_cast<std::int64_t>(n);
   build_neighbour_list<Dim>(X.data(), n, radius, body, GroupMode::Same, list_);
+  if (h) prune_to_pair_support(X, n, h, support);
   // Each particle's neighbours in ascending index: the lower ones (j < i) first, then the ones it
   // owns (j > i) from split_[i] on, so the pair loops need no branch on j < i (in Morton order
   // that test is a coin toss to the branch predictor) and read their neighbours in memory order.
@@ -47,6 +50,30 @@ void PairStore<Dim>::build(const std::vector<double>& X, std::size_t n, double r
   lower_.clear();
   lower_begin_.clear();
   for (std::vector<double>& s : state_) s.clear();
+}
+
+// Graded: the list was found with the largest support; keep only the pairs inside their own,
+// |X_ij| < support h_ij with h_ij = (h_i + h_j) / 2. The test is symmetric (the same bits from
+// either end), so both entries of a pair stay or go together and the family stays symmetric.
+template <int Dim>
+void PairStore<Dim>::prune_to_pair_support(const std::vector<double>& X, std::size_t n, const double* h, double support) {
+  std::size_t out = 0, q0 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t q1 = list_.offset[i + 1];
+    for (std::size_t q = q0; q < q1; ++q) {
+      const std::size_t j = list_.index[q];
+      double r2 = 0.0;
+      for (int a = 0; a < Dim; ++a) {
+        const double d = X[a * n + i] - X[a * n + j];
+        r2 += d * d;
+      }
+      const double reach = support * (0.5 * (h[i] + h[j]));
+      if (r2 < reach * reach) list_.index[out++] = list_.index[q];  // the list's own test, at this radius
+    }
+    q0 = q1;
+    list_.offset[i + 1] = out;
+  }
+  list_.index.resize(out);
 }
 
 template <int Dim>

@@ -42,8 +42,11 @@ class PairStore {
   // --- Building (once per run) ---
   /// The bond family of n particles at reference positions X (component-major) within radius, same
   /// body only: rows sorted, split into lower and owned entries, pairs numbered. Clears the records,
-  /// the derived copies and every per-pair state.
-  void build(const std::vector<double>& X, std::size_t n, double radius, const std::int32_t* body);
+  /// the derived copies and every per-pair state. Graded (h: each particle's smoothing length, else
+  /// null): radius is the largest support, and a pair stays only within its own support, support
+  /// (h_i + h_j) / 2, where its kernel is non-zero.
+  void build(const std::vector<double>& X, std::size_t n, double radius, const std::int32_t* body,
+             const double* h = nullptr, double support = 0.0);
   /// Zeroed records of this length (kScalarRecord or kVectorRecord), every f_ij 1.
   void allocate_records(std::size_t length);
   /// Allocate (zeroed) or release a per-pair state array.
@@ -139,6 +142,7 @@ class PairStore {
 
  private:
   static std::size_t index(PairState s) { return static_cast<std::size_t>(s); }
+  void prune_to_pair_support(const std::vector<double>& X, std::size_t n, const double* h, double support);
   void refresh_lower_copy();
 
   NeighbourList list_;                  // rows sorted by index; entries >= split_[i] are owned by i

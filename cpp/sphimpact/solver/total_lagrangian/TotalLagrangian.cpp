@@ -59,7 +59,8 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   PhaseTimer timer(c.times.neighbour_search);  // the reference list and its per-pair data, once
-  pairs_.build(p.reference_position, N, c.support_radius(), p.body.data());
+  const double support = with_kernel<Dim>(c.opt.kernel, [](auto k) { return k.support(); });
+  pairs_.build(p.reference_position, N, c.support_radius(), p.body.data(), c.graded() ? c.h_of.data() : nullptr, support);
   const std::size_t U = pairs_.pairs();
   ref_volume_.assign(N, 0.0);
   with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
@@ -81,6 +82,7 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
   hg_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   hg_power_.assign(N, 0.0);
   const double h = c.opt.h();
+  const bool graded = c.graded();
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
   double* const records = pairs_.records();
@@ -95,7 +97,10 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
         const std::size_t u = pair_of[q];
         const Vec<Dim> Xij = Xi - load_vec<Dim>(p.reference_position, N, j);
         const double R = Xij.norm();
-        const double sr = kernel.dW(R, h) / R;  // grad_0 of W_ij at i: sr X_ij
+        // Graded: the pair's kernel at the mean smoothing length, so W_ij = W_ji and every pair
+        // force stays antisymmetric; B0 then restores first-order consistency at each particle.
+        const double hij = graded ? 0.5 * (c.h_of[i] + c.h_of[j]) : h;
+        const double sr = kernel.dW(R, hij) / R;  // grad_0 of W_ij at i: sr X_ij
         double* rec = &records[u * S];
         if (scalar) {
           rec[0] = sr;
@@ -103,7 +108,7 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
           const Vec<Dim> g = sr * Xij;
           for (int a = 0; a < Dim; ++a) rec[a] = g(a);
         }
-        rec[hg_slot] = kernel.W(R, h) / (R * R);
+        rec[hg_slot] = kernel.W(R, hij) / (R * R);
       }
     }
   });

@@ -105,7 +105,7 @@ class TotalLagrangian {
   /// body's hourglass slips need the separate passes' barrier between reads and writes).
   bool fusable(const SolverContext<Dim>& c) const {
     return c.opt.fused_step && ready_ && ring_size_ > 0 && !c.bodies.front().material.strength.plastic() && !bonds_.fracturing() &&
-           !c.opt.axisymmetric();
+           !c.opt.axisymmetric() && !c.graded();  // graded: its stages keep the one h
   }
   /// One kick-drift-kick step of a single body as one wavefront (TLFusedStep.cpp).
   detail::MotionStats fused_advance(SolverContext<Dim>& c, double dt);
