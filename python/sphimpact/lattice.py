@@ -139,3 +139,70 @@ def from_mesh(path_or_mesh, dx: float, units: str = "m", *, origin=(0.0, 0.0, 0.
     if not volumes:
         return positions
     return positions, matched_volumes(positions, np.full(len(positions), dx**3), volume, first, name)
+
+
+# The default growth of a graded lattice's strips, one strip to the next: a kernel support then
+# spans strips within about a factor 1.6 of each other, so no particle's family is lopsided.
+GRADED_RATIO = 1.25
+
+
+def _graded_widths(length: float, dx_fine: float, dx_coarse: float, ratio: float) -> np.ndarray:
+    """Strip widths from a band's edge outwards over ``length``: dx_fine ratio^k while below dx_coarse,
+    then dx_coarse, all scaled by one factor so that they fill ``length`` exactly."""
+    if length <= 0.0:
+        return np.zeros(0)
+    widths, w = [], dx_fine
+    while True:
+        w = min(w * ratio, dx_coarse)
+        if sum(widths) + w > length and widths:
+            break
+        widths.append(w)
+        if w == dx_coarse:
+            break
+    rest = length - sum(widths)
+    if rest > 0.0:
+        widths += [dx_coarse] * int(round(rest / dx_coarse))
+    widths = np.array(widths)
+    return widths * (length / widths.sum())
+
+
+def graded(x_min: float, x_max: float, y_min: float, y_max: float, dx_fine: float, dx_coarse: float, band,
+           axis: str = "x", ratio: float = GRADED_RATIO, axisymmetric: bool = False):
+    """A rectangle (2D, or the meridian of a body of revolution) fine in a band and coarser away from it:
+    strips across ``axis`` ("x": strips of constant x, the band an x-range), of width dx_fine inside
+    ``band`` = (lo, hi), growing by ``ratio`` (1 < ratio <= 1.5) a strip away from it up to about
+    dx_coarse; each strip of width w holds round(H / w) cells across the other extent H (so cells stay
+    square within a few per cent). Returns (positions (n, 2) m, volumes (n,): m^2 per metre, or with
+    ``axisymmetric`` the ring's m^3 per radian A r, spacing (n,) m: the cell's side sqrt(A)), the
+    spacing for ``Simulation.add_body(spacing=...)``. The band's width and H must be whole numbers
+    of dx_fine; dx_coarse = dx_fine gives lattice.rectangle's particles."""
+    if axis not in ("x", "y"):
+        raise ValueError(f"axis: must be 'x' or 'y', got {axis!r}")
+    if not (np.isfinite(dx_coarse) and dx_coarse >= dx_fine):
+        raise ValueError(f"dx_coarse: must be a finite value >= dx_fine = {dx_fine} m, got {dx_coarse}")
+    if not (1.0 < ratio <= 1.5):
+        raise ValueError(f"ratio: must lie in (1, 1.5], got {ratio}")
+    (a0, a1), (b0, b1) = ((x_min, x_max), (y_min, y_max)) if axis == "x" else ((y_min, y_max), (x_min, x_max))
+    lo, hi = (float(v) for v in band)
+    if not (a0 <= lo < hi <= a1):
+        raise ValueError(f"band: must satisfy {axis}_min <= lo < hi <= {axis}_max = [{a0}, {a1}], got ({lo}, {hi})")
+    n_band = _count(lo, hi, dx_fine, "band")
+    n_across = _count(b0, b1, dx_fine, "y" if axis == "x" else "x")
+    below = _graded_widths(lo - a0, dx_fine, dx_coarse, ratio)[::-1]
+    above = _graded_widths(a1 - hi, dx_fine, dx_coarse, ratio)
+    widths = np.concatenate([below, np.full(n_band, float(dx_fine)), above])
+    edges = a0 + np.concatenate([[0.0], np.cumsum(widths)])
+    edges[-1] = a1
+    counts = np.maximum(1, np.rint((b1 - b0) / widths).astype(int))
+    counts[len(below):len(below) + n_band] = n_across
+    memory.check(int(counts.sum()), 2, dx_fine)
+    along, across, area = [], [], []
+    for k, (w, m) in enumerate(zip(widths, counts)):
+        d = (b1 - b0) / m
+        along.append(np.full(m, 0.5 * (edges[k] + edges[k + 1])))
+        across.append(b0 + d * (np.arange(m) + 0.5))
+        area.append(np.full(m, w * d))
+    along, across, area = np.concatenate(along), np.concatenate(across), np.concatenate(area)
+    pos = np.column_stack([along, across] if axis == "x" else [across, along])
+    volumes = area * pos[:, 0] if axisymmetric else area
+    return pos, volumes, np.sqrt(area)

@@ -129,12 +129,17 @@ class Simulation:
         self._bodies: list[Body] = []
 
     # ----------------------------------------------------------------------------------- set-up
-    def add_body(self, name: str, positions, material, volumes=None, velocities=None, kinds=None) -> Body:
+    def add_body(self, name: str, positions, material, volumes=None, velocities=None, kinds=None,
+                 spacing=None) -> Body:
         """Add a body. positions (n, dim) m; volumes (n,) m^dim (default dx^dim; axisymmetric: m^3 per
         radian, default dx^2 r); velocities (n, dim)
         m/s, or one (dim,) vector for the whole body; kinds: per particle ``"free"``/``"fixed"``/
         ``"prescribed"`` (or 0/1/2), or one for all. ``sphimpact.placement`` moves, turns and
         mirrors positions before.
+        spacing: a graded body (``formulation="total"``, gradient order 1), each particle's own
+        reference spacing dx_i, (n,) m or one for all: its smoothing length h_factor dx_i (pairs
+        take the mean of their two), its default volume dx_i^dim (dx_i^2 r), its time-step limit
+        and contact distance; ``lattice.graded`` makes one. None: the simulation's spacing.
         Prescribed-velocity particles keep their initial velocity for the whole run."""
         pos = np.ascontiguousarray(positions, dtype=float)
         if pos.ndim != 2 or pos.shape[1] != self.dim:
@@ -154,7 +159,11 @@ class Simulation:
                     raise ValueError(f"kinds: unknown kind {bad[0]!r} (allowed: {', '.join(KINDS)})")
                 kinds = np.array([KINDS[k] for k in kinds], dtype=np.int32)
             kinds = kinds.astype(np.int32)
-        index = self._core.add_body(name, pos, volumes, velocities, kinds, material)
+        if spacing is not None:
+            spacing = np.asarray(spacing, dtype=float)
+            if spacing.ndim == 0:
+                spacing = np.full(n, spacing.item())
+        index = self._core.add_body(name, pos, volumes, velocities, kinds, material, spacings=spacing)
         info = self._core.bodies[index]
         body = Body(index, name, info["begin"], info["end"], material)
         self._bodies.append(body)

@@ -9,7 +9,10 @@ of 500 mm inner diameter, normal to it; the plate fails by shear plugging. Measu
 Set-up (SI units; axisymmetric, total-Lagrangian SPH with pair damage; the impact axis is the y
 axis, x = r, the impact along -y):
 - the plate: ``plate_thickness`` h thick, y in [-h, 0], free for r < ``span`` / 2 and clamped beyond:
-  its own rings over a kernel support (plus a spacing) outside the span are fixed;
+  its own rings over a kernel support (plus a spacing) outside the span are fixed; with ``dx_fine``
+  > 0 a graded plate (lattice.graded, strips growing by 1.25 a strip): ``dx_fine`` for r within
+  ``fine_width`` / 2 of the projectile's edge D / 2, through the thickness, ``dx`` away from it (the
+  projectile keeps ``dx``);
 - its material, Weldox 460 E, the Johnson-Cook strength and failure of ``plate-perforation``
   (plate_perforation.py; Børvik et al. 2001; adiabatic heating with Taylor-Quinney 0.9, thermal
   softening (1 - T*^m), the failure strain's temperature term D5 T*);
@@ -34,6 +37,7 @@ import os
 
 import numpy as np
 
+from .. import lattice
 from ..materials import J2Material
 from .common import axisymmetric, fracture_plots, johnson_cook, perforation, projectiles
 from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
@@ -63,6 +67,11 @@ PARAMETERS = (
               high_open=True),
     Parameter("projectile_yield", 1.9e9, "Pa", "projectile J2 yield stress", **_POS),
     Parameter("projectile_hardening", 15e9, "Pa", "projectile plastic modulus", low=0.0),
+    Parameter("dx_fine", 0.0, "m", "graded plate: the spacing through the shear zone, r within fine_width / 2 of "
+              "D / 2 and the whole thickness, growing to dx away from it (lattice.graded); 0: uniform dx",
+              low=0.0),
+    Parameter("fine_width", 0.004, "m", "graded plate: the width in r of the fine band centred on the projectile's "
+              "edge r = D / 2", **_POS),
     Parameter("plug_fraction", 0.25, "", "detached pieces count as a plug from this share of the plate's mass "
               "under the projectile's face", low=0.0, high=1.0, low_open=True),
     *run_parameters(),
@@ -76,12 +85,34 @@ def derive(p: dict) -> dict:
     own = not p["projectile_outline"]   # an outline's extent need not fill whole cells
     require_whole_multiples(p, ("plate_thickness",) + (("projectile_length",) if own else ()), p["dx"])
     require_whole_multiples(p, ("span",) + (("projectile_diameter",) if own else ()), p["dx"], radii=True)
+    if p["dx_fine"] > 0.0:
+        _check_graded(p)
     if p["projectile_diameter"] >= p["span"]:
         raise ParameterError(f"projectile_diameter: must be below span = {p['span']:g} m, got "
                              f"{p['projectile_diameter']:g} m")
     if p["t_end"] == 0.0:
         p["t_end"] = perforation.T_END_THICKNESSES * p["plate_thickness"] / p["v_impact"]
     return p
+
+
+def _check_graded(p: dict) -> None:
+    """The graded plate's band: finer than dx, whole numbers of dx_fine across and through, inside the span."""
+    dxf, w, r = p["dx_fine"], p["fine_width"], p["projectile_diameter"] / 2
+    if dxf > p["dx"]:
+        raise ParameterError(f"dx_fine: must be at most dx = {p['dx']:g} m (0: uniform), got {dxf:g} m")
+    require_whole_multiples(p, ("plate_thickness", "fine_width"), dxf)
+    if not (0.0 < r - w / 2 and r + w / 2 < p["span"] / 2):
+        raise ParameterError(f"fine_width: the band r in D/2 -+ fine_width/2 must lie in (0, span/2), got {w:g} m")
+
+
+def _plate(p: dict, r_max: float):
+    """The plate's meridian, (positions, volumes, spacing): uniform at dx (volumes and spacing None),
+    or with dx_fine graded across the shear zone at the projectile's edge."""
+    h, dx = p["plate_thickness"], p["dx"]
+    if p["dx_fine"] == 0.0:
+        return axisymmetric.cylinder(r_max, -h, 0.0, dx), None, None
+    r, w = p["projectile_diameter"] / 2, p["fine_width"]
+    return lattice.graded(0.0, r_max, -h, 0.0, p["dx_fine"], dx, (r - w / 2, r + w / 2), axisymmetric=True)
 
 
 def projectile_material(p: dict):
@@ -104,7 +135,7 @@ def particles(p: dict) -> Setup:
     plate-perforation's, with the plug threshold's mass per radian."""
     dx, h, D, Lp = p["dx"], p["plate_thickness"], p["projectile_diameter"], p["projectile_length"]
     n_clamp = clamp_depth(p)
-    plate = axisymmetric.cylinder(p["span"] / 2 + n_clamp * dx, -h, 0.0, dx)
+    plate, plate_volumes, plate_spacing = _plate(p, p["span"] / 2 + n_clamp * dx)
     kinds = np.where(plate[:, 0] > p["span"] / 2, 1, 0)
     shaped = projectiles.shaped(p, axisymmetric=True)
     if shaped is None:
@@ -120,7 +151,8 @@ def particles(p: dict) -> Setup:
             "nominal_plug_mass": nominal_plug_mass(p) / axisymmetric.REVOLUTION, "projectile_mass": mass}
     surfaces = {} if outline is None else {"projectile_outline": outline.polyline()}
     return Setup(dim=2, spacing=dx, plane="strain", geometry="axisymmetric", info=info, surfaces=surfaces,
-                 bodies=[Body("plate", plate, johnson_cook.material(p), kinds=kinds),
+                 bodies=[Body("plate", plate, johnson_cook.material(p), kinds=kinds, volumes=plate_volumes,
+                              spacing=plate_spacing),
                          Body("projectile", block, projectile_material(p), vel, volumes=volumes)])
 
 

@@ -9,6 +9,9 @@ Set-up (SI units; ``cantilever.py`` builds it, the striker as a body in contact,
   tip, moving at V0 in -y, in penalty contact with the beam;
 - total-Lagrangian SPH (the scheme for fracture, docs/validation.md#fracture) with hourglass_alpha 0.1 and
   ``hourglass_yield`` as in ``parkes``.
+- ``dx_fine`` > 0: a graded beam (lattice.graded, strips growing by 1.25 a strip), ``dx_fine`` from
+  ``fine_width`` before the striker's root-side edge to the tip, through the depth, ``dx`` elsewhere
+  (the striker keeps ``dx``).
 
 The material, 2024-T351 (a parameter each, defaults below):
 - Johnson-Cook strength Y = (A + B eps_p^n)(1 + C ln max(epsdot_p / epsdot_0, 1))(1 - T*^m), with
@@ -53,7 +56,8 @@ import os
 import numpy as np
 
 from .common import cantilever, fracture_plots, johnson_cook
-from .common.base import Case, Output, Parameter, Setup
+from .. import lattice
+from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, require_whole_multiples
 from .common.cantilever_model import depth_scale, parameters as cantilever_parameters, resolve_geometry
 from .common.runner import energy_error, run_case, sph_scheme
 
@@ -84,6 +88,10 @@ def _parameters() -> tuple:
                                  specific_heat=875.0, d=(0.13, 0.13, -1.5, 0.011, 0.0), fracture_energy=14.1e3),
         Parameter("big_fragment", 0.02, "", "a piece counts as severed from this share of the beam's mass",
                   low=0.0, high=1.0, low_open=True),
+        Parameter("dx_fine", 0.0, "m", "graded beam: the spacing under the striker and fine_width towards the root "
+                  "of it, through the depth, growing to dx away from it (lattice.graded); 0: uniform dx", low=0.0),
+        Parameter("fine_width", 0.005, "m", "graded beam: how far the fine band reaches towards the root from the "
+                  "striker's root-side edge x = L - striker_length", low=0.0),
     )
     return tuple(table[:k + 1]) + material + tuple(table[k + 1:])
 
@@ -95,6 +103,12 @@ def derive(p: dict) -> dict:
     """The striker is a body; its size and the geometry checked (cantilever_model.resolve_geometry);
     the default end time."""
     p = resolve_geometry({**p, "striker": "body"})
+    if p["dx_fine"] > 0.0:
+        if p["dx_fine"] > p["dx"]:
+            raise ParameterError(f"dx_fine: must be at most dx = {p['dx']:g} m (0: uniform), got {p['dx_fine']:g} m")
+        if p["L"] - p["striker_length"] - p["fine_width"] <= 0.0:
+            raise ParameterError(f"fine_width: the band must end inside the beam (x > 0), got {p['fine_width']:g} m")
+        require_whole_multiples({**p, "band": p["striker_length"] + p["fine_width"]}, ("H", "band"), p["dx_fine"])
     if p["t_end"] == 0.0:
         p["t_end"] = T_END_TRANSITS * p["L"] / p["V0"]
     return p
@@ -111,10 +125,25 @@ def particles(p: dict) -> Setup:
     """The cantilever's beam, clamp and striker body (cantilever.particles) in 2024-T351; info adds
     the striker's slice and the beam's clamped particles."""
     setup = cantilever.particles(p, material=beam_material(p))
+    if p["dx_fine"] > 0.0:
+        _grade_beam(p, setup)
     beam = setup.info["beam"]
     setup.info.update(striker=slice(beam.stop, beam.stop + len(setup.bodies[1].positions)),
                       clamp=np.asarray(setup.bodies[0].kinds) == 1)
     return setup
+
+
+def _grade_beam(p: dict, setup: Setup) -> None:
+    """The beam's body in place of the uniform one: the same extent (clamp included), dx_fine from
+    fine_width before the striker's edge to the tip, through the depth (lattice.graded)."""
+    L, H, dx = p["L"], p["H"], p["dx"]
+    n_clamp = setup.info["n_clamp"]
+    band = (L - p["striker_length"] - p["fine_width"], L)
+    pos, volumes, spacing = lattice.graded(-n_clamp * dx, L, -H / 2, H / 2, p["dx_fine"], dx, band)
+    old = setup.bodies[0]
+    setup.bodies[0] = Body(old.name, pos, old.material, kinds=np.where(pos[:, 0] > 0, 0, 1), volumes=volumes,
+                           spacing=spacing)
+    setup.info.update(tip=np.nonzero(pos[:, 0] > L - p["striker_length"])[0], beam=slice(0, len(pos)))
 
 
 # --- 3. scheme: runner.sph_scheme; 4. run -----------------------------------------------------------

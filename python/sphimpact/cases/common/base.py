@@ -179,13 +179,15 @@ def numerical_parameters(**defaults) -> tuple:
 class Body:
     """One body of a Setup, as ``Simulation.add_body`` takes it: positions (n, dim) m; velocities
     (n, dim) or one (dim,) vector for all, m/s; kinds; volumes (None: the lattice's, dx^dim or
-    dx^2 r; else per particle, e.g. ``lattice.from_outline(..., volumes=True)``'s)."""
+    dx^2 r; else per particle, e.g. ``lattice.from_outline(..., volumes=True)``'s); spacing (None:
+    the Setup's; else per particle, m, a graded body)."""
     name: str
     positions: Any
     material: Any
     velocities: Any = None
     kinds: Any = None
     volumes: Any = None
+    spacing: Any = None  # a graded body's per-particle spacing, m (lattice.graded); None: the Setup's
 
 
 @dataclass

@@ -55,7 +55,7 @@ def sph_scheme(p: dict, setup: Setup) -> _solver.Simulation:
     sim = make_simulation(p, dim=setup.dim, spacing=setup.spacing, plane=setup.plane, geometry=setup.geometry)
     for body in setup.bodies:
         sim.add_body(body.name, body.positions, body.material, volumes=body.volumes, velocities=body.velocities,
-                     kinds=body.kinds)
+                     kinds=body.kinds, spacing=body.spacing)
     for name, values in setup.fields.items():
         sim.set(name, values)
     return sim
