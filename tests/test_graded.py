@@ -196,3 +196,53 @@ def test_a_wave_crosses_the_transition_with_small_reflection_and_energy_conserve
     # on a coarser lattice, so the graded bar's share lies between the coarse bar's and the fine one's.
     shares = [t / i for i, _, t, _ in (_bar_wave(0.005, 0.005), _bar_wave(0.0025, 0.0025))]
     assert shares[0] <= transmitted / incident <= shares[1], (shares, transmitted / incident)
+
+
+# --- the cases ------------------------------------------------------------------------------------
+
+def _setup(name, **overrides):
+    from sphimpact.cases import get_case
+    case = get_case(name)
+    p = case.derive(case.resolve(overrides))
+    return p, case.particles(p)
+
+
+def test_borvik_plate_graded_is_fine_through_the_shear_zone_and_uniform_by_default():
+    p, setup = _setup("borvik-plate")
+    plate = setup.bodies[0]
+    assert plate.spacing is None and plate.volumes is None  # the uniform lattice, as before
+    p, setup = _setup("borvik-plate", dx_fine=0.0005, fine_width=0.004)
+    plate = setup.bodies[0]
+    r, z = plate.positions[:, 0], plate.positions[:, 1]
+    r_max = p["span"] / 2 + setup.info["n_clamp"] * p["dx"]
+    assert np.isclose(plate.volumes.sum(), 0.5 * r_max ** 2 * p["plate_thickness"], rtol=1e-12)  # per radian
+    band = np.abs(r - 0.01) < 0.002
+    assert np.allclose(plate.spacing[band], 0.0005) and z[band].min() < -0.0115 and z[band].max() > -0.0005
+    assert np.all(np.abs(plate.spacing[r > 0.03] / 0.001 - 1.0) < 0.1)
+    assert setup.bodies[1].spacing is None  # the projectile keeps dx
+
+
+@pytest.mark.parametrize("overrides, match", [
+    (dict(dx_fine=0.002), "dx_fine"), (dict(dx_fine=0.0005, fine_width=0.0042), "fine_width"),
+    (dict(dx_fine=0.0005, fine_width=0.03), "fine_width"),
+])
+def test_borvik_plate_refuses_a_bad_band(overrides, match):
+    from sphimpact.cases import ParameterError
+    with pytest.raises(ParameterError, match=match):
+        _setup("borvik-plate", **overrides)
+
+
+def test_parkes_severance_graded_is_fine_under_the_striker():
+    p, setup = _setup("parkes-severance")
+    assert setup.bodies[0].spacing is None
+    p, setup = _setup("parkes-severance", dx_fine=0.0005, fine_width=0.005)
+    beam = setup.bodies[0]
+    x = beam.positions[:, 0]
+    edge = p["L"] - p["striker_length"]
+    assert np.allclose(beam.spacing[x > edge - 0.005], 0.0005)
+    assert np.all(beam.spacing[x < 0.05] > 0.0009)
+    assert setup.info["beam"] == slice(0, len(x)) and setup.info["striker"].start == len(x)
+    assert np.array_equal(np.asarray(beam.kinds) == 1, x < 0)  # the clamp behind the root
+    from sphimpact.cases import ParameterError
+    with pytest.raises(ParameterError, match="dx_fine"):
+        _setup("parkes-severance", dx_fine=0.002)

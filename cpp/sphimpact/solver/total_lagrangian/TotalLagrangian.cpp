@@ -59,8 +59,7 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
   const std::size_t N = p.n;
   const std::int64_t NN = static_cast<std::int64_t>(N);
   PhaseTimer timer(c.times.neighbour_search);  // the reference list and its per-pair data, once
-  const double support = with_kernel<Dim>(c.opt.kernel, [](auto k) { return k.support(); });
-  pairs_.build(p.reference_position, N, c.support_radius(), p.body.data(), c.graded() ? c.h_of.data() : nullptr, support);
+  build_family(c);
   const std::size_t U = pairs_.pairs();
   ref_volume_.assign(N, 0.0);
   with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
@@ -82,7 +81,6 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
   hg_force_.assign(static_cast<std::size_t>(Dim) * N, 0.0);
   hg_power_.assign(N, 0.0);
   const double h = c.opt.h();
-  const bool graded = c.graded();
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
   double* const records = pairs_.records();
@@ -97,10 +95,7 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
         const std::size_t u = pair_of[q];
         const Vec<Dim> Xij = Xi - load_vec<Dim>(p.reference_position, N, j);
         const double R = Xij.norm();
-        // Graded: the pair's kernel at the mean smoothing length, so W_ij = W_ji and every pair
-        // force stays antisymmetric; B0 then restores first-order consistency at each particle.
-        const double hij = graded ? 0.5 * (c.h_of[i] + c.h_of[j]) : h;
-        const double sr = kernel.dW(R, hij) / R;  // grad_0 of W_ij at i: sr X_ij
+        const double sr = kernel.dW(R, h) / R;  // grad_0 of W_ij at i: sr X_ij
         double* rec = &records[u * S];
         if (scalar) {
           rec[0] = sr;
@@ -108,10 +103,11 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
           const Vec<Dim> g = sr * Xij;
           for (int a = 0; a < Dim; ++a) rec[a] = g(a);
         }
-        rec[hg_slot] = kernel.W(R, hij) / (R * R);
+        rec[hg_slot] = kernel.W(R, h) / (R * R);
       }
     }
   });
+  if (c.graded()) graded_records(c);  // before B0, which is made of them
 #pragma omp parallel for schedule(static)
   for (std::int64_t ii = 0; ii < NN; ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
@@ -125,6 +121,52 @@ std::size_t TotalLagrangian<Dim>::setup(SolverContext<Dim>& c, const PairFactors
   if (pairs_beyond_cache(pair_out_.size() / kPairRecord)) pairs_.enable_lower_copy(c.opt.gradient_order == 2);
   ready_ = true;
   return fallbacks;
+}
+
+// The bond family: every pair within the support (graded: within its own, PairStore::build).
+// Out of line, like graded_records, so that the set-up's loops compile as they do without them.
+template <int Dim>
+SPHIMPACT_NOINLINE void TotalLagrangian<Dim>::build_family(const SolverContext<Dim>& c) {
+  const double support = with_kernel<Dim>(c.opt.kernel, [](auto k) { return k.support(); });
+  pairs_.build(c.p.reference_position, c.p.n, c.support_radius(), c.p.body.data(), c.graded() ? c.h_of.data() : nullptr,
+               support);
+}
+
+// A graded body's reference records, again with each pair's kernel at the mean smoothing length
+// h_ij = (h_i + h_j) / 2: W_ij = W_ji, so every pair force stays antisymmetric (momentum exact),
+// and B0 from these gradients restores first-order consistency at each particle.
+template <int Dim>
+SPHIMPACT_NOINLINE void TotalLagrangian<Dim>::graded_records(const SolverContext<Dim>& c) {
+  const ParticleStore<Dim>& p = c.p;
+  const std::size_t N = p.n;
+  const std::int64_t NN = static_cast<std::int64_t>(N);
+  const NeighbourList& list = pairs_.list();
+  const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
+  double* const records = pairs_.records();
+  const std::size_t S = pairs_.record_length(), hg_slot = pairs_.hg_slot();
+  const bool scalar = pairs_.scalar_records();
+  const double* const h = c.h_of.data();
+  with_kernel<Dim>(c.opt.kernel, [&](auto kernel) {
+#pragma omp parallel for schedule(static)
+    for (std::int64_t ii = 0; ii < NN; ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      const Vec<Dim> Xi = load_vec<Dim>(p.reference_position, N, i);
+      for (std::size_t q = pairs_.split(i); q < list.offset[i + 1]; ++q) {
+        const std::size_t j = list.index[q];
+        const Vec<Dim> Xij = Xi - load_vec<Dim>(p.reference_position, N, j);
+        const double R = Xij.norm(), hij = 0.5 * (h[i] + h[j]);
+        const double sr = kernel.dW(R, hij) / R;
+        double* rec = &records[pair_of[q] * S];
+        if (scalar) {
+          rec[0] = sr;
+        } else {
+          const Vec<Dim> g = sr * Xij;
+          for (int a = 0; a < Dim; ++a) rec[a] = g(a);
+        }
+        rec[hg_slot] = kernel.W(R, hij) / (R * R);
+      }
+    }
+  });
 }
 
 template <int Dim>

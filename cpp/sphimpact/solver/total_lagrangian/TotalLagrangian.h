@@ -146,6 +146,8 @@ class TotalLagrangian {
   // B0_i of particle i's family weighted by f_ij (identity when the correction is off or its
   // matrix is degenerate); det: the determinant of the uninverted matrix.
   Eigen::Matrix<double, Dim, Dim> correction_of(const SolverContext<Dim>& c, std::size_t i, double& det) const;
+  void build_family(const SolverContext<Dim>& c);    // the reference pairs (graded: each within its own support)
+  void graded_records(const SolverContext<Dim>& c);  // a graded body's records, at each pair's mean h
   void start_damage(SolverContext<Dim>& c);  // set-up: per-pair damage state, D = 1 - f of cut pairs
   // Per particle (those flagged in rows, or all): largest D and broken bonds; the broken count.
   void damage_outputs(SolverContext<Dim>& c, const std::vector<std::uint8_t>* rows = nullptr);
