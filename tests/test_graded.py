@@ -246,3 +246,30 @@ def test_parkes_severance_graded_is_fine_under_the_striker():
     from sphimpact.cases import ParameterError
     with pytest.raises(ParameterError, match="dx_fine"):
         _setup("parkes-severance", dx_fine=0.002)
+
+
+def _impact():
+    """The graded plate struck by a uniform block (dx 2 mm) over its fine band:
+    contact at each pair's mean spacing, then through the transition."""
+    x, vol, dx = _plate()
+    sim = _sim(x, vol, dx, material=si.J2Material(yield_stress=300e6, **STEEL))
+    # Its bottom row 1.5 mm above the plate's top one, the pair's contact distance: touching, no force yet.
+    block = lattice.rectangle(0.045, 0.055, 0.02, 0.03, 0.002)
+    sim.add_body("block", block, si.ElasticMaterial(**STEEL), velocities=(0.0, -50.0), spacing=0.002)
+    return sim
+
+
+def test_graded_bodies_in_contact_keep_momentum_and_resume_from_a_checkpoint_bit_for_bit(tmp_path):
+    ref = _impact()
+    p0 = ref.linear_momentum()
+    ref.step(60)
+    m = ref.inertia()
+    assert np.abs(ref.linear_momentum() - p0).max() < 1e-12 * (m * 50.0).sum()
+    assert ref.energies()["kinetic"] < 0.999 * 0.5 * (m[ref.body("block").begin:] * 50.0 ** 2).sum()  # they met
+    sim = _impact()
+    sim.step(30)
+    sim.save_checkpoint(str(tmp_path / "c.h5"))
+    resumed = si.Simulation.load_checkpoint(str(tmp_path / "c.h5"))
+    resumed.step(30)
+    for f in ("position", "velocity", "deviatoric_stress", "spacing"):
+        assert np.array_equal(resumed.get(f), ref.get(f)), f

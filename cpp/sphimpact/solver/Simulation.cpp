@@ -317,6 +317,7 @@ void Simulation<Dim>::refresh() {
   if (with_scheme([](const auto& s) { return s.orders_storage_now(); })) {
     // The reference list built next keeps its indices for the whole run: fix the order now.
     PhaseTimer timer(c_.times.neighbour_search);
+    c_.refresh_spacing();  // a graded body's largest support, which the sweep order's reach is measured with
     reorder_particles();
   }
   c_.refresh_spacing();  // per-particle h of a graded body, in the order just fixed
