@@ -45,6 +45,7 @@ struct ParticleStore {
   std::vector<double> johnson_cook_damage; // -, sum d eps_p / eps_f of a johnson_cook failure criterion
   std::vector<double> damage;              // -, the largest damage D of the particle's bonds (0 intact, 1 broken)
   std::vector<double> broken_bonds;        // -, how many of the particle's bonds are fully broken
+  std::vector<double> failed;              // 1 where the material point has failed (no stress, contact only), else 0
   std::vector<double> spacing;             // m, the particle's own reference spacing (graded total-
                                            // Lagrangian body: h_i = h_factor spacing_i); 0 = the options'
   // --- derived each step -----------------------------------------------------------------
@@ -82,6 +83,7 @@ struct ParticleStore {
     f("plastic_strain_rate", plastic_strain_rate, 1); f("flow_stress", flow_stress, 1);
     f("deformation_gradient", deformation_gradient, Dim * Dim);
     f("johnson_cook_damage", johnson_cook_damage, 1); f("damage", damage, 1); f("broken_bonds", broken_bonds, 1);
+    f("failed", failed, 1);
     f("spacing", spacing, 1);
   }
 
