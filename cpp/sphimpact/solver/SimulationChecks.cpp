@@ -88,7 +88,8 @@ void Simulation<Dim>::check_neighbour_counts(const NeighbourList& list, const ch
   // body collapsing onto itself (or particles piling up), not a solid's compression: stop before
   // the list's size, and the run's cost, run away.
   if (list.offset.size() < 2) return;
-  const double r = radius / c_.opt.spacing;
+  // Graded: the finest lattice's count, which no undeformed row exceeds.
+  const double r = radius / (c_.graded() ? c_.dx_min : c_.opt.spacing);
   const double lattice = Dim == 2 ? 3.14159265358979 * r * r : 4.18879020478639 * r * r * r;
   const std::size_t limit = static_cast<std::size_t>(kNeighbourGrowth * lattice) + 1;
   for (std::size_t i = 0; i + 1 < list.offset.size(); ++i) {

@@ -5,6 +5,7 @@
 // contact pass keep their own state and are handed this at every call.
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <cstddef>
 #include <string>
@@ -43,7 +44,7 @@ struct SolverContext {
   // h_i = h_factor dx_i, in storage order; both empty when no particle has a spacing of its own, so
   // every pass of a uniform run reads neither (refresh_spacing, once per set-up).
   std::vector<double> dx_of, h_of;
-  double dx_max = 0.0, h_max = 0.0;
+  double dx_min = 0.0, dx_max = 0.0, h_max = 0.0;
   PhaseTimes times;
   detail::StealingLoop particle_loop;  // its cursors (scratch, reset by each pass that uses it)
   detail::StealingLoop gather_loop;    // a second loop's, for a region that runs two in turn
@@ -71,7 +72,7 @@ struct SolverContext {
   void refresh_spacing() {
     dx_of.clear();
     h_of.clear();
-    dx_max = h_max = 0.0;
+    dx_min = dx_max = h_max = 0.0;
     bool any = false;
     for (std::size_t i = 0; i < p.n; ++i) {
       const double s = p.spacing[i];
@@ -86,9 +87,11 @@ struct SolverContext {
     if (opt.gradient_order != 1) throw std::invalid_argument("a per-particle spacing (graded body) needs gradient_order=1");
     dx_of.resize(p.n);
     h_of.resize(p.n);
+    dx_min = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < p.n; ++i) {
       dx_of[i] = p.spacing[i] > 0.0 ? p.spacing[i] : opt.spacing;
       h_of[i] = opt.h_factor * dx_of[i];
+      dx_min = std::min(dx_min, dx_of[i]);
       dx_max = std::max(dx_max, dx_of[i]);
       h_max = std::max(h_max, h_of[i]);
     }
