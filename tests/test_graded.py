@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import sphimpact as si
-from sphimpact import lattice
+from sphimpact import fracture, lattice
 
 STEEL = dict(density=7850.0, youngs_modulus=210e9, poisson_ratio=0.3)
 
@@ -273,3 +273,15 @@ def test_graded_bodies_in_contact_keep_momentum_and_resume_from_a_checkpoint_bit
     resumed.step(30)
     for f in ("position", "velocity", "deviatoric_stress", "spacing"):
         assert np.array_equal(resumed.get(f), ref.get(f)), f
+
+
+def test_a_fracturing_graded_body_is_not_taken_for_a_collapsing_one():
+    """The contact list's row check counts against the finest lattice: a fine band four times
+    finer than the options' spacing holds four squared times the neighbours within a radius."""
+    x, vol, dx = _plate()
+    failing = si.J2Material(yield_stress=300e6, failure=fracture.FailureCriterion("plastic_strain", failure_strain=0.5),
+                            **STEEL)
+    sim = si.Simulation(dim=2, spacing=0.004, formulation="total", hourglass_alpha=0.1)
+    sim.add_body("b", x, failing, volumes=vol, spacing=dx, velocities=(0.0, 1.0))
+    sim.step(5)
+    assert sim.time > 0.0
