@@ -15,8 +15,8 @@ namespace {
 
 // Changed whenever what a checkpoint holds changes; a reader refuses any other. 2: the schemes and
 // the bonds save their own state (the bonds under tl/bonds/ or ul/bonds/); 3: nonlocal radius; 4: friction
-// and gravity; 5: failed points.
-constexpr std::int64_t kCheckpointFormat = 5;
+// and gravity; 5: failed points; 6: the particles' own spacing (graded bodies).
+constexpr std::int64_t kCheckpointFormat = 6;
 
 // A parameter struct by name, member by member (its for_each_field): a reader of another layout
 // finds a name missing, of another type or shape, and says which, instead of misreading bytes.
@@ -233,6 +233,7 @@ void Simulation<Dim>::load_state(const SolverState& s) {
   if (c_.p.pins > 0) throw std::runtime_error("cannot load a checkpoint while views of the particle arrays are alive");
 
   load_particles(c_.p, s);
+  c_.refresh_spacing();  // the saved order's per-particle h, before the set-up below reads it
   factors_ = PairFactors{};
   const std::vector<std::int64_t>& fa = s.integer("factors/id_a");
   const std::vector<std::int64_t>& fb = s.integer("factors/id_b", fa.size());

@@ -35,9 +35,33 @@ double Simulation<Dim>::stable_dt() {
     }
   }
   if (c_.opt.fixed_dt > 0.0) return c_.opt.fixed_dt;
+  if (c_.graded()) return graded_dt();
   const double h = c_.opt.h();
   double dt = smax > 0.0 ? c_.opt.cfl * h / smax : std::numeric_limits<double>::infinity();
   if (amax > 0.0) dt = std::min(dt, 0.25 * std::sqrt(h / std::sqrt(amax)));
+  return dt;
+}
+
+// Graded: each particle's own limits, min over i of cfl h_i / (c_i + |v_i|) and
+// 0.25 sqrt(h_i / |a_i|), from the current state (a fine band need not hold the fastest signal).
+// With every h_i = h it is the uniform step to the bit: both are monotone in the particle's maxima.
+template <int Dim>
+double Simulation<Dim>::graded_dt() const {
+  const std::int64_t N = static_cast<std::int64_t>(c_.p.n);
+  const double cfl = c_.opt.cfl;
+  const double* const h = c_.h_of.data();
+  double dt = std::numeric_limits<double>::infinity();
+#pragma omp parallel for schedule(static) reduction(min : dt)
+  for (std::int64_t i = 0; i < N; ++i) {
+    double v2 = 0.0, a2 = 0.0;
+    for (int a = 0; a < Dim; ++a) {
+      v2 += c_.p.velocity[a * N + i] * c_.p.velocity[a * N + i];
+      a2 += c_.p.acceleration[a * N + i] * c_.p.acceleration[a * N + i];
+    }
+    const double s = c_.p.sound_speed[i] + std::sqrt(v2);
+    if (s > 0.0) dt = std::min(dt, cfl * h[i] / s);
+    if (a2 > 0.0) dt = std::min(dt, 0.25 * std::sqrt(h[i] / std::sqrt(a2)));
+  }
   return dt;
 }
 
@@ -64,7 +88,8 @@ void Simulation<Dim>::check_neighbour_counts(const NeighbourList& list, const ch
   // body collapsing onto itself (or particles piling up), not a solid's compression: stop before
   // the list's size, and the run's cost, run away.
   if (list.offset.size() < 2) return;
-  const double r = radius / c_.opt.spacing;
+  // Graded: the finest lattice's count, which no undeformed row exceeds.
+  const double r = radius / (c_.graded() ? c_.dx_min : c_.opt.spacing);
   const double lattice = Dim == 2 ? 3.14159265358979 * r * r : 4.18879020478639 * r * r * r;
   const std::size_t limit = static_cast<std::size_t>(kNeighbourGrowth * lattice) + 1;
   for (std::size_t i = 0; i + 1 < list.offset.size(); ++i) {
@@ -144,6 +169,7 @@ double Simulation<Dim>::checked_dt() {
 
 #define SPHIMPACT_CHECKS(D)                                                                   \
   template double Simulation<D>::stable_dt();                                                 \
+  template double Simulation<D>::graded_dt() const;                                           \
   template double Simulation<D>::checked_dt();                                                \
   template std::string Simulation<D>::unstable_at() const;                                    \
   template std::string Simulation<D>::particle(std::size_t) const;                            \
