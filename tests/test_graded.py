@@ -285,3 +285,18 @@ def test_a_fracturing_graded_body_is_not_taken_for_a_collapsing_one():
     sim.add_body("b", x, failing, volumes=vol, spacing=dx, velocities=(0.0, 1.0))
     sim.step(5)
     assert sim.time > 0.0
+
+
+def test_a_graded_body_takes_a_nonlocal_radius_of_two_of_its_finest_spacings():
+    """R is measured against the body's finest spacing (where its cracks run), not the options' coarse one."""
+    x, vol, dx = _plate()  # fine 1 mm, coarse 4 mm
+
+    def material(radius):
+        return si.J2Material(yield_stress=300e6, **STEEL, failure=fracture.FailureCriterion(
+            "plastic_strain", failure_strain=0.5, nonlocal_radius=radius))
+    sim = si.Simulation(dim=2, spacing=0.004, formulation="total", hourglass_alpha=0.1)
+    sim.add_body("b", x, material(0.002), volumes=vol, spacing=dx)  # 2 fine spacings, half a coarse one
+    sim.step(2)
+    sim = si.Simulation(dim=2, spacing=0.004, formulation="total", hourglass_alpha=0.1)
+    with pytest.raises(ValueError, match=r"nonlocal_radius R = 0\.0019.* must be at least 2 dx = 0\.002.*finest"):
+        sim.add_body("b", x, material(0.0019), volumes=vol, spacing=dx)

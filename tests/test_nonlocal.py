@@ -10,6 +10,8 @@ import pytest
 
 import sphimpact as si
 from sphimpact import fracture as fr
+from sphimpact.cases import ParameterError, get_case
+from sphimpact.cases.common import base
 from strips import RHO, first_break_time, run_without_healing, steel, stretched_strip
 
 
@@ -149,3 +151,12 @@ def test_the_cli_refuses_a_radius_below_two_spacings_with_exit_status_2(tmp_path
     assert r.returncode == 2
     assert "nonlocal_radius" in r.stderr and "2 dx" in r.stderr and "Traceback" not in r.stderr
     assert not (tmp_path / "summary.json").exists()
+
+
+def test_a_graded_case_measures_the_radius_against_its_fine_spacing():
+    # parkes-severance at dx 1 mm graded to 0.25 mm under the striker: R = 0.5 mm is two fine
+    # spacings (accepted), 0.4 mm is not (refused naming the fine spacing).
+    case = get_case("parkes-severance")
+    base.require_nonlocal_radius(case.resolve({"dx_fine": "0.00025", "nonlocal_radius": "0.0005"}))
+    with pytest.raises(ParameterError, match=r"nonlocal_radius: must be 0 \(local\) or at least 2 dx = 0\.0005 m"):
+        base.require_nonlocal_radius(case.resolve({"dx_fine": "0.00025", "nonlocal_radius": "0.0004"}))

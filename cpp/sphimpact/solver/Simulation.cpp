@@ -70,10 +70,13 @@ int Simulation<Dim>::add_body(const std::string& name, std::size_t n, const doub
   if (R > 0.0 && !has_F)
     throw std::invalid_argument("body '" + name + "': nonlocal_radius needs formulation 'total' (its weights are "
                                 "fixed on the reference configuration), got 'updated'");
-  if (R > 0.0 && R < 2.0 * c_.opt.spacing)
+  // A graded body is measured by its finest spacing, where its cracks are meant to run (where it is
+  // coarser than R / 2 the average is nearly the local state).
+  const double finest = spacings ? *std::min_element(spacings, spacings + n) : c_.opt.spacing;
+  if (R > 0.0 && R < 2.0 * finest)
     throw std::invalid_argument("body '" + name + "': nonlocal_radius R = " + std::to_string(R) +
-                                " m must be at least 2 dx = " + std::to_string(2.0 * c_.opt.spacing) +
-                                " m (the average needs neighbours; R = 0 is the local model)");
+                                " m must be at least 2 dx = " + std::to_string(2.0 * finest) +
+                                " m (dx the body's finest spacing; the average needs neighbours; R = 0 is the local model)");
   if (n == 0) throw std::invalid_argument("body '" + name + "' has no particles");
   for (std::size_t i = 0; i < n * Dim; ++i)
     if (!std::isfinite(positions[i])) throw std::invalid_argument("positions must be finite");

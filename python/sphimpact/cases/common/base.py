@@ -141,9 +141,10 @@ def nonlocal_parameter(default: float = 0.0) -> Parameter:
 
 
 def require_nonlocal_radius(params: dict) -> None:
-    """A fracturing case's ``nonlocal_radius`` R is 0 (local) or at least 2 dx: ParameterError (one
-    line, naming R and dx) otherwise, before anything is built (the core refuses it too)."""
-    radius, dx = params.get("nonlocal_radius", 0.0), params.get("dx")
+    """A fracturing case's ``nonlocal_radius`` R is 0 (local) or at least 2 dx, dx its finest spacing
+    (``dx_fine`` where a case grades its body): ParameterError (one line, naming R and dx) otherwise,
+    before anything is built (the core refuses it too)."""
+    radius, dx = params.get("nonlocal_radius", 0.0), params.get("dx_fine") or params.get("dx")
     if dx is not None and 0.0 < radius < 2.0 * dx:
         raise ParameterError(f"nonlocal_radius: must be 0 (local) or at least 2 dx = {2.0 * dx:g} m, got R = "
                              f"{radius:g} m with dx = {dx:g} m")
