@@ -232,6 +232,28 @@ def test_borvik_plate_refuses_a_bad_band(overrides, match):
         _setup("borvik-plate", **overrides)
 
 
+def test_borvik_plate_projectile_of_its_own_spacing_keeps_its_mass_and_meets_the_band_at_its_size():
+    p, setup = _setup("borvik-plate", dx_fine=0.00025, projectile_dx=0.00025)
+    projectile = setup.bodies[1]
+    assert np.all(projectile.spacing == 0.00025)
+    # Rings of dx_p^2 r per radian fill the cylinder: its mass is the shape's.
+    mass = p["projectile_rho"] * projectile.volumes.sum() * 2 * np.pi
+    assert mass == pytest.approx(setup.info["projectile_mass"], rel=1e-12)
+    nose = projectile.positions[setup.info["nose"] - setup.info["projectile"].start]
+    assert np.allclose(nose[:, 1], 0.000125) and len(nose) == 40  # the face row, 40 rings across D / 2
+
+
+@pytest.mark.parametrize("overrides, match", [
+    (dict(projectile_dx=0.002), "projectile_dx: must be at most dx"),
+    (dict(projectile_dx=0.0003), "projectile_length"),
+    (dict(projectile_dx=0.0005, nose="conical"), "projectile_dx: only for the built-in blunt projectile"),
+])
+def test_borvik_plate_refuses_a_bad_projectile_spacing(overrides, match):
+    from sphimpact.cases import ParameterError
+    with pytest.raises(ParameterError, match=match):
+        _setup("borvik-plate", **overrides)
+
+
 def test_parkes_severance_graded_is_fine_under_the_striker():
     p, setup = _setup("parkes-severance")
     assert setup.bodies[0].spacing is None

@@ -12,7 +12,9 @@ axis, x = r, the impact along -y):
   its own rings over a kernel support (plus a spacing) outside the span are fixed; with ``dx_fine``
   > 0 a graded plate (lattice.graded, strips growing by 1.25 a strip): ``dx_fine`` for r within
   ``fine_width`` / 2 of the projectile's edge D / 2, through the thickness, ``dx`` away from it (the
-  projectile keeps ``dx``);
+  projectile keeps ``dx``, or with ``projectile_dx`` > 0 its own spacing: a built-in blunt projectile
+  at dx_fine meets the fine band with particles of its size, where a 4:1 contrast was measured to
+  blow up, docs/validation.md#graded-spacing);
 - its material, Weldox 460 E, the Johnson-Cook strength and failure of ``plate-perforation``
   (plate_perforation.py; Børvik et al. 2001; adiabatic heating with Taylor-Quinney 0.9, thermal
   softening (1 - T*^m), the failure strain's temperature term D5 T*);
@@ -72,6 +74,8 @@ PARAMETERS = (
               low=0.0),
     Parameter("fine_width", 0.004, "m", "graded plate: the width in r of the fine band centred on the projectile's "
               "edge r = D / 2", **_POS),
+    Parameter("projectile_dx", 0.0, "m", "the built-in projectile's own spacing (0: dx), e.g. dx_fine so that its "
+              "edge meets the plate's fine band with particles of its size", low=0.0),
     Parameter("plug_fraction", 0.25, "", "detached pieces count as a plug from this share of the plate's mass "
               "under the projectile's face", low=0.0, high=1.0, low_open=True),
     *run_parameters(),
@@ -87,6 +91,14 @@ def derive(p: dict) -> dict:
     require_whole_multiples(p, ("span",) + (("projectile_diameter",) if own else ()), p["dx"], radii=True)
     if p["dx_fine"] > 0.0:
         _check_graded(p)
+    if p["projectile_dx"] > 0.0:
+        if not own or p["nose"] != "blunt":
+            raise ParameterError("projectile_dx: only for the built-in blunt projectile (0 with a nose or an outline), "
+                                 f"got {p['projectile_dx']:g} m")
+        if p["projectile_dx"] > p["dx"]:
+            raise ParameterError(f"projectile_dx: must be at most dx = {p['dx']:g} m (0: dx), got {p['projectile_dx']:g} m")
+        require_whole_multiples(p, ("projectile_length",), p["projectile_dx"])
+        require_whole_multiples(p, ("projectile_diameter",), p["projectile_dx"], radii=True)
     if p["projectile_diameter"] >= p["span"]:
         raise ParameterError(f"projectile_diameter: must be below span = {p['span']:g} m, got "
                              f"{p['projectile_diameter']:g} m")
@@ -138,22 +150,28 @@ def particles(p: dict) -> Setup:
     plate, plate_volumes, plate_spacing = _plate(p, p["span"] / 2 + n_clamp * dx)
     kinds = np.where(plate[:, 0] > p["span"] / 2, 1, 0)
     shaped = projectiles.shaped(p, axisymmetric=True)
+    projectile_spacing = None
     if shaped is None:
         block, volumes, outline = axisymmetric.cylinder(D / 2, 0.0, Lp, dx), None, None
         mass = projectile_mass(p)
+        if p["projectile_dx"] > 0.0:  # a body of its own spacing: rings of dx_p^2 r per radian
+            dxp = p["projectile_dx"]
+            block = axisymmetric.cylinder(D / 2, 0.0, Lp, dxp)
+            volumes, projectile_spacing = dxp * dxp * block[:, 0], np.full(len(block), dxp)
     else:
         block, volumes, mass, outline = shaped
     vel = np.zeros_like(block)
     vel[:, 1] = -p["v_impact"]
     n_plate = len(plate)
     info = {"plate": slice(0, n_plate), "projectile": slice(n_plate, n_plate + len(block)),
-            "clamp": kinds == 1, "nose": np.nonzero(block[:, 1] < dx)[0] + n_plate, "n_clamp": n_clamp,
+            "clamp": kinds == 1, "nose": np.nonzero(block[:, 1] < (p["projectile_dx"] or dx))[0] + n_plate, "n_clamp": n_clamp,
             "nominal_plug_mass": nominal_plug_mass(p) / axisymmetric.REVOLUTION, "projectile_mass": mass}
     surfaces = {} if outline is None else {"projectile_outline": outline.polyline()}
     return Setup(dim=2, spacing=dx, plane="strain", geometry="axisymmetric", info=info, surfaces=surfaces,
                  bodies=[Body("plate", plate, johnson_cook.material(p), kinds=kinds, volumes=plate_volumes,
                               spacing=plate_spacing),
-                         Body("projectile", block, projectile_material(p), vel, volumes=volumes)])
+                         Body("projectile", block, projectile_material(p), vel, volumes=volumes,
+                              spacing=projectile_spacing)])
 
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
