@@ -186,3 +186,24 @@ def test_a_rigid_wall_and_the_body_force_are_refused_in_one_line():
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("ranks > 1: contact with rigid walls is not distributed yet") == 2
     assert done.stdout.count("ranks > 1: the body force (gravity_*) is not distributed yet") == 2
+
+
+def test_the_halo_is_the_ghosts_fields_once_per_exchange():
+    """halo(): the ranks own every particle once; each step a rank receives, per ghost, x and v
+    after the drift and the force pass's inputs (P B0, F, rho, c, flow stress: 2 Dim + 2 Dim^2 + 3
+    doubles), and a serial run owns everything with no ghosts."""
+    script = (f"import sys, json\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nfrom distributed_runs import _plate\n"
+              "s = _plate(); alone = s.halo()\n"
+              "sim = _plate(); sim.distribute(MPI.COMM_WORLD); sim.step(2)\n"
+              "before = sim.halo(); sim.step(5); after = sim.halo()\n"
+              "got = MPI.COMM_WORLD.gather([before, after], root=0)\n"
+              "if MPI.COMM_WORLD.Get_rank() == 0:\n"
+              "    print(json.dumps({'alone': alone, 'ranks': got, 'n': sim.n_particles}))\n")
+    done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    assert out["alone"] == {"owned": out["n"], "ghosts": 0, "exchanged_doubles": 0}
+    assert sum(before["owned"] for before, _ in out["ranks"]) == out["n"]
+    for before, after in out["ranks"]:
+        assert 0 < before["ghosts"] < before["owned"]
+        assert after["exchanged_doubles"] - before["exchanged_doubles"] == 5 * before["ghosts"] * (2 * 2 + 2 * 4 + 3)

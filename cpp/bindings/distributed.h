@@ -31,5 +31,16 @@ void bind_distribution(Class& cls) {
            "Make rank 0's arrays (every rank's with everyone) complete: collective; nothing in a serial run.")
       .def_property_readonly("distributed", &S::distributed)
       .def_property_readonly("rank", &S::rank)
-      .def_property_readonly("ranks", &S::ranks);
+      .def_property_readonly("ranks", &S::ranks)
+      // The halo, for the scaling figures: 0 in a serial run or before the partition.
+      .def_property_readonly("owned_count",
+                             [](const S& s) -> std::size_t {
+                               const sphimpact::Domain* d = s.domain();
+                               return d && d->partitioned() ? d->end() - d->begin() : s.particles().n;
+                             })
+      .def_property_readonly("ghost_count",
+                             [](const S& s) -> std::size_t { return s.domain() && s.domain()->partitioned() ? s.domain()->ghost_count() : 0; })
+      .def_property_readonly("exchanged_doubles", [](const S& s) -> std::uint64_t {
+        return s.domain() ? s.domain()->received_doubles() : 0;
+      });
 }

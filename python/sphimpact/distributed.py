@@ -109,6 +109,13 @@ class RankMethods:
         """This process's rank (0 in a serial run)."""
         return self._core.rank
 
+    def halo(self) -> dict:
+        """This rank's share: ``owned`` particles, ``ghosts`` (the bond partners it receives from
+        other ranks at each exchange) and ``exchanged_doubles`` (received over the run so far; 8 bytes
+        each). A serial run owns every particle and has no ghosts."""
+        c = self._core
+        return {"owned": c.owned_count, "ghosts": c.ghost_count, "exchanged_doubles": c.exchanged_doubles}
+
     def gather(self, everyone: bool = True) -> None:
         """On ranks: make this rank's copy of the state complete (every rank's with ``everyone``, else
         rank 0's only), so that ``get`` and the energies read what a serial run holds. Collective:

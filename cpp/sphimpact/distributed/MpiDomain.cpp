@@ -43,6 +43,11 @@ class MpiDomain final : public Domain {
   }
   int rank() const override { return rank_; }
   int ranks() const override { return ranks_; }
+  std::size_t ghost_count() const override {
+    std::size_t n = 0;
+    for (const std::vector<std::uint32_t>& items : plan_.recv) n += items.size();
+    return n;
+  }
 
   void partition(const NeighbourList& family, std::size_t n, const std::int64_t* ids) override {
     std::vector<double> cost(n);
@@ -75,6 +80,7 @@ class MpiDomain final : public Domain {
     check(MPI_Neighbor_alltoallv(ch.send.data(), ch.send_count.data(), ch.send_displ.data(), MPI_DOUBLE, ch.recv.data(),
                                  ch.recv_count.data(), ch.recv_displ.data(), MPI_DOUBLE, graph_),
           "MPI_Neighbor_alltoallv");
+    received_doubles_ += ch.recv.size();
     at = 0;
     for (const std::vector<std::uint32_t>& items : plan_.recv)
       for (const std::uint32_t j : items)

@@ -11,8 +11,8 @@ struct PhaseTimes {
   double rates = 0.0;             // s: per particle the velocity gradient (pass 1: correction and L, or F,
                                   //    Fdot and L) and the constitutive update (stress, EOS, plasticity)
   double forces = 0.0;            // s: pass 2 (stress, viscosity, artificial stress or hourglass) + contact
-  double damage = 0.0;
-  double exchange = 0.0;           // s: on ranks, the ghosts' fields from their owners (distributed/)            // s: pair damage of failure criteria (TotalLagrangianDamage.cpp)
+  double damage = 0.0;             // s: pair damage of failure criteria (TotalLagrangianDamage.cpp)
+  double exchange = 0.0;           // s: on ranks, the ghosts' fields from their owners (distributed/)
   double total = 0.0;             // s: whole steps (the rest is time step, integration, energy sums)
 };
 

@@ -167,6 +167,8 @@ class Simulation {
   bool distributed() const { return domain_ != nullptr; }
   int rank() const { return domain_ ? domain_->rank() : 0; }
   int ranks() const { return domain_ ? domain_->ranks() : 1; }
+  /// The run over ranks (null in a serial run): its range, cuts and halo.
+  const Domain* domain() const { return domain_.get(); }
   /// Rank 0's arrays (every rank's, with everyone) made complete from each rank's own particles
   /// and pairs, so that what it writes equals a serial run's, and what every rank reads of the
   /// state at an output time is the same. Collective; nothing in a serial run.
