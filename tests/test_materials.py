@@ -46,7 +46,11 @@ def test_plane_stress_keeps_sigma_zz_zero_and_gives_E():
     L[0, 0], L[1, 1] = 1.0, -nu  # uniaxial stress in the plane
     out = _core.material_update(mat, 2, "stress", L, dt, np.zeros((3, 3)), 2700.0)
     S, p = out["deviatoric_stress"], out["pressure"]
-    assert abs(S[2, 2] - p) < 1e-9 * 70e9 * dt
+    # sigma_zz vanishes to the resolution of p = K (rho / rho0 - 1) itself: one ulp of rho / rho0
+    # moves p by K eps (1.5e-5 Pa here), and the iteration stops within 8 ulps of the moduli.
+    K, G = 70e9 / (3 * (1 - 2 * nu)), 70e9 / (2 * (1 + nu))
+    assert abs(S[2, 2] - p) <= 8 * np.finfo(float).eps * (K + G)
+    assert abs(S[2, 2] - p) < 1e-7 * 70e9 * dt  # and far below the in-plane stress
     assert S[0, 0] - p == pytest.approx(70e9 * dt, rel=1e-5)
     assert abs(S[1, 1] - p) < 1e-5 * 70e9 * dt
     assert out["d_zz"] == pytest.approx(-nu, rel=1e-5)

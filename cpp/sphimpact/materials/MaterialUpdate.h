@@ -9,6 +9,7 @@
 // flow cannot leave an out-of-plane stress behind and no drift accumulates. Axisymmetric: zz is
 // the hoop direction and L_zz = v_r / r comes with L; it enters D, the deviator and the density.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <type_traits>
@@ -87,8 +88,13 @@ MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, 
     t = update_at(x);
     double g = -t.p + t.S(2, 2);
     double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    // The tolerance is relative to the stresses, with a floor at the rounding of g itself (a few
+    // ulps of the moduli): below that floor the residual is noise, and chasing it took tens of
+    // updates per point at small strain rates with no effect on sigma_zz beyond that noise.
     const double scale = std::abs(t.p) + von_mises(t.S) + von_mises(S0) + 1.0;
-    for (int it = 0; it < 60 && std::abs(g) > 1e-12 * scale; ++it) {
+    const double noise = 8.0 * std::numeric_limits<double>::epsilon() * (eos.dp_drho(rho, mp.internal_energy) * rho + G);
+    const double tol = std::max(1e-12 * scale, noise);
+    for (int it = 0; it < 60 && std::abs(g) > tol; ++it) {
       if (g < 0.0) lo = x; else hi = x;
       const double rho_t = rho / t.lz;
       const double slope_el = eos.dp_drho(rho_t, mp.internal_energy) * dt * rho_t + 4.0 / 3.0 * G * dt;
