@@ -2,6 +2,8 @@
 
     python tests/distributed_runs.py RUN OUT.npz                       # serial: the reference
     mpirun -n K python -m mpi4py tests/distributed_runs.py RUN OUT.npz --distribute
+    ... RUN - --checkpoint STEPS CK.h5 [--distribute]              # stop at STEPS with a checkpoint
+    ... RUN OUT.npz --resume CK.h5 [--distribute]                  # continue it, on any rank count
 
 steps RUN (RUNS below) and saves, from rank 0, every particle field (rows by id), every array of
 the solver's checkpoint state and the energies, as a serial run would hold them: the test compares
@@ -92,13 +94,25 @@ def main(argv=None) -> int:
     ap.add_argument("out")
     ap.add_argument("--distribute", action="store_true", help="spread the run over mpi4py's COMM_WORLD")
     ap.add_argument("--steps", type=int, default=None)
+    ap.add_argument("--checkpoint", nargs=2, metavar=("STEPS", "PATH"), default=None,
+                    help="stop after STEPS steps, writing the checkpoint PATH (rank 0's, on ranks)")
+    ap.add_argument("--resume", metavar="PATH", default=None,
+                    help="continue from the checkpoint PATH (written on any rank count) to the run's steps")
     args = ap.parse_args(argv)
     make, steps = RUNS[args.run]
     sim = make()
     if args.distribute:
         from mpi4py import MPI
         sim.distribute(MPI.COMM_WORLD)
-    sim.step(args.steps or steps)
+    if args.resume:
+        sim.restore_checkpoint(args.resume)
+    if args.checkpoint:
+        sim.step(int(args.checkpoint[0]) - sim.step_count)
+        sim.save_checkpoint(args.checkpoint[1])  # collective on ranks
+        if sim.rank == 0:
+            print(f"{args.run}: checkpoint at step {sim.step_count}, ranks {sim._core.ranks}", flush=True)
+        return 0
+    sim.step((args.steps or steps) - sim.step_count)
     energies = sim.energies()  # collective on ranks
     sim.gather(everyone=False)
     if sim.rank != 0:

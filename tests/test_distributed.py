@@ -160,16 +160,51 @@ def test_an_error_on_one_rank_stops_every_rank_with_one_line_naming_it(tmp_path)
     assert ours == ["sphimpact: rank 1: the state is not finite"]
 
 
-def test_resuming_a_checkpoint_on_ranks_is_refused_in_one_line(tmp_path):
-    script = (f"import sys\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nfrom distributed_runs import _plate\n"
-              f"path = {str(tmp_path)!r} + f'/c{{MPI.COMM_WORLD.Get_rank()}}.h5'\n"
-              "a = _plate(); a.step(2); a.save_checkpoint(path)\n"
-              "b = _plate(); b.distribute(MPI.COMM_WORLD)\n"
-              "try:\n    b.restore_checkpoint(path)\nexcept ValueError as e:\n    sys.stdout.write(f'refused: {e}\\n')\n")
-    done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
-    assert done.returncode == 0, done.stderr
-    # (each rank refuses; their lines may interleave in mpirun's output)
-    assert done.stdout.count("ranks > 1: resuming from a checkpoint is not distributed yet") == 2
+def _script(ranks: int, args: list[str]) -> subprocess.CompletedProcess:
+    """distributed_runs.py on `ranks` ranks; 1: serially, without MPI."""
+    if ranks == 1:
+        env = {k: v for k, v in _env(1).items() if not k.startswith("OMPI_")}
+        return subprocess.run([sys.executable, SCRIPT, *args], env=env, capture_output=True, text=True)
+    return mpirun(ranks, 1, [sys.executable, "-m", "mpi4py", SCRIPT, *args, "--distribute"])
+
+
+# (run, ranks writing the checkpoint, ranks resuming from it; 1: serially, without MPI)
+RESUMES = [("plate", 3, 2), ("plate", 3, 1), ("plate", 1, 2), ("strip", 3, 2), ("parkes", 2, 3)]
+
+
+@pytest.mark.parametrize("run,written,resumed", RESUMES, ids=[f"{r}-{w}to{n}" for r, w, n in RESUMES])
+def test_a_checkpoint_resumes_on_another_rank_count_to_the_uninterrupted_runs_bits(run, written, resumed, serial,
+                                                                                     tmp_path):
+    """Stopped at step 60 with a checkpoint on one rank count, continued on another to the run's
+    end: every particle field, every array of the solver's state and the energies are the
+    uninterrupted serial run's (the strip's and parkes' hourglass springs have slipped by then:
+    per-pair state carried across the new cuts)."""
+    ck = str(tmp_path / "checkpoint.h5")
+    done = _script(written, [run, "-", "--checkpoint", "60", ck])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"checkpoint at step 60, ranks {written}" in done.stdout
+    out = str(tmp_path / "resumed.npz")
+    done = _script(resumed, [run, out, "--resume", ck])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"ranks {resumed}" in done.stdout
+    assert differing(serial(run), out) == []
+    if run != "plate":
+        assert np.any(_datasets(ck)["tl/pairs/state/hourglass_slip"] != 0.0)
+
+
+@pytest.mark.parametrize("run", ["plate", "parkes"])
+def test_a_checkpoint_holds_nothing_of_the_ranks_that_wrote_it(run, tmp_path):
+    """Written at the same step on 3 ranks and serially: the same datasets and attributes, bit for bit."""
+    paths = [str(tmp_path / f"{n}.h5") for n in (1, 3)]
+    for n, path in zip((1, 3), paths):
+        done = _script(n, [run, "-", "--checkpoint", "60", path])
+        assert done.returncode == 0, done.stdout + done.stderr
+    a, b = _datasets(paths[0]), _datasets(paths[1])
+    assert sorted(a) == sorted(b)
+    assert [k for k in a if not np.array_equal(a[k], b[k])] == []
+    import h5py
+    with h5py.File(paths[0]) as fa, h5py.File(paths[1]) as fb:
+        assert dict(fa.attrs) == dict(fb.attrs)
 
 
 def test_a_rigid_wall_and_the_body_force_are_refused_in_one_line():

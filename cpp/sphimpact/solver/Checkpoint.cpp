@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <type_traits>
 
 #include "sphimpact/solver/Simulation.h"
 
@@ -231,7 +232,6 @@ std::unique_ptr<Simulation<Dim>> Simulation<Dim>::from_state(const SolverState& 
 
 template <int Dim>
 void Simulation<Dim>::load_state(const SolverState& s) {
-  if (domain_) throw std::invalid_argument("ranks > 1: resuming from a checkpoint is not distributed yet");
   check_layout(s);
   const std::size_t N = c_.p.n;
   if (s.count("particles/count") != static_cast<std::int64_t>(N))
@@ -265,6 +265,16 @@ void Simulation<Dim>::load_state(const SolverState& s) {
   // saved order, as the original set-up did, then its saved records and state); its writes to the
   // particles (B0, damage outputs) are replaced by the saved ones below.
   with_scheme([&](auto& sc) { sc.load_state(c_, s, factors_); });
+  // On ranks the state above is the whole run's (a checkpoint holds nothing of a rank): the
+  // partition is made again for this run's rank count, from the family just derived, as the
+  // set-up of an uninterrupted run on these ranks makes it.
+  if (domain_) {
+    c_.domain = nullptr;
+    with_scheme([&](auto& sc) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(sc)>, TotalLagrangian<Dim>>)
+        if (sc.ready()) partition_ranks(sc.pairs().list());
+    });
+  }
   x_at_build_ = s.real("run/x_at_build");
   list_valid_ = s.count("run/list_valid") != 0;
   if (list_valid_) {
