@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -116,25 +117,91 @@ def _datasets(path: str) -> dict:
     return out
 
 
-def test_mpirun_sphimpact_run_writes_the_serial_runs_results(tmp_path):
+PARKES = ["run", "parkes", "--set", "dx=0.002", "--set", "t_end=2e-4", "--set", "series=20"]
+
+
+def _plain_env() -> dict:
+    """This process's environment without Open MPI's settings (--ranks makes its own), one thread."""
+    env = {k: v for k, v in _env(1).items() if not k.startswith("OMPI_")}
+    return env
+
+
+def sphimpact(*args, env=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sphimpact", *args], env=env or _plain_env(), capture_output=True,
+                          text=True)
+
+
+@pytest.fixture(scope="module")
+def serial_parkes(tmp_path_factory):
+    """The small parkes run, serially: its output directory."""
+    out = tmp_path_factory.mktemp("parkes") / "serial"
+    done = sphimpact(*PARKES, "--quiet", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def assert_same_run(a, b):
+    """results.h5 (every frame and series) and summary.json's figures the same, bit for bit."""
+    ra, rb = _datasets(str(a / "results.h5")), _datasets(str(b / "results.h5"))
+    assert sorted(ra) == sorted(rb)
+    assert [k for k in ra if not np.array_equal(ra[k], rb[k], equal_nan=ra[k].dtype.kind == "f")] == []
+    sa = json.loads((a / "summary.json").read_text())["results"]
+    sb = json.loads((b / "summary.json").read_text())["results"]
+    timing = {k for k in sa if "seconds" in k or "per_second" in k}
+    assert {k: v for k, v in sa.items() if k not in timing} == {k: v for k, v in sb.items() if k not in timing}
+
+
+def test_mpirun_sphimpact_run_writes_the_serial_runs_results(serial_parkes, tmp_path):
     """`mpirun -n 2 python -m sphimpact run parkes`: rank 0 writes results.h5 with every frame and
     series of the serial run's, bit for bit, and the same result figures; progress from rank 0 only."""
-    args = ["run", "parkes", "--set", "dx=0.002", "--set", "t_end=2e-4", "--set", "series=20"]
-    serial = subprocess.run([sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "serial")],
-                            env={k: v for k, v in _env(1).items() if not k.startswith("OMPI_")},
-                            capture_output=True, text=True)
-    assert serial.returncode == 0, serial.stderr
-    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "ranks")])
+    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", *PARKES, "--out", str(tmp_path / "ranks")])
     assert done.returncode == 0, done.stdout + done.stderr
     assert done.stdout.count("parkes: results in") == 1  # rank 0's message only
-    a, b = _datasets(str(tmp_path / "serial" / "results.h5")), _datasets(str(tmp_path / "ranks" / "results.h5"))
-    assert sorted(a) == sorted(b)
-    differ = [k for k in a if not np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f")]
-    assert differ == []
-    ra = json.loads((tmp_path / "serial" / "summary.json").read_text())["results"]
-    rb = json.loads((tmp_path / "ranks" / "summary.json").read_text())["results"]
-    timing = {k for k in ra if "seconds" in k or "per_second" in k}
-    assert {k: v for k, v in ra.items() if k not in timing} == {k: v for k, v in rb.items() if k not in timing}
+    assert_same_run(serial_parkes, tmp_path / "ranks")
+
+
+def test_ranks_n_starts_mpirun_itself_with_progress_and_messages_from_rank_0(serial_parkes, tmp_path):
+    """`sphimpact run parkes --ranks 2`: mpirun started by sphimpact, the serial run's results; one
+    progress line per tenth and one closing message (rank 0's)."""
+    done = sphimpact(*PARKES, "--out", str(tmp_path / "ranks"), "--ranks", "2")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.count("parkes: results in") == 1
+    progress = [line.split(" (")[0] for line in done.stderr.splitlines() if line.startswith("parkes: ")]
+    assert progress and len(progress) == len(set(progress)) and "parkes: 100 %" in progress, done.stderr
+    assert_same_run(serial_parkes, tmp_path / "ranks")
+
+
+def test_a_run_cut_on_three_ranks_resumes_on_two_to_the_uninterrupted_runs_results(serial_parkes, tmp_path):
+    """A run on 3 ranks stopped after its second checkpoint (every rank raises there), then
+    `sphimpact run --resume DIR --ranks 2`: results.h5 and the figures of the serial run, whole."""
+    cut = ("import sys\nfrom sphimpact import cli, solver\norig = solver.Simulation.save_checkpoint\nn = [0]\n"
+           "def cut(self, path, run=None):\n    orig(self, path, run)\n    n[0] += 1\n"
+           "    if n[0] == 2:\n        raise RuntimeError('cut')\n"
+           "solver.Simulation.save_checkpoint = cut\nsys.exit(cli.main(sys.argv[1:]))\n")
+    out = tmp_path / "cut"
+    done = mpirun(3, 1, [sys.executable, "-c", cut, *PARKES, "--quiet", "--out", str(out), "--checkpoint-every", "40"])
+    assert done.returncode != 0 and "RuntimeError: cut" in done.stderr, done.stdout + done.stderr
+    assert (out / "checkpoint.h5").exists() and not (out / "summary.json").exists()
+    done = sphimpact("run", "--resume", str(out), "--quiet", "--ranks", "2")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert not (out / "checkpoint.h5").exists()
+    assert_same_run(serial_parkes, out)
+
+
+def test_an_unstable_run_on_two_ranks_stops_both_in_one_line_and_keeps_its_results(tmp_path):
+    """A run that goes unstable under --ranks 2: exit status 3 (mpirun's), one line naming the rank
+    and the diagnosis, and results.h5 readable with the frames and series written before."""
+    out = tmp_path / "unstable"
+    done = sphimpact(*PARKES, "--set", "cfl=1", "--set", "hourglass_alpha=100", "--quiet", "--out", str(out),
+                     "--ranks", "2")
+    assert done.returncode == 3, done.stdout + done.stderr
+    ours = [line for line in done.stderr.splitlines() if line.startswith("sphimpact:")]
+    assert len(ours) == 1 and re.match(r"sphimpact: rank [01]: simulation unstable at step \d+", ours[0]), done.stderr
+    assert f"results so far in {out / 'results.h5'}" in ours[0]
+    assert "MPI_ABORT" not in done.stderr  # (Open MPI's banner left out: mpirun -q)
+    import h5py
+    with h5py.File(out / "results.h5") as f:
+        assert len(f["frames/times"]) >= 1 and len(f["timeseries/time"]) >= 1
 
 
 @pytest.mark.parametrize("case,what", [("kalthoff-winkler", "fracture"), ("taylor-bar", "several bodies"),

@@ -49,7 +49,10 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                           "2h), atomically; removed when the run completes")
     run.add_argument("--resume", metavar="DIR", default=None,
                      help="continue the run in DIR from its checkpoint.h5 (its case and parameters), "
-                          "appending to its results.h5")
+                          "appending to its results.h5; on any number of ranks, whatever it was written on")
+    run.add_argument("--ranks", metavar="N", default=None,
+                     help="run on N MPI ranks of this machine (starts mpirun -n N; an integer >= 1, 1: serial "
+                          "in this process); results are a serial run's bit for bit")
     sw = sub.add_parser("sweep", help="run a grid of parameter values on dask.distributed",
                         description="Run CASE at every combination of the --vary values, each run in its own "
                                     "directory under --out; DIR/sweep.json lists them. A sweep started again "
@@ -90,7 +93,10 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         q.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on the dask.distributed cluster at ADDRESS instead (tcp://host:8786)")
         q.add_argument("--threads-per-worker", type=int, default=None,
-                       help="OpenMP threads per run (default: a machine's cores / its workers)")
+                       help="OpenMP threads per run, shared among its ranks (default: a machine's cores / its workers)")
+        q.add_argument("--ranks-per-run", metavar="K", default="1",
+                       help="each run on K MPI ranks of its worker's machine (mpirun -n K; an integer >= 1, default 1; "
+                            "the workers default to the cores / K); results are the serial runs' bit for bit")
         q.add_argument("--quiet", action="store_true", help="no progress bar")
         q.add_argument("--checkpoint-every", metavar="N|TIME", default=None,
                        help="each run writes RUN_DIR/checkpoint.h5 every N time steps or every TIME of wall time "
@@ -186,10 +192,41 @@ def main(argv: list[str] | None = None) -> int:
               "default, unit, allowed range):")
         print("\n".join(describe_parameters(case)))
         return 0
+    if args.ranks is not None:
+        return _start_ranks(args)
     from . import distributed
     if distributed.launched_ranks() > 1:
         return _run_on_ranks(args)
     return _run(args)
+
+
+def _start_ranks(args) -> int:
+    """``run CASE --ranks N``: mpirun -n N started here on the other arguments (N = 1: this process,
+    serially); mpirun's exit status."""
+    from . import distributed, launch
+    from .cases import ParameterError
+    try:
+        ranks = launch.parse_ranks(args.ranks)
+        if distributed.launched():
+            message = "--ranks: not inside a run mpirun started already (give mpirun -n N or --ranks N, not both)"
+            return _fail(message) if distributed.launched_rank() == 0 else EXIT_USAGE  # (one line, rank 0's)
+        if ranks == 1:
+            return _run(args)
+        launch.mpirun_path()
+    except ParameterError as e:
+        return _fail(str(e))
+    return launch.run(ranks, _run_arguments(args))
+
+
+def _run_arguments(args) -> list[str]:
+    """``run``'s arguments again from what was parsed (--ranks left out), for the ranks."""
+    out = ["run"] + ([args.case] if args.case is not None else [])
+    for option in ("config", "out", "checkpoint_every", "resume"):
+        if getattr(args, option) is not None:
+            out += [f"--{option.replace('_', '-')}", getattr(args, option)]
+    for item in args.set:
+        out += ["--set", item]
+    return out + (["--quiet"] if args.quiet else [])
 
 
 def _run_on_ranks(args) -> int:
@@ -204,14 +241,18 @@ def _run_on_ranks(args) -> int:
         comm = distributed.activate()
     except RuntimeError as e:
         return _fail(str(e))
-    if args.resume is not None:
-        return _fail("ranks > 1: --resume is not distributed yet")
     scratch = None
     if comm.Get_rank() != 0:
         scratch = tempfile.mkdtemp(prefix=f"sphimpact-rank{comm.Get_rank()}-")
-        args.out, args.quiet = scratch, True
+        args.quiet = True
+        # A resumed run: the others append to a copy of results.h5 as the checkpoint left it, made
+        # before rank 0 cuts the file back (the barrier below).
+        if args.resume is not None and os.path.isfile(os.path.join(args.resume, "results.h5")):
+            shutil.copyfile(os.path.join(args.resume, "results.h5"), os.path.join(scratch, "results.h5"))
+    if args.resume is not None:
+        comm.Barrier()
     try:
-        return _run(args)
+        return _run(args, scratch)
     except Exception as e:  # noqa: BLE001 - any error on one rank must stop all of them
         return _fail(f"{type(e).__name__}: {e}")
     finally:
@@ -220,8 +261,8 @@ def _run_on_ranks(args) -> int:
         distributed.deactivate()
 
 
-def _run(args) -> int:
-    """``sphimpact run``: one case, to its output directory."""
+def _run(args, scratch: str | None = None) -> int:
+    """``sphimpact run``: one case, to its output directory (on a rank other than 0: to ``scratch``)."""
     from . import checkpoint as ck
     from .cases import ParameterError, get_case
     from ._core import InstabilityError
@@ -240,12 +281,13 @@ def _run(args) -> int:
                 restart = ck.Restart(every=every)
     except (ParameterError, ValueError) as e:
         return _fail(str(e))
+    shown, out = out, scratch or out  # (messages name the run's directory, rank 0's)
     try:
         case.execute(params, out, args.quiet, restart=restart)
     except ParameterError as e:
         return _fail(str(e))
     except InstabilityError as e:
-        return _fail(f"{e} (results so far in {os.path.join(out, 'results.h5')})", EXIT_UNSTABLE)
+        return _fail(f"{e} (results so far in {os.path.join(shown, 'results.h5')})", EXIT_UNSTABLE)
     except ValueError as e:  # a set-up value the core rejected (it names the parameter)
         return _fail(str(e))
     if not args.quiet:
@@ -275,7 +317,7 @@ def _resumed_run(args, every):
 def _many_runs(args) -> int:
     """``sweep`` and ``limit``: options checked (one line, status 2), then the runs on the pool."""
     from .cases import ParameterError, get_case
-    from . import limit as lm, sweep as sw
+    from . import launch, limit as lm, sweep as sw
     try:
         case = get_case(args.case)
         fixed = {k: case.parameter(k).parse(v) for k, v in overrides_from(case, args.config, args.set).items()}
@@ -283,6 +325,9 @@ def _many_runs(args) -> int:
             value = getattr(args, name)
             if value is not None and value < 1:
                 raise ParameterError(f"--{name.replace('_', '-')}: must be an integer >= 1, got {value}")
+        ranks_per_run = launch.parse_ranks(args.ranks_per_run, "--ranks-per-run")
+        if ranks_per_run > 1:
+            launch.mpirun_path("--ranks-per-run")
         if args.workers is not None and args.scheduler:
             raise ParameterError("--workers: not with --scheduler (the cluster has its own workers)")
         if args.command == "sweep":
@@ -315,7 +360,8 @@ def _many_runs(args) -> int:
         else:
             lm.check_limit(case.name, out, args.param, args.outcome, fixed)
         with sw.open_pool(case.name, out, workers=args.workers, scheduler=args.scheduler,
-                          threads=args.threads_per_worker, progress=not args.quiet, checkpoint_every=every) as pool:
+                          threads=args.threads_per_worker, progress=not args.quiet, checkpoint_every=every,
+                          ranks_per_run=ranks_per_run) as pool:
             if args.command == "sweep":
                 doc = sw.sweep(pool, varied, fixed)
                 done = len(doc["runs"]) - doc["failed"]

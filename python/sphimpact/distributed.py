@@ -38,6 +38,20 @@ def launched_ranks() -> int:
     return 1
 
 
+def launched() -> bool:
+    """Whether mpirun (or another MPI launcher) started this process, on any number of ranks."""
+    return any(os.environ.get(name) for name in _SIZE_VARIABLES)
+
+
+def launched_rank() -> int:
+    """This process's rank among those mpirun started (0 when not started by mpirun)."""
+    for name in ("OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"):
+        value = os.environ.get(name)
+        if value and value.isdigit():
+            return int(value)
+    return 0
+
+
 def world():
     """mpi4py's COMM_WORLD when this process is one of several mpirun ranks, else None."""
     if launched_ranks() <= 1:
