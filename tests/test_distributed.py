@@ -288,3 +288,23 @@ def test_a_rigid_wall_and_the_body_force_are_refused_in_one_line():
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("ranks > 1: contact with rigid walls is not distributed yet") == 2
     assert done.stdout.count("ranks > 1: the body force (gravity_*) is not distributed yet") == 2
+
+
+def test_a_sweep_with_two_ranks_per_run_gives_the_serial_sweeps_results(tmp_path):
+    """`sweep --ranks-per-run 2`: each run of a 2-point sweep started on 2 ranks by its worker; the
+    same figures and results.h5 as the sweep of serial runs. (Its figures are read back from the
+    run's summary.json, as a reused run's are: an unmeasured one is null there, NaN in memory.)"""
+    from sphimpact import sweep as sw
+    from sphimpact.cases.common.base import json_safe
+    fixed, varied = {"dx": 0.002, "t_end": 2e-4, "series": 20}, {"V0": [5.0, 7.0]}
+    docs = []
+    for k in (1, 2):
+        with sw.open_pool("parkes", str(tmp_path / f"k{k}"), workers=1, ranks_per_run=k) as pool:
+            docs.append(sw.sweep(pool, varied, fixed))
+    assert docs[1]["ranks_per_run"] == 2
+    for a, b in zip(docs[0]["runs"], docs[1]["runs"]):
+        assert a["status"] == b["status"] == "done", (a["error"], b["error"])
+        timing = {k for k in a["results"] if "seconds" in k or "per_second" in k}
+        assert json_safe({k: v for k, v in a["results"].items() if k not in timing}) == \
+            {k: v for k, v in b["results"].items() if k not in timing}
+        assert_same_run(tmp_path / "k1" / a["directory"], tmp_path / "k2" / b["directory"])

@@ -219,7 +219,7 @@ def find_limit(pool: Pool, param: str, lo: float, hi: float, outcome: str, fixed
     started = time.perf_counter()
     records: dict[float, dict] = {}
     doc = {"case": case.name, "param": param, "outcome": outcome, "true_above": true_above, "tol": tol, "k": k,
-           "set": fixed, "workers": pool.workers, "max_widen": max_widen,
+           "set": fixed, "workers": pool.workers, "ranks_per_run": pool.ranks_per_run, "max_widen": max_widen,
            "checkpoint_every": str(pool.checkpoint_every) if pool.checkpoint_every is not None else None}
     path = os.path.join(pool.out_dir, "limit.json")
 

@@ -37,6 +37,8 @@ import itertools
 import json
 import logging
 import os
+import re
+import subprocess
 import time
 import traceback
 from contextlib import contextmanager
@@ -214,12 +216,38 @@ def _restart(case, params: dict, run_dir: str, every) -> tuple:
     return ck.Restart(every=every, resume=path), step, None
 
 
+def _execute(case, params: dict, overrides: dict, run_dir: str, restart, ranks: int) -> dict:
+    """The run's summary: in this process, or with ``ranks`` > 1 on that many MPI ranks
+    (``mpirun -n ranks python -m sphimpact run``, launch.py), whose summary.json is then read back."""
+    if ranks <= 1:
+        return case.execute(params, run_dir, quiet=True, restart=restart)
+    from . import launch
+    if restart is not None and restart.resume is not None:
+        args = ["run", "--resume", run_dir]  # (the checkpoint keeps the parameters)
+    else:
+        args = ["run", case.name, "--out", run_dir] + [a for k, v in overrides.items() for a in ("--set", f"{k}={spelled(v)}")]
+    if restart is not None and restart.every is not None:
+        args += ["--checkpoint-every", str(restart.every)]
+    done = launch.run_captured(ranks, args + ["--quiet"])
+    if done.returncode != 0:
+        lines = [line for line in done.stderr.splitlines() if line.startswith("sphimpact:")] or done.stderr.splitlines()
+        message = re.sub(r"^sphimpact: (rank \d+: )?(error: )?", "", lines[-1] if lines else "")
+        if message.startswith("checkpoint:"):  # the core refused the checkpoint: execute_run starts over
+            raise ValueError(message)
+        raise RuntimeError(f"{message} (on {ranks} ranks, mpirun's exit status {done.returncode})")
+    summary = read_json(os.path.join(run_dir, "summary.json"))
+    if summary is None:
+        raise RuntimeError(f"the run on {ranks} ranks wrote no summary.json in {run_dir}")
+    return summary
+
+
 def execute_run(case_name: str, parameters: dict, run_dir: str, threads_by_worker: dict | None = None,
-                every=None) -> dict:
+                every=None, ranks_per_run: int = 1) -> dict:
     """One run, on a worker: the case with ``parameters`` (overrides of its defaults) in run_dir,
     writing checkpoints at ``every`` (a ``checkpoint.Interval``; None: none) and continued from the
-    checkpoint an unfinished run left there. Returns its record; an exception becomes a ``failed``
-    record (and error.txt)."""
+    checkpoint an unfinished run left there; on ``ranks_per_run`` MPI ranks (each with the
+    worker's threads / ranks_per_run, at least 1). Returns its record; an exception becomes a
+    ``failed`` record (and error.txt)."""
     started = time.perf_counter()
     os.makedirs(run_dir, exist_ok=True)
     for stale in ("summary.json", "error.txt"):
@@ -228,6 +256,8 @@ def execute_run(case_name: str, parameters: dict, run_dir: str, threads_by_worke
     write_json(os.path.join(run_dir, "request.json"), _identity(parameters))
     overrides = dict(parameters)
     threads = _threads_here(threads_by_worker)
+    if threads and ranks_per_run > 1:
+        threads = max(1, threads // ranks_per_run)  # the worker's share of cores, split among its ranks
     if threads and "threads" not in overrides:
         overrides["threads"] = threads
     record = {"status": "done", "results": None, "error": None, "threads": threads, "resumed_from_step": None,
@@ -237,15 +267,15 @@ def execute_run(case_name: str, parameters: dict, run_dir: str, threads_by_worke
         params = case.resolve(overrides)
         restart, record["resumed_from_step"], record["restarted"] = _restart(case, params, run_dir, every)
         try:
-            summary = case.execute(params, run_dir, quiet=True, restart=restart)
+            summary = _execute(case, params, overrides, run_dir, restart, ranks_per_run)
         except ValueError as e:
             if restart is None or restart.resume is None or not str(e).startswith("checkpoint:"):
                 raise
             # The core refused the checkpoint (another build's format, another set-up): start over.
             os.remove(restart.resume)
             record.update(resumed_from_step=None, restarted=str(e))
-            summary = case.execute(params, run_dir, quiet=True,
-                                   restart=ck.Restart(every=restart.every) if restart.every else None)
+            summary = _execute(case, params, overrides, run_dir,
+                               ck.Restart(every=restart.every) if restart.every else None, ranks_per_run)
         record["results"] = summary["results"]
     except Exception as e:  # the run's own failure: recorded, the sweep goes on
         record.update(status="failed", error=f"{type(e).__name__}: {e}")
@@ -270,8 +300,9 @@ class Pool:
     requests ``(name, parameters)`` and returns their records in the same order."""
 
     def __init__(self, client, case_name: str, out_dir: str, threads_by_worker: dict, progress: bool = False,
-                 checkpoint_every=None):
+                 checkpoint_every=None, ranks_per_run: int = 1):
         self.client, self.case_name, self.out_dir = client, case_name, out_dir
+        self.ranks_per_run = ranks_per_run  # MPI ranks each run is started on (1: in the worker itself)
         self.threads_by_worker = threads_by_worker
         self.checkpoint_every = checkpoint_every  # a checkpoint.Interval handed to every run, or None
         self.progress = progress
@@ -316,7 +347,8 @@ class Pool:
                 self._ended(i, records[i], on_record)
                 continue
             future = self.client.submit(execute_run, self.case_name, parameters, run_dir, self.threads_by_worker,
-                                        self.checkpoint_every, pure=False, key=f"sphimpact-{name}-{time.time_ns()}")
+                                        self.checkpoint_every, self.ranks_per_run, pure=False,
+                                        key=f"sphimpact-{name}-{time.time_ns()}")
             pending[future] = (i, base)
         for future in as_completed(list(pending)):
             i, base = pending[future]
@@ -370,10 +402,14 @@ def checkpoint_interval(value):
 
 @contextmanager
 def open_pool(case_name: str, out_dir: str, workers: int | None = None, scheduler: str | None = None,
-              threads: int | None = None, progress: bool = False, memory_limit="auto", checkpoint_every=None):
-    """A Pool on a LocalCluster of ``workers`` processes (default: the machine's cores), or on the
-    cluster at ``scheduler``; closed (the LocalCluster shut down) on exit. ``checkpoint_every``: each
-    run's checkpoint interval (``checkpoint.parse_interval``'s text or an ``Interval``; None: none)."""
+              threads: int | None = None, progress: bool = False, memory_limit="auto", checkpoint_every=None,
+              ranks_per_run: int = 1):
+    """A Pool on a LocalCluster of ``workers`` processes (default: the machine's cores / ranks_per_run),
+    or on the cluster at ``scheduler``; closed (the LocalCluster shut down) on exit. ``checkpoint_every``:
+    each run's checkpoint interval (``checkpoint.parse_interval``'s text or an ``Interval``; None: none).
+    ``ranks_per_run``: each run on that many MPI ranks of its worker's machine (an integer >= 1)."""
+    from .launch import parse_ranks
+    ranks_per_run = parse_ranks(ranks_per_run, "--ranks-per-run")
     from distributed import Client
     get_case(case_name)
     every = checkpoint_interval(checkpoint_every)
@@ -385,13 +421,13 @@ def open_pool(case_name: str, out_dir: str, workers: int | None = None, schedule
         except (OSError, TimeoutError, ValueError) as e:
             raise ParameterError(f"--scheduler: cannot connect to {scheduler}: {e}") from None
     else:
-        n = workers or os.cpu_count() or 1
+        n = workers or max(1, (os.cpu_count() or 1) // ranks_per_run)
         cluster = _local_cluster(n, memory_limit)
         client = Client(cluster)
     try:
         if not client.scheduler_info()["workers"]:
             client.wait_for_workers(1, timeout=60)
-        yield Pool(client, case_name, out_dir, threads_per_worker(client, threads), progress, every)
+        yield Pool(client, case_name, out_dir, threads_per_worker(client, threads), progress, every, ranks_per_run)
     finally:
         client.close()
         if cluster is not None:
@@ -411,7 +447,8 @@ def sweep(pool: Pool, varied: dict[str, list], fixed: dict | None = None) -> dic
     every = pool.checkpoint_every
     doc = {"case": pool.case_name, "vary": varied, "set": fixed, "workers": pool.workers,
            "checkpoint_every": str(every) if every is not None else None,
-           "threads_per_worker": sorted(set(pool.threads_by_worker.values())), "runs": [None] * len(requests)}
+           "threads_per_worker": sorted(set(pool.threads_by_worker.values())), "ranks_per_run": pool.ranks_per_run,
+           "runs": [None] * len(requests)}
     path = os.path.join(pool.out_dir, "sweep.json")
 
     def on_record(i: int, record: dict) -> None:
