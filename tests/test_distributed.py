@@ -171,17 +171,25 @@ def test_ranks_n_starts_mpirun_itself_with_progress_and_messages_from_rank_0(ser
     assert_same_run(serial_parkes, tmp_path / "ranks")
 
 
-def test_a_run_cut_on_three_ranks_resumes_on_two_to_the_uninterrupted_runs_results(serial_parkes, tmp_path):
-    """A run on 3 ranks stopped after its second checkpoint (every rank raises there), then
-    `sphimpact run --resume DIR --ranks 2`: results.h5 and the figures of the serial run, whole."""
-    cut = ("import sys\nfrom sphimpact import cli, solver\norig = solver.Simulation.save_checkpoint\nn = [0]\n"
-           "def cut(self, path, run=None):\n    orig(self, path, run)\n    n[0] += 1\n"
-           "    if n[0] == 2:\n        raise RuntimeError('cut')\n"
-           "solver.Simulation.save_checkpoint = cut\nsys.exit(cli.main(sys.argv[1:]))\n")
-    out = tmp_path / "cut"
-    done = mpirun(3, 1, [sys.executable, "-c", cut, *PARKES, "--quiet", "--out", str(out), "--checkpoint-every", "40"])
+# `sphimpact run ...` that stops after writing its second checkpoint (every rank raises there).
+CUT = ("import sys\nfrom sphimpact import cli, solver\norig = solver.Simulation.save_checkpoint\nn = [0]\n"
+       "def cut(self, path, run=None):\n    orig(self, path, run)\n    n[0] += 1\n"
+       "    if n[0] == 2:\n        raise RuntimeError('cut')\n"
+       "solver.Simulation.save_checkpoint = cut\nsys.exit(cli.main(sys.argv[1:]))\n")
+
+
+def cut_run(ranks: int, out, every: str = "40") -> None:
+    done = mpirun(ranks, 1, [sys.executable, "-c", CUT, *PARKES, "--quiet", "--out", str(out), "--checkpoint-every",
+                             every])
     assert done.returncode != 0 and "RuntimeError: cut" in done.stderr, done.stdout + done.stderr
     assert (out / "checkpoint.h5").exists() and not (out / "summary.json").exists()
+
+
+def test_a_run_cut_on_three_ranks_resumes_on_two_to_the_uninterrupted_runs_results(serial_parkes, tmp_path):
+    """A run on 3 ranks stopped after its second checkpoint, then `sphimpact run --resume DIR
+    --ranks 2`: results.h5 and the figures of the serial run, whole."""
+    out = tmp_path / "cut"
+    cut_run(3, out)
     done = sphimpact("run", "--resume", str(out), "--quiet", "--ranks", "2")
     assert done.returncode == 0, done.stdout + done.stderr
     assert not (out / "checkpoint.h5").exists()
@@ -308,3 +316,17 @@ def test_a_sweep_with_two_ranks_per_run_gives_the_serial_sweeps_results(tmp_path
         assert json_safe({k: v for k, v in a["results"].items() if k not in timing}) == \
             {k: v for k, v in b["results"].items() if k not in timing}
         assert_same_run(tmp_path / "k1" / a["directory"], tmp_path / "k2" / b["directory"])
+
+
+def test_a_sweep_run_on_ranks_continues_from_the_checkpoint_a_cut_one_left(serial_parkes, tmp_path):
+    """A sweep's run directory holding the checkpoint of a run of its parameters cut on 3 ranks:
+    the run on 2 ranks per run continues from it, to the serial run's results."""
+    from sphimpact import checkpoint as ck, sweep as sw
+    run_dir = tmp_path / "run"
+    cut_run(3, run_dir)
+    step = ck.read_step(str(run_dir / "checkpoint.h5"))
+    overrides = {"dx": 0.002, "t_end": 2e-4, "series": 20}
+    record = sw.execute_run("parkes", overrides, str(run_dir), None, ck.Interval(steps=40), ranks_per_run=2)
+    assert record["status"] == "done", record["error"]
+    assert record["resumed_from_step"] == step > 0
+    assert_same_run(serial_parkes, run_dir)
