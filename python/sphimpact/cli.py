@@ -3,7 +3,10 @@
 ``python -m sphimpact run CASE --help`` lists the case's parameters (units, ranges, docs);
 ``python -m sphimpact sweep CASE --vary KEY=V1,V2 ...`` runs a grid and ``python -m sphimpact limit
 CASE --param KEY --lo A --hi B --outcome KEY`` finds a threshold, both on dask.distributed
-(``sphimpact.sweep``, ``sphimpact.limit``).
+(``sphimpact.sweep``, ``sphimpact.limit``; ``--ranks-per-run K`` each run on K MPI ranks).
+``python -m sphimpact run CASE --ranks N`` starts mpirun itself (``sphimpact.launch``); started
+by ``mpirun -n N`` a run is spread over the ranks (``sphimpact.distributed``), and ``--resume``
+continues a checkpoint on any number of ranks.
 
 Parameters come from the case's defaults, then the TOML file of ``--config`` (top-level
 ``key = value`` lines), then ``--set`` (which wins). Bad input (unknown case or key, wrong type,

@@ -1,7 +1,8 @@
 """One run over several MPI ranks (the core's ``distributed/``): how a process learns that mpirun
 started it, hands the communicator to the core, and keeps output and messages to rank 0.
 
-Start: ``mpirun -n N python -m sphimpact run CASE ...`` (or ``python -m mpi4py`` around a script
+Start: ``sphimpact run CASE --ranks N`` (which starts mpirun: ``launch.py``), ``mpirun -n N python -m
+sphimpact run CASE ...`` (or ``python -m mpi4py`` around a script
 that calls ``Simulation.distribute()``). Each rank sets up the same bodies; at its first step the
 core cuts the global storage order into N contiguous ranges on block boundaries, weighted by each
 particle's bond count, and each rank then computes its own particles, receiving its ghosts (the
@@ -10,6 +11,9 @@ bond partners owned by other ranks) from their owners. Results are bit for bit a
 mpi4py is imported only when the process was started by mpirun with more than one rank, so a
 serial run never loads MPI. mpi4py (PyPI) must be built against the MPI the core links (Open MPI
 from Debian here); ``make test`` installs both.
+
+A checkpoint holds the whole run's state (rank 0 writes it from the state gathered there): resumed
+on any number of ranks, every rank reads it and the core cuts the order again for them.
 
 Not distributed yet (refused in one line): the updated-Lagrangian scheme, several bodies and
 their contact, rigid walls, fracture, the body force, prescribed-velocity particles.
@@ -109,9 +113,10 @@ class RankMethods:
 
     def distribute(self, comm) -> None:
         """Spread this run over the ranks of the mpi4py communicator ``comm`` (``sphimpact.distributed``):
-        on every rank, with the same bodies, before the first step. Each rank then computes its own
-        range of particles; results are bit for bit a serial run's. What is not distributed yet is
-        refused in one line ("ranks > 1: fracture is not distributed yet")."""
+        on every rank, with the same bodies, before the first step (and before ``restore_checkpoint``,
+        which then continues the run on these ranks, whatever rank count wrote it). Each rank then
+        computes its own range of particles; results are bit for bit a serial run's. What is not
+        distributed yet is refused in one line ("ranks > 1: fracture is not distributed yet")."""
         self._core.distribute(comm.py2f())
 
     @property

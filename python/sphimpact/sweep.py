@@ -225,7 +225,8 @@ def _execute(case, params: dict, overrides: dict, run_dir: str, restart, ranks: 
     if restart is not None and restart.resume is not None:
         args = ["run", "--resume", run_dir]  # (the checkpoint keeps the parameters)
     else:
-        args = ["run", case.name, "--out", run_dir] + [a for k, v in overrides.items() for a in ("--set", f"{k}={spelled(v)}")]
+        sets = [a for k, v in overrides.items() for a in ("--set", f"{k}={spelled(v)}")]
+        args = ["run", case.name, "--out", run_dir] + sets
     if restart is not None and restart.every is not None:
         args += ["--checkpoint-every", str(restart.every)]
     done = launch.run_captured(ranks, args + ["--quiet"])
