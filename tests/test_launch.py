@@ -113,3 +113,15 @@ def test_a_bad_ranks_per_run_is_one_line_before_any_pool_starts(command, capsys,
     monkeypatch.setenv("PATH", "/nonexistent")
     assert cli.main(command + ["--out", str(tmp_path), "--ranks-per-run", "2"]) == 2
     assert _one_line(capsys).startswith("sphimpact: error: --ranks-per-run: mpirun not found on PATH")
+
+
+@pytest.mark.parametrize("args,message", [
+    (["run", "parkes", "--set", "bogus=1"], "sphimpact: error: bogus: unknown parameter of case 'parkes'"),
+    (["run", "parkes", "--set", "dx=-1"], "sphimpact: error: dx: must be > 0"),
+    (["run"], "sphimpact: error: the following arguments are required: case"),
+    (["run", "--resume", "/nonexistent/run"], "sphimpact: error: checkpoint: no file /nonexistent/run/checkpoint.h5")])
+def test_bad_run_arguments_with_ranks_are_one_line_before_any_rank_starts(args, message, monkeypatch, capsys,
+                                                                           no_mpirun_started):
+    monkeypatch.setattr(launch, "mpirun_path", lambda option="--ranks": "/usr/bin/mpirun")
+    assert cli.main(args + ["--ranks", "2"]) == 2
+    assert _one_line(capsys).startswith(message)

@@ -216,7 +216,8 @@ def _start_ranks(args) -> int:
         if ranks == 1:
             return _run(args)
         launch.mpirun_path()
-    except ParameterError as e:
+        _the_run(args)  # bad arguments: one line from here, before any rank starts
+    except (ParameterError, ValueError) as e:
         return _fail(str(e))
     return launch.run(ranks, _run_arguments(args))
 
@@ -264,24 +265,27 @@ def _run_on_ranks(args) -> int:
         distributed.deactivate()
 
 
-def _run(args, scratch: str | None = None) -> int:
-    """``sphimpact run``: one case, to its output directory (on a rank other than 0: to ``scratch``)."""
+def _the_run(args):
+    """(case, parameters, output directory, Restart or None) of ``run``'s arguments; ParameterError
+    or ValueError (one line) for bad ones."""
     from . import checkpoint as ck
     from .cases import ParameterError, get_case
+    every = ck.parse_interval(args.checkpoint_every) if args.checkpoint_every is not None else None
+    if args.resume is not None:
+        return _resumed_run(args, every)
+    if args.case is None:
+        raise ParameterError("the following arguments are required: case")
+    case = get_case(args.case)
+    params = case.resolve(overrides_from(case, args.config, args.set))
+    return case, params, args.out or os.path.join("results", case.name), ck.Restart(every=every) if every else None
+
+
+def _run(args, scratch: str | None = None) -> int:
+    """``sphimpact run``: one case, to its output directory (on a rank other than 0: to ``scratch``)."""
+    from .cases import ParameterError
     from ._core import InstabilityError
-    restart = None
     try:
-        every = ck.parse_interval(args.checkpoint_every) if args.checkpoint_every is not None else None
-        if args.resume is not None:
-            case, params, out, restart = _resumed_run(args, every)
-        else:
-            if args.case is None:
-                return _fail("the following arguments are required: case")
-            case = get_case(args.case)
-            params = case.resolve(overrides_from(case, args.config, args.set))
-            out = args.out or os.path.join("results", case.name)
-            if every is not None:
-                restart = ck.Restart(every=every)
+        case, params, out, restart = _the_run(args)
     except (ParameterError, ValueError) as e:
         return _fail(str(e))
     shown, out = out, scratch or out  # (messages name the run's directory, rank 0's)
