@@ -14,7 +14,6 @@ cluster's own settings, ``mpirun -n N python -m sphimpact run CASE ...``.
 """
 from __future__ import annotations
 
-import glob
 import os
 import shutil
 import signal
@@ -39,17 +38,18 @@ def parse_ranks(value, option: str = "--ranks") -> int:
 
 
 def physical_cores() -> int:
-    """The cores Open MPI counts as slots (hardware threads of a core count once)."""
+    """The cores Open MPI counts as slots: those this process may run on, the hardware threads of
+    a core counted once."""
+    allowed = os.sched_getaffinity(0) if hasattr(os, "sched_getaffinity") else set(range(os.cpu_count() or 1))
     cores = set()
-    for path in glob.glob("/sys/devices/system/cpu/cpu[0-9]*/topology/core_id"):
+    for cpu in allowed:
+        topology = f"/sys/devices/system/cpu/cpu{cpu}/topology"
         try:
-            with open(path) as f:
-                core = f.read().strip()
-            with open(os.path.join(os.path.dirname(path), "physical_package_id")) as f:
-                cores.add((f.read().strip(), core))
+            with open(f"{topology}/core_id") as f, open(f"{topology}/physical_package_id") as g:
+                cores.add((g.read().strip(), f.read().strip()))
         except OSError:
-            continue
-    return len(cores) or os.cpu_count() or 1
+            cores.add(("cpu", str(cpu)))
+    return len(cores) or 1
 
 
 def in_container() -> bool:
