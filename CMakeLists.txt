@@ -125,14 +125,14 @@ if(SPHIMPACT_BUILD_TESTS)
   target_link_libraries(sphimpact_cpp_tests PRIVATE sphimpact_core GTest::gtest_main)
   include(GoogleTest)
   gtest_discover_tests(sphimpact_cpp_tests)
-  # A run over two ranks against the same run serially, in one program (its own main: MPI_Init).
+  # Runs over two ranks against the same runs serially, in one program (its own main: MPI_Init).
   if(SPHIMPACT_HAS_MPI)
     add_executable(sphimpact_mpi_tests tests/cpp/test_distributed_mpi.cpp)
     target_link_libraries(sphimpact_mpi_tests PRIVATE sphimpact_core GTest::gtest)
-    add_test(NAME DistributedMpi.TwoRanksEqualTheSerialRun
+    add_test(NAME DistributedMpi.TwoRanks
              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe --bind-to none
                      ${MPIEXEC_PREFLAGS} $<TARGET_FILE:sphimpact_mpi_tests> ${MPIEXEC_POSTFLAGS})
-    set_tests_properties(DistributedMpi.TwoRanksEqualTheSerialRun PROPERTIES TIMEOUT 300 ENVIRONMENT
+    set_tests_properties(DistributedMpi.TwoRanks PROPERTIES TIMEOUT 300 ENVIRONMENT
       "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl=self,vader;OMPI_MCA_oob_tcp_if_include=lo;OMPI_MCA_btl_vader_single_copy_mechanism=none;OMPI_MCA_mpi_yield_when_idle=1;OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive")
   endif()
 endif()

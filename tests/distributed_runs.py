@@ -123,8 +123,10 @@ def main(argv=None) -> int:
     for key, value in energies.items():
         arrays[f"energy/{key}"] = np.asarray(value)
     np.savez(args.out, **arrays)
+    # (exchanged: the ghosts' fields were received, which only a run cut over its ranks does)
     print(f"{args.run}: {sim.n_particles} particles, {sim.step_count} steps, ranks {sim._core.ranks}, "
-          f"threads {os.environ.get('OMP_NUM_THREADS', '?')}", flush=True)
+          f"threads {os.environ.get('OMP_NUM_THREADS', '?')}, exchanged {sim._core.timings()['exchange'] > 0.0}",
+          flush=True)
     return 0
 
 

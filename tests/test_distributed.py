@@ -92,7 +92,7 @@ def test_every_array_equals_the_serial_run(run, ranks, threads, serial, tmp_path
     out = str(tmp_path / f"{run}-{ranks}x{threads}.npz")
     done = mpirun(ranks, threads, [sys.executable, "-m", "mpi4py", SCRIPT, run, out, "--distribute"])
     assert done.returncode == 0, done.stdout + done.stderr
-    assert f"ranks {ranks}" in done.stdout
+    assert f"ranks {ranks}, threads {threads}, exchanged True" in done.stdout  # (one rank: a domain of one)
     assert differing(serial(run), out) == []
 
 
@@ -261,7 +261,7 @@ def test_a_checkpoint_resumes_on_another_rank_count_to_the_uninterrupted_runs_bi
     out = str(tmp_path / "resumed.npz")
     done = _script(resumed, [run, out, "--resume", ck])
     assert done.returncode == 0, done.stdout + done.stderr
-    assert f"ranks {resumed}" in done.stdout
+    assert f"ranks {resumed}" in done.stdout and f"exchanged {resumed > 1}" in done.stdout
     assert differing(serial(run), out) == []
     if run != "plate":
         assert np.any(_datasets(ck)["tl/pairs/state/hourglass_slip"] != 0.0)

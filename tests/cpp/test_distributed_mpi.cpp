@@ -1,6 +1,7 @@
 // A total-Lagrangian run over the ranks of MPI_COMM_WORLD (run by ctest through mpiexec -n 2)
 // against the same run stepped serially in the same process: after the gather, rank 0 holds every
-// particle field and the energies of the serial run, bit for bit.
+// particle field and the energies of the serial run, bit for bit; and a serial checkpoint continued
+// on the ranks.
 #include <gtest/gtest.h>
 #include <mpi.h>
 
@@ -78,6 +79,34 @@ TEST(DistributedMpi, TwoRanksEqualTheSerialRun) {
   std::size_t slipped = 0;
   for (double s : slip) slipped += s != 0.0;
   EXPECT_GT(slipped, 0u);
+}
+
+// A checkpoint written serially at step 60 continued on the ranks to step 150 (the partition made
+// again at the load), against the serial run never stopped: every particle field and state array.
+TEST(DistributedMpi, ASerialCheckpointContinuesOnTheRanks) {
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  Simulation<2> serial(options()), resumed(options());
+  strip(serial);
+  strip(resumed);
+  serial.steps(60);
+  const SolverState at60 = serial.save_state();
+  resumed.distribute(mpi_domain(MPI_Comm_c2f(MPI_COMM_WORLD)));
+  resumed.load_state(at60);
+  serial.steps(90);
+  resumed.steps(90);
+  // Spread over the ranks (a rank computing the whole run alone would give the same bits): the
+  // ghosts were exchanged, which only a partitioned run does.
+  EXPECT_GT(resumed.timings().exchange, 0.0);
+  const Energies es = serial.energies(), er = resumed.energies();
+  EXPECT_EQ(es.kinetic, er.kinetic);
+  EXPECT_EQ(es.hourglass_work, er.hourglass_work);
+  resumed.gather(false);
+  if (rank != 0) return;
+  const SolverState sa = serial.save_state(), sb = resumed.save_state();
+  EXPECT_EQ(sb.count("run/steps"), 150);
+  for (const auto& [key, values] : sa.reals) EXPECT_TRUE(sb.reals.at(key) == values) << key;
+  for (const auto& [key, values] : sa.integers) EXPECT_TRUE(sb.integers.at(key) == values) << key;
 }
 
 int main(int argc, char** argv) {
