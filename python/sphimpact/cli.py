@@ -3,7 +3,10 @@
 ``python -m sphimpact run CASE --help`` lists the case's parameters (units, ranges, docs);
 ``python -m sphimpact sweep CASE --vary KEY=V1,V2 ...`` runs a grid and ``python -m sphimpact limit
 CASE --param KEY --lo A --hi B --outcome KEY`` finds a threshold, both on dask.distributed
-(``sphimpact.sweep``, ``sphimpact.limit``).
+(``sphimpact.sweep``, ``sphimpact.limit``; ``--ranks-per-run K`` each run on K MPI ranks).
+``python -m sphimpact run CASE --ranks N`` starts mpirun itself (``sphimpact.launch``); started
+by ``mpirun -n N`` a run is spread over the ranks (``sphimpact.distributed``), and ``--resume``
+continues a checkpoint on any number of ranks.
 
 Parameters come from the case's defaults, then the TOML file of ``--config`` (top-level
 ``key = value`` lines), then ``--set`` (which wins). Bad input (unknown case or key, wrong type,
@@ -49,7 +52,10 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
                           "2h), atomically; removed when the run completes")
     run.add_argument("--resume", metavar="DIR", default=None,
                      help="continue the run in DIR from its checkpoint.h5 (its case and parameters), "
-                          "appending to its results.h5")
+                          "appending to its results.h5; on any number of ranks, whatever it was written on")
+    run.add_argument("--ranks", metavar="N", default=None,
+                     help="run on N MPI ranks of this machine (starts mpirun -n N; an integer >= 1, 1: serial "
+                          "in this process); results are a serial run's bit for bit")
     sw = sub.add_parser("sweep", help="run a grid of parameter values on dask.distributed",
                         description="Run CASE at every combination of the --vary values, each run in its own "
                                     "directory under --out; DIR/sweep.json lists them. A sweep started again "
@@ -90,7 +96,10 @@ def _parser() -> tuple[argparse.ArgumentParser, argparse.ArgumentParser]:
         q.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="run on the dask.distributed cluster at ADDRESS instead (tcp://host:8786)")
         q.add_argument("--threads-per-worker", type=int, default=None,
-                       help="OpenMP threads per run (default: a machine's cores / its workers)")
+                       help="OpenMP threads per run, shared among its ranks (default: a machine's cores / its workers)")
+        q.add_argument("--ranks-per-run", metavar="K", default="1",
+                       help="each run on K MPI ranks of its worker's machine (mpirun -n K; an integer >= 1, default 1; "
+                            "the workers default to the cores / K); results are the serial runs' bit for bit")
         q.add_argument("--quiet", action="store_true", help="no progress bar")
         q.add_argument("--checkpoint-every", metavar="N|TIME", default=None,
                        help="each run writes RUN_DIR/checkpoint.h5 every N time steps or every TIME of wall time "
@@ -186,10 +195,42 @@ def main(argv: list[str] | None = None) -> int:
               "default, unit, allowed range):")
         print("\n".join(describe_parameters(case)))
         return 0
+    if args.ranks is not None:
+        return _start_ranks(args)
     from . import distributed
     if distributed.launched_ranks() > 1:
         return _run_on_ranks(args)
     return _run(args)
+
+
+def _start_ranks(args) -> int:
+    """``run CASE --ranks N``: mpirun -n N started here on the other arguments (N = 1: this process,
+    serially); mpirun's exit status."""
+    from . import distributed, launch
+    from .cases import ParameterError
+    try:
+        ranks = launch.parse_ranks(args.ranks)
+        if distributed.launched():
+            message = "--ranks: not inside a run mpirun started already (give mpirun -n N or --ranks N, not both)"
+            return _fail(message) if distributed.launched_rank() == 0 else EXIT_USAGE  # (one line, rank 0's)
+        if ranks == 1:
+            return _run(args)
+        launch.mpirun_path()
+        _the_run(args)  # bad arguments: one line from here, before any rank starts
+    except (ParameterError, ValueError) as e:
+        return _fail(str(e))
+    return launch.run(ranks, _run_arguments(args))
+
+
+def _run_arguments(args) -> list[str]:
+    """``run``'s arguments again from what was parsed (--ranks left out), for the ranks."""
+    out = ["run"] + ([args.case] if args.case is not None else [])
+    for option in ("config", "out", "checkpoint_every", "resume"):
+        if getattr(args, option) is not None:
+            out += [f"--{option.replace('_', '-')}", getattr(args, option)]
+    for item in args.set:
+        out += ["--set", item]
+    return out + (["--quiet"] if args.quiet else [])
 
 
 def _run_on_ranks(args) -> int:
@@ -204,14 +245,18 @@ def _run_on_ranks(args) -> int:
         comm = distributed.activate()
     except RuntimeError as e:
         return _fail(str(e))
-    if args.resume is not None:
-        return _fail("ranks > 1: --resume is not distributed yet")
     scratch = None
     if comm.Get_rank() != 0:
         scratch = tempfile.mkdtemp(prefix=f"sphimpact-rank{comm.Get_rank()}-")
-        args.out, args.quiet = scratch, True
+        args.quiet = True
+        # A resumed run: the others append to a copy of results.h5 as the checkpoint left it, made
+        # before rank 0 cuts the file back (the barrier below).
+        if args.resume is not None and os.path.isfile(os.path.join(args.resume, "results.h5")):
+            shutil.copyfile(os.path.join(args.resume, "results.h5"), os.path.join(scratch, "results.h5"))
+    if args.resume is not None:
+        comm.Barrier()
     try:
-        return _run(args)
+        return _run(args, scratch)
     except Exception as e:  # noqa: BLE001 - any error on one rank must stop all of them
         return _fail(f"{type(e).__name__}: {e}")
     finally:
@@ -220,32 +265,36 @@ def _run_on_ranks(args) -> int:
         distributed.deactivate()
 
 
-def _run(args) -> int:
-    """``sphimpact run``: one case, to its output directory."""
+def _the_run(args):
+    """(case, parameters, output directory, Restart or None) of ``run``'s arguments; ParameterError
+    or ValueError (one line) for bad ones."""
     from . import checkpoint as ck
     from .cases import ParameterError, get_case
+    every = ck.parse_interval(args.checkpoint_every) if args.checkpoint_every is not None else None
+    if args.resume is not None:
+        return _resumed_run(args, every)
+    if args.case is None:
+        raise ParameterError("the following arguments are required: case")
+    case = get_case(args.case)
+    params = case.resolve(overrides_from(case, args.config, args.set))
+    return case, params, args.out or os.path.join("results", case.name), ck.Restart(every=every) if every else None
+
+
+def _run(args, scratch: str | None = None) -> int:
+    """``sphimpact run``: one case, to its output directory (on a rank other than 0: to ``scratch``)."""
+    from .cases import ParameterError
     from ._core import InstabilityError
-    restart = None
     try:
-        every = ck.parse_interval(args.checkpoint_every) if args.checkpoint_every is not None else None
-        if args.resume is not None:
-            case, params, out, restart = _resumed_run(args, every)
-        else:
-            if args.case is None:
-                return _fail("the following arguments are required: case")
-            case = get_case(args.case)
-            params = case.resolve(overrides_from(case, args.config, args.set))
-            out = args.out or os.path.join("results", case.name)
-            if every is not None:
-                restart = ck.Restart(every=every)
+        case, params, out, restart = _the_run(args)
     except (ParameterError, ValueError) as e:
         return _fail(str(e))
+    shown, out = out, scratch or out  # (messages name the run's directory, rank 0's)
     try:
         case.execute(params, out, args.quiet, restart=restart)
     except ParameterError as e:
         return _fail(str(e))
     except InstabilityError as e:
-        return _fail(f"{e} (results so far in {os.path.join(out, 'results.h5')})", EXIT_UNSTABLE)
+        return _fail(f"{e} (results so far in {os.path.join(shown, 'results.h5')})", EXIT_UNSTABLE)
     except ValueError as e:  # a set-up value the core rejected (it names the parameter)
         return _fail(str(e))
     if not args.quiet:
@@ -275,7 +324,7 @@ def _resumed_run(args, every):
 def _many_runs(args) -> int:
     """``sweep`` and ``limit``: options checked (one line, status 2), then the runs on the pool."""
     from .cases import ParameterError, get_case
-    from . import limit as lm, sweep as sw
+    from . import launch, limit as lm, sweep as sw
     try:
         case = get_case(args.case)
         fixed = {k: case.parameter(k).parse(v) for k, v in overrides_from(case, args.config, args.set).items()}
@@ -283,6 +332,9 @@ def _many_runs(args) -> int:
             value = getattr(args, name)
             if value is not None and value < 1:
                 raise ParameterError(f"--{name.replace('_', '-')}: must be an integer >= 1, got {value}")
+        ranks_per_run = launch.parse_ranks(args.ranks_per_run, "--ranks-per-run")
+        if ranks_per_run > 1:
+            launch.mpirun_path("--ranks-per-run")
         if args.workers is not None and args.scheduler:
             raise ParameterError("--workers: not with --scheduler (the cluster has its own workers)")
         if args.command == "sweep":
@@ -315,7 +367,8 @@ def _many_runs(args) -> int:
         else:
             lm.check_limit(case.name, out, args.param, args.outcome, fixed)
         with sw.open_pool(case.name, out, workers=args.workers, scheduler=args.scheduler,
-                          threads=args.threads_per_worker, progress=not args.quiet, checkpoint_every=every) as pool:
+                          threads=args.threads_per_worker, progress=not args.quiet, checkpoint_every=every,
+                          ranks_per_run=ranks_per_run) as pool:
             if args.command == "sweep":
                 doc = sw.sweep(pool, varied, fixed)
                 done = len(doc["runs"]) - doc["failed"]
