@@ -42,6 +42,7 @@ add_library(sphimpact_core STATIC
   cpp/sphimpact/solver/Simulation.cpp
   cpp/sphimpact/solver/SimulationChecks.cpp
   cpp/sphimpact/distributed/SimulationRanks.cpp
+  cpp/sphimpact/distributed/TotalLagrangianRanks.cpp
   cpp/sphimpact/solver/Checkpoint.cpp
   cpp/sphimpact/contact/BodyContact.cpp
   cpp/sphimpact/solver/updated_lagrangian/UpdatedLagrangian.cpp

@@ -72,8 +72,15 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
       else apply_pairs<false, true>(c, damage, break_length, law, friction, geometry);
     }
   });
-  for (std::size_t i = 0; i < N; ++i) energy_ += pot_[i];  // serial: thread-independent sum
-  if (friction.active() && dt > 0.0) friction_work_ -= 0.5 * dt * fixed_order_sum(friction_power_.data(), N);
+  // Over fixed blocks in block order (distributed/BlockSums.h): the same bits on any threads and ranks.
+  const double* const pot = pot_.data();
+  sum_.sum(c.domain, N, 1, [pot](std::size_t i, double* s) { s[0] += pot[i]; }, &energy_);
+  if (friction.active() && dt > 0.0) {
+    const double* const fp = friction_power_.data();
+    double power = 0.0;
+    sum_.sum(c.domain, N, 1, [fp](std::size_t i, double* s) { s[0] += fp[i]; }, &power);
+    friction_work_ -= 0.5 * dt * power;
+  }
   for (std::size_t k = 0; k < walls_.size() * Dim; ++k) {  // reaction = minus the sum of the walls' forces
     // A body of revolution's radial forces cancel around the circle: its walls' net force is axial.
     const bool radial = c.axisymmetric() && k % Dim == 0;
@@ -239,12 +246,12 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
                                    const PenaltyContact law, const Friction friction, G) {
   ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
   std::vector<double>& pot = pot_;
   const double* const dx_of = c.graded() ? c.dx_of.data() : nullptr;
   const double factor = c.opt.contact_distance_factor;
+  const std::int64_t LO = static_cast<std::int64_t>(c.owned_begin()), HI = static_cast<std::int64_t>(c.owned_end());
 #pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
+  for (std::int64_t ii = LO; ii < HI; ++ii) {  // on ranks: its own particles
     const std::size_t i = static_cast<std::size_t>(ii);
     const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
     Vec<Dim> F = Vec<Dim>::Zero();

@@ -21,6 +21,7 @@
 #include "sphimpact/contact/Friction.h"
 #include "sphimpact/contact/PenaltyContact.h"
 #include "sphimpact/contact/RigidSurface.h"
+#include "sphimpact/distributed/BlockSums.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/solver/SolverContext.h"
 
@@ -145,6 +146,7 @@ class BodyContact {
   std::vector<std::int32_t> group_;  // the candidates' grouping: the body, or each particle its own
   std::vector<std::size_t> candidate_bond_;  // per candidate entry its bond, or kNoBond
   double energy_ = 0.0;      // sum of the contact pair potentials, last evaluation
+  distributed::BlockReduction sum_;  // the potentials' and the friction power's sums over blocks
   std::vector<double> pot_;  // per particle: its half of the contact potentials
   std::vector<double> friction_force_;  // per particle (Dim components): the friction force of the last evaluation
   std::vector<double> friction_power_;  // per particle: v . (old + new friction force), the trapezoid's integrand

@@ -14,11 +14,24 @@
 
 namespace sphimpact {
 
-/// One field in an exchange: component-major over n particles (data[c * n + i]).
+/// One field in an exchange: component-major over the route's n items (data[c * n + i]), or, with
+/// a stride, item-major (data[i * stride + c]: a pair record's slot, a per-particle 3x3 tensor).
 struct FieldRef {
   double* data;
   int components;
+  std::size_t stride = 0;
 };
+
+/// What one rank sends each of its neighbours and receives from each (items: particle or pair
+/// indices, ascending), for one route of the exchange.
+struct GhostPlan {
+  std::vector<int> neighbours;
+  std::vector<std::vector<std::uint32_t>> send, recv;
+};
+
+/// The routes an exchange takes: the bond partners (set by partition), the pairs across a cut
+/// (from their owning rank to the other end's), the contact candidates (set at each list build).
+enum class Route : int { Family = 0, Pairs = 1, Contact = 2, Count };
 
 class Domain {
  public:
@@ -39,6 +52,13 @@ class Domain {
   /// small number naming the call site, whose buffers are kept from one step to the next.
   /// Collective over the neighbourhood.
   virtual void exchange(int channel, const FieldRef* fields, int count) = 0;
+  /// Another route's plan over `items` items (the pairs, or the particles again). Collective:
+  /// every rank sets the same route at the same point of the run; its buffers are laid out again.
+  virtual void set_route(Route route, GhostPlan plan, std::size_t items) = 0;
+  /// The exchange of a route set by set_route (channel: as exchange's, per route).
+  virtual void exchange_route(Route route, int channel, const FieldRef* fields, int count) = 0;
+  /// The route's plan (Family: the bond partners' of partition).
+  virtual const GhostPlan& plan(Route route) const = 0;
   /// Exact reductions over all ranks, in place (max and min never round).
   virtual void max(double* values, int count) = 0;
   virtual void min(double* values, int count) = 0;

@@ -1,12 +1,13 @@
-// The exchange and reductions of a run spread over MPI ranks (Domain.h): the neighbourhood of
-// ranks that share pairs is a distributed-graph communicator made once, at the partition; each
-// exchange packs the fields of the particles a neighbour needs into a buffer kept per call site,
+// The exchange and reductions of a run spread over MPI ranks (Domain.h): each route's neighbourhood
+// of ranks is a distributed-graph communicator (the family's and the pairs' made once, at the
+// partition; the contact candidates' at each list build); each exchange packs the fields of the particles a neighbour needs into a buffer kept per call site,
 // and one MPI_Neighbor_alltoallv moves them. Reductions are MAX/MIN (exact) or gathers of partial
 // sums that every rank then adds in the same order (BlockSums.h): no MPI arithmetic on doubles.
 #include "sphimpact/distributed/MpiDomain.h"
 
 #include <mpi.h>
 
+#include <array>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -38,7 +39,8 @@ class MpiDomain final : public Domain {
     int finalised = 0;
     MPI_Finalized(&finalised);
     if (finalised) return;
-    if (graph_ != MPI_COMM_NULL) MPI_Comm_free(&graph_);
+    for (Path& path : paths_)
+      if (path.graph != MPI_COMM_NULL) MPI_Comm_free(&path.graph);
     MPI_Comm_free(&world_);
   }
   int rank() const override { return rank_; }
@@ -49,37 +51,53 @@ class MpiDomain final : public Domain {
     for (std::size_t i = 0; i < n; ++i) cost[i] = 1.0 + static_cast<double>(family.offset[i + 1] - family.offset[i]);
     std::vector<std::size_t> cuts = distributed::cost_cuts(cost, ranks_);
     same_on_every_rank(cuts, family);
-    plan_ = distributed::ghost_plan(family, cuts, rank_);
-    const int k = static_cast<int>(plan_.neighbours.size());
-    if (graph_ != MPI_COMM_NULL) MPI_Comm_free(&graph_);
-    check(MPI_Dist_graph_create_adjacent(world_, k, plan_.neighbours.data(), MPI_UNWEIGHTED, k, plan_.neighbours.data(),
-                                         MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph_),
-          "MPI_Dist_graph_create_adjacent");
     cuts_ = cuts;
+    set_route(Route::Family, distributed::ghost_plan(family, cuts, rank_), n);
     check_partners(ids);
-    channels_.clear();
   }
 
+  void set_route(Route route, GhostPlan plan, std::size_t items) override {
+    Path& path = paths_[static_cast<std::size_t>(route)];
+    path.plan = std::move(plan);
+    path.items = items;
+    const int k = static_cast<int>(path.plan.neighbours.size());
+    if (path.graph != MPI_COMM_NULL) MPI_Comm_free(&path.graph);
+    check(MPI_Dist_graph_create_adjacent(world_, k, path.plan.neighbours.data(), MPI_UNWEIGHTED, k,
+                                         path.plan.neighbours.data(), MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &path.graph),
+          "MPI_Dist_graph_create_adjacent");
+    for (Channel& ch : path.channels) ch.width = -1;  // laid out again at their next use (capacity kept)
+  }
+
+  const GhostPlan& plan(Route route) const override { return paths_[static_cast<std::size_t>(route)].plan; }
+
   void exchange(int channel, const FieldRef* fields, int count) override {
-    if (static_cast<std::size_t>(channel) >= channels_.size()) channels_.resize(static_cast<std::size_t>(channel) + 1);
-    Channel& ch = channels_[static_cast<std::size_t>(channel)];
+    exchange_route(Route::Family, channel, fields, count);
+  }
+
+  void exchange_route(Route route, int channel, const FieldRef* fields, int count) override {
+    Path& path = paths_[static_cast<std::size_t>(route)];
+    if (static_cast<std::size_t>(channel) >= path.channels.size()) path.channels.resize(static_cast<std::size_t>(channel) + 1);
+    Channel& ch = path.channels[static_cast<std::size_t>(channel)];
     int width = 0;
     for (int f = 0; f < count; ++f) width += fields[f].components;
-    if (width != ch.width) layout(ch, width);
-    const std::size_t n = cuts_.back();
+    if (width != ch.width) layout(path, ch, width);
+    const std::size_t n = path.items;
+    auto at_of = [n](const FieldRef& f, std::size_t i, int a) {
+      return f.stride ? i * f.stride + static_cast<std::size_t>(a) : static_cast<std::size_t>(a) * n + i;
+    };
     std::size_t at = 0;
-    for (const std::vector<std::uint32_t>& items : plan_.send)
+    for (const std::vector<std::uint32_t>& items : path.plan.send)
       for (const std::uint32_t i : items)
         for (int f = 0; f < count; ++f)
-          for (int a = 0; a < fields[f].components; ++a) ch.send[at++] = fields[f].data[static_cast<std::size_t>(a) * n + i];
+          for (int a = 0; a < fields[f].components; ++a) ch.send[at++] = fields[f].data[at_of(fields[f], i, a)];
     check(MPI_Neighbor_alltoallv(ch.send.data(), ch.send_count.data(), ch.send_displ.data(), MPI_DOUBLE, ch.recv.data(),
-                                 ch.recv_count.data(), ch.recv_displ.data(), MPI_DOUBLE, graph_),
+                                 ch.recv_count.data(), ch.recv_displ.data(), MPI_DOUBLE, path.graph),
           "MPI_Neighbor_alltoallv");
     at = 0;
-    for (const std::vector<std::uint32_t>& items : plan_.recv)
+    for (const std::vector<std::uint32_t>& items : path.plan.recv)
       for (const std::uint32_t j : items)
         for (int f = 0; f < count; ++f)
-          for (int a = 0; a < fields[f].components; ++a) fields[f].data[static_cast<std::size_t>(a) * n + j] = ch.recv[at++];
+          for (int a = 0; a < fields[f].components; ++a) fields[f].data[at_of(fields[f], j, a)] = ch.recv[at++];
   }
 
   void max(double* values, int count) override {
@@ -130,22 +148,31 @@ class MpiDomain final : public Domain {
 
  private:
   struct Channel {
-    int width = 0;
+    int width = -1;
     std::vector<double> send, recv;
     std::vector<int> send_count, send_displ, recv_count, recv_displ;
   };
+  // One route: its plan, the items its fields run over, its neighbourhood communicator, and the
+  // buffers of each call site.
+  struct Path {
+    GhostPlan plan;
+    std::size_t items = 0;
+    MPI_Comm graph = MPI_COMM_NULL;
+    std::vector<Channel> channels;
+  };
 
-  void layout(Channel& ch, int width) {
+  void layout(const Path& path, Channel& ch, int width) {
+    const GhostPlan& gp = path.plan;
     ch.width = width;
-    const std::size_t k = plan_.neighbours.size();
+    const std::size_t k = gp.neighbours.size();
     ch.send_count.assign(k, 0); ch.send_displ.assign(k, 0); ch.recv_count.assign(k, 0); ch.recv_displ.assign(k, 0);
     int s = 0, r = 0;
     for (std::size_t m = 0; m < k; ++m) {
       ch.send_displ[m] = s;
-      ch.send_count[m] = width * static_cast<int>(plan_.send[m].size());
+      ch.send_count[m] = width * static_cast<int>(gp.send[m].size());
       s += ch.send_count[m];
       ch.recv_displ[m] = r;
-      ch.recv_count[m] = width * static_cast<int>(plan_.recv[m].size());
+      ch.recv_count[m] = width * static_cast<int>(gp.recv[m].size());
       r += ch.recv_count[m];
     }
     ch.send.assign(static_cast<std::size_t>(s), 0.0);
@@ -170,17 +197,19 @@ class MpiDomain final : public Domain {
   // Every ghost must come from the rank that owns it: each rank sends the ids of what it will
   // send, and what arrives must be the ids of the bond partners this rank expects, in order.
   void check_partners(const std::int64_t* ids) {
-    const std::size_t k = plan_.neighbours.size();
+    const GhostPlan& gp = paths_[0].plan;
+    const MPI_Comm graph = paths_[0].graph;
+    const std::size_t k = gp.neighbours.size();
     std::vector<int> sc(k), sd(k), rc(k), rd(k);
     std::vector<long long> send, recv;
     for (std::size_t m = 0; m < k; ++m) {
       sd[m] = static_cast<int>(send.size());
-      for (const std::uint32_t i : plan_.send[m]) send.push_back(ids[i]);
-      sc[m] = static_cast<int>(plan_.send[m].size());
+      for (const std::uint32_t i : gp.send[m]) send.push_back(ids[i]);
+      sc[m] = static_cast<int>(gp.send[m].size());
     }
     std::vector<int> expected(k), arriving(k);
-    for (std::size_t m = 0; m < k; ++m) expected[m] = static_cast<int>(plan_.recv[m].size());
-    check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, arriving.data(), 1, MPI_INT, graph_), "MPI_Neighbor_alltoall");
+    for (std::size_t m = 0; m < k; ++m) expected[m] = static_cast<int>(gp.recv[m].size());
+    check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, arriving.data(), 1, MPI_INT, graph), "MPI_Neighbor_alltoall");
     int total = 0;
     for (std::size_t m = 0; m < k; ++m) {
       rd[m] = total;
@@ -189,22 +218,22 @@ class MpiDomain final : public Domain {
     }
     recv.assign(static_cast<std::size_t>(total), -1);
     check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_LONG_LONG, recv.data(), rc.data(), rd.data(),
-                                 MPI_LONG_LONG, graph_),
+                                 MPI_LONG_LONG, graph),
           "MPI_Neighbor_alltoallv");
     std::string missing;
     for (std::size_t m = 0; m < k && missing.empty(); ++m) {
       const std::size_t got = static_cast<std::size_t>(arriving[m]);
-      for (std::size_t t = 0; t < plan_.recv[m].size(); ++t) {
-        const std::int64_t want = ids[plan_.recv[m][t]];
+      for (std::size_t t = 0; t < gp.recv[m].size(); ++t) {
+        const std::int64_t want = ids[gp.recv[m][t]];
         if (t >= got || recv[static_cast<std::size_t>(rd[m]) + t] != want) {
           missing = "the bond partner id " + std::to_string(want) + " did not arrive from its owner, rank " +
-                    std::to_string(plan_.neighbours[m]);
+                    std::to_string(gp.neighbours[m]);
           break;
         }
       }
-      if (missing.empty() && got != plan_.recv[m].size())
-        missing = "rank " + std::to_string(plan_.neighbours[m]) + " sends " + std::to_string(got) + " ghosts, " +
-                  std::to_string(plan_.recv[m].size()) + " expected";
+      if (missing.empty() && got != gp.recv[m].size())
+        missing = "rank " + std::to_string(gp.neighbours[m]) + " sends " + std::to_string(got) + " ghosts, " +
+                  std::to_string(gp.recv[m].size()) + " expected";
     }
     int bad = missing.empty() ? 0 : 1;
     check(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, world_), "MPI_Allreduce");
@@ -212,10 +241,9 @@ class MpiDomain final : public Domain {
     if (bad) throw std::runtime_error("rank " + std::to_string(rank_) + ": another rank's bond partners were not found");
   }
 
-  MPI_Comm world_ = MPI_COMM_NULL, graph_ = MPI_COMM_NULL;
+  MPI_Comm world_ = MPI_COMM_NULL;
   int rank_ = 0, ranks_ = 1;
-  distributed::GhostPlan plan_;
-  std::vector<Channel> channels_;
+  std::array<Path, static_cast<std::size_t>(Route::Count)> paths_;
   int partial_count_ = -1;
   std::size_t partial_total_ = 0;
   std::vector<int> partial_counts_, partial_displs_;

@@ -14,6 +14,8 @@
 
 namespace sphimpact::distributed {
 
+using ::sphimpact::GhostPlan;
+
 /// The ranks' range starts (ranks + 1 values, the last n): the global order cut on block
 /// boundaries where the running cost (cost[i] per particle) comes nearest to equal shares, each
 /// rank at least one block.
@@ -47,15 +49,11 @@ inline int owner_of(const std::vector<std::size_t>& cuts, std::size_t i) {
   return static_cast<int>(std::upper_bound(cuts.begin(), cuts.end(), i) - cuts.begin()) - 1;
 }
 
-/// Who exchanges what with rank `rank`: the ranks it shares pairs with (ascending), and per such
-/// rank the particles it sends (its own with a partner there) and receives (its ghosts: the
-/// partners of its particles owned there), each ascending. The family is symmetric, so what one
-/// rank sends is exactly what the other expects to receive, in the same order.
-struct GhostPlan {
-  std::vector<int> neighbours;
-  std::vector<std::vector<std::uint32_t>> send, recv;
-};
-
+/// Who exchanges what with rank `rank` (GhostPlan, Domain.h): the ranks it shares pairs with
+/// (ascending), and per such rank the particles it sends (its own with a partner there) and
+/// receives (its ghosts: the partners of its particles owned there), each ascending. The family
+/// (or the contact candidates) is symmetric, so what one rank sends is exactly what the other
+/// expects to receive, in the same order.
 inline GhostPlan ghost_plan(const NeighbourList& family, const std::vector<std::size_t>& cuts, int rank) {
   const std::size_t b = cuts[static_cast<std::size_t>(rank)], e = cuts[static_cast<std::size_t>(rank) + 1];
   const std::size_t R = cuts.size() - 1;
@@ -76,6 +74,27 @@ inline GhostPlan ghost_plan(const NeighbourList& family, const std::vector<std::
     plan.neighbours.push_back(static_cast<int>(s));
     plan.send.push_back(std::move(send[s]));
     plan.recv.push_back(std::move(recv[s]));
+  }
+  return plan;
+}
+
+/// The pairs across a cut, numbered u with ends owner[u] < partner[u]: each is owned by its owner's
+/// rank, which decides its changes and sends them to its partner's rank (ascending pair numbers on
+/// both sides). neighbours: the ranks this one exchanges with, in the family plan's order.
+inline GhostPlan pair_plan(const std::vector<std::uint32_t>& owner, const std::vector<std::uint32_t>& partner,
+                           const std::vector<std::size_t>& cuts, int rank, const std::vector<int>& neighbours) {
+  GhostPlan plan;
+  plan.neighbours = neighbours;
+  plan.send.resize(neighbours.size());
+  plan.recv.resize(neighbours.size());
+  auto slot = [&](int r) {
+    return static_cast<std::size_t>(std::lower_bound(neighbours.begin(), neighbours.end(), r) - neighbours.begin());
+  };
+  for (std::size_t u = 0; u < owner.size(); ++u) {
+    const int a = owner_of(cuts, owner[u]), b = owner_of(cuts, partner[u]);
+    if (a == b) continue;
+    if (a == rank) plan.send[slot(b)].push_back(static_cast<std::uint32_t>(u));
+    else if (b == rank) plan.recv[slot(a)].push_back(static_cast<std::uint32_t>(u));
   }
   return plan;
 }

@@ -1,12 +1,15 @@
 // The driver's side of a run over several ranks (distributed/Domain.h): what it refuses, handing it
-// a domain, the exchange of positions and velocities after the drift, the time step's maxima over
-// ranks, and the gather before output. No MPI here: the domain's implementation has it.
+// a domain, the exchange of positions and velocities after the drift, the contact candidates (listed
+// from every rank's positions, their x and v then received from their owners each evaluation), the
+// time step's maxima over ranks, and the gather before output. No MPI here: the domain's
+// implementation has it.
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
 
 #include "sphimpact/distributed/Domain.h"
+#include "sphimpact/distributed/Partition.h"
 #include "sphimpact/solver/Simulation.h"
 
 namespace sphimpact {
@@ -19,8 +22,9 @@ void Simulation<Dim>::check_distributable() const {
   if (!domain_ || domain_->ranks() < 1) return;
   auto refuse = [](const std::string& what) { throw std::invalid_argument("ranks > 1: " + what + " is not distributed yet"); };
   if (!c_.total_lagrangian()) refuse("the updated-Lagrangian scheme (formulation='updated')");
-  if (c_.bodies.size() > 1) refuse("a run of several bodies (their contact)");
-  if (c_.fracturing()) refuse("fracture (a failure criterion)");
+  for (const Body& b : c_.bodies)
+    if (b.material.failure.active() && b.material.failure.nonlocal_radius > 0.0)
+      refuse("a failure criterion's nonlocal_radius (body '" + b.name + "'; 0 is distributed)");
   if (!contact_.walls().empty()) refuse("contact with rigid walls");
   if (c_.opt.has_gravity()) refuse("the body force (gravity_*)");
   if (has_prescribed_) refuse("a body with prescribed-velocity particles");
@@ -44,6 +48,34 @@ void Simulation<Dim>::partition_ranks(const NeighbourList& family) {
   c_.own_begin = domain_->begin();
   c_.own_end = domain_->end();
   c_.domain = domain_.get();  // from here on the passes take the rank's range
+  with_scheme([&](auto& s) {
+    if constexpr (std::is_same_v<std::decay_t<decltype(s)>, TotalLagrangian<Dim>>) s.partitioned(c_);
+  });
+  if (keeps_current_list()) contact_route();
+}
+
+// Each rank's contact candidates owned elsewhere are its contact ghosts: the list is the same on
+// every rank and symmetric, so the family's plan applies to it as it is.
+template <int Dim>
+void Simulation<Dim>::contact_route() {
+  domain_->set_route(Route::Contact, distributed::ghost_plan(contact_.list(), domain_->cuts(), domain_->rank()), c_.p.n);
+}
+
+template <int Dim>
+void Simulation<Dim>::build_contact(double skin) {
+  if (c_.domain) {  // the candidates from every rank's current positions, the same list on each
+    PhaseTimer timer(c_.times.exchange);
+    for (int a = 0; a < Dim; ++a) c_.domain->gather(c_.p.position.data() + static_cast<std::size_t>(a) * c_.p.n, 1, c_.domain->cuts(), true);
+  }
+  contact_.build(c_, skin, bond_lookup());
+  if (c_.domain) contact_route();
+}
+
+template <int Dim>
+void Simulation<Dim>::exchange_contact() {
+  PhaseTimer timer(c_.times.exchange);
+  FieldRef fields[] = {{c_.p.position.data(), Dim}, {c_.p.velocity.data(), Dim}};
+  c_.domain->exchange_route(Route::Contact, 0, fields, 2);
 }
 
 template <int Dim>
@@ -84,6 +116,12 @@ template void Simulation<2>::distribute(std::shared_ptr<Domain>);
 template void Simulation<3>::distribute(std::shared_ptr<Domain>);
 template void Simulation<2>::partition_ranks(const NeighbourList&);
 template void Simulation<3>::partition_ranks(const NeighbourList&);
+template void Simulation<2>::contact_route();
+template void Simulation<3>::contact_route();
+template void Simulation<2>::build_contact(double);
+template void Simulation<3>::build_contact(double);
+template void Simulation<2>::exchange_contact();
+template void Simulation<3>::exchange_contact();
 template void Simulation<2>::exchange_motion();
 template void Simulation<3>::exchange_motion();
 template void Simulation<2>::reduce_motion(MotionStats&) const;

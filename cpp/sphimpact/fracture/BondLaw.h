@@ -44,9 +44,9 @@ Eigen::Matrix3d deformation_of(const ParticleStore<Dim>& p, std::size_t i) {
 template <int Dim>
 void particle_failure_inputs(SolverContext<Dim>& c, double dt, std::vector<double>& indicator) {
   ParticleStore<Dim>& p = c.p;
-  const std::int64_t NN = static_cast<std::int64_t>(p.n);
+  const std::int64_t LO = static_cast<std::int64_t>(c.owned_begin()), HI = static_cast<std::int64_t>(c.owned_end());
 #pragma omp parallel for schedule(static)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
+  for (std::int64_t ii = LO; ii < HI; ++ii) {  // on ranks: its own particles
     const std::size_t i = static_cast<std::size_t>(ii);
     const MaterialParameters& m = c.bodies[p.body[i]].material;
     const FailureParameters& f = m.failure;

@@ -72,6 +72,8 @@ class Bonds {
   void clear_changed() { std::fill(changed.begin(), changed.end(), std::uint8_t{0}); }
   /// The step's cohesive work: fracture_power summed in a fixed order (the same bits on any threads).
   void add_fracture_work(double dt) { fracture_work_ += dt * detail::fixed_order_sum(fracture_power.data(), fracture_power.size()); }
+  /// The same, with fracture_power's sum given (total-Lagrangian: over fixed blocks, BlockSums.h).
+  void add_fracture_work(double dt, double power) { fracture_work_ += dt * power; }
   double fracture_work() const { return fracture_work_; }  // J (2D: J/m; axisymmetric: J/rad)
   std::size_t broken() const { return broken_; }            // bonds with D = 1
   void set_broken(std::size_t n) { broken_ = n; }

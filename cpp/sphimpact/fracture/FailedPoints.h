@@ -8,6 +8,7 @@
 // bodies meet it in the contact pass). Its momentum and kinetic energy stay in the balance; its
 // internal energy stays as it was (the elastic energy it held is kept there, as heat); with no
 // sound speed it no longer sets the time step, and the speed-limit check passes it by.
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -39,7 +40,7 @@ void fail_point(SolverContext<Dim>& c, std::size_t i) {
 }
 
 // The points of bodies with an erosion_sound_speed_ratio, not yet failed, whose sound speed has run
-// past it, in index order.
+// past it, in index order (on ranks: of its own particles).
 template <int Dim>
 std::vector<std::size_t> runaway_points(const SolverContext<Dim>& c) {
   std::vector<std::size_t> out;
@@ -47,7 +48,7 @@ std::vector<std::size_t> runaway_points(const SolverContext<Dim>& c) {
     const double ratio = b.material.failure.erosion_sound_speed_ratio;
     if (!b.material.failure.active() || !(ratio > 0.0)) continue;
     const double limit = ratio * b.material.longitudinal_speed();
-    for (std::size_t i = b.begin; i < b.end; ++i)
+    for (std::size_t i = std::max(b.begin, c.owned_begin()); i < std::min(b.end, c.owned_end()); ++i)  // ranks: its own
       if (c.p.failed[i] == 0.0 && c.p.sound_speed[i] > limit) out.push_back(i);
   }
   return out;

@@ -80,7 +80,6 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
   PhaseTimer timer(c.times.damage);
   ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
   double* const D = bonds_.damage.data();
@@ -92,13 +91,14 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
 
   // 1. Per particle: Johnson-Cook damage and the bound of its bonds' indicators.
   particle_failure_inputs(c, dt, point_indicator);
+  if (c.domain) exchange_fracture_inputs(c);  // on ranks: the ghost ends' state, from their owners
   if (nonlocal_.active()) nonlocal_.update(c, point_indicator, list);
   const NonlocalFailure<Dim>* const nonlocal = nonlocal_.active() ? &nonlocal_ : nullptr;
 
-  // 2. Each bond by its owner.
+  // 2. Each bond by its owner (on ranks: the bonds this rank owns).
   bool changed = false;
 #pragma omp parallel for schedule(static) reduction(|| : changed)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
+  for (std::int64_t ii = static_cast<std::int64_t>(c.owned_begin()); ii < static_cast<std::int64_t>(c.owned_end()); ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     const FailureParameters& f = c.bodies[p.body[i]].material.failure;
     double power = 0.0;
@@ -143,7 +143,11 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
     }
     bonds_.fracture_power[i] = power;
   }
-  bonds_.add_fracture_work(dt);
+  // The cohesive work over fixed blocks in block order (BlockSums.h): the same bits on any ranks.
+  const double* const fp = bonds_.fracture_power.data();
+  double power = 0.0;
+  fracture_sum_.sum(c.domain, N, 1, [fp](std::size_t i, double* s) { s[0] += fp[i]; }, &power);
+  bonds_.add_fracture_work(dt, power);
 
   // Breaks particle i's remaining bonds, flagging them changed.
   const auto break_row = [&](std::size_t i) {
@@ -158,6 +162,26 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
   };
   // A point whose state ran away fails: its remaining bonds break (serially, in index order), and
   // it is marked failed with the others whose bonds are all broken (damage_outputs).
+  if (c.domain) {  // on ranks: its mark to its bonds' owners, who break and ship them
+    const std::vector<std::size_t> runaway = runaway_points(c);
+    double any[2] = {changed ? 1.0 : 0.0, runaway.empty() ? 0.0 : 1.0};
+    c.domain->max(any, 2);
+    if (any[1] != 0.0) {
+      for (const std::size_t i : runaway) marks_[i] = 1.0;
+      FieldRef marks[] = {{marks_.data(), 1}};
+      c.domain->exchange(3, marks, 1);
+      break_marked_rows(c, marks_);
+      for (const std::size_t i : runaway) marks_[i] = 0.0;
+    }
+    if (any[0] == 0.0 && any[1] == 0.0) return false;
+    row_changed_.assign(N, 0);
+    ship_pairs(c, true);
+    break_degenerate_on_ranks(c);  // step 3 over ranks
+    mark_received_rows(row_changed_);
+    pairs_.rows_not_unit(row_changed_);
+    damage_outputs(c, &row_changed_);
+    return true;
+  }
   for (const std::size_t i : runaway_points(c)) {
     break_row(i);
     changed = true;
@@ -193,12 +217,11 @@ template <int Dim>
 void TotalLagrangian<Dim>::reforce(SolverContext<Dim>& c) {
   ParticleStore<Dim>& p = c.p;
   const std::size_t N = p.n;
-  const std::int64_t NN = static_cast<std::int64_t>(N);
   const bool identity = c.identity_correction();
   with_geometry<Dim>(c.opt.geometry, [&](auto geometry) {
     with_gradient(c, [&](const auto& gradient) {
 #pragma omp parallel for schedule(static)
-      for (std::int64_t ii = 0; ii < NN; ++ii) {
+      for (std::int64_t ii = static_cast<std::int64_t>(c.owned_begin()); ii < static_cast<std::int64_t>(c.owned_end()); ++ii) {
         const std::size_t i = static_cast<std::size_t>(ii);
         if (!row_changed_[i]) continue;
         gradient(i);
@@ -208,6 +231,7 @@ void TotalLagrangian<Dim>::reforce(SolverContext<Dim>& c) {
       }
     });
   });
+  if (c.domain) exchange_inputs(c);  // the ghosts' new inputs, as after the material pass
   forces(c, 0.0);  // no time passes: no viscous heat, and the hourglass work is not summed
 }
 
@@ -217,10 +241,9 @@ void TotalLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c, const std::vect
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
   const double* const D = bonds_.damage.data();
-  const std::int64_t NN = static_cast<std::int64_t>(p.n);
   double ends = 0.0;  // each broken bond counted at both ends: whole numbers, exact in any order
 #pragma omp parallel for schedule(static) reduction(+ : ends)
-  for (std::int64_t ii = 0; ii < NN; ++ii) {
+  for (std::int64_t ii = static_cast<std::int64_t>(c.owned_begin()); ii < static_cast<std::int64_t>(c.owned_end()); ++ii) {
     const std::size_t i = static_cast<std::size_t>(ii);
     if (!rows || (*rows)[i]) {
       double largest = 0.0, broken = 0.0;
@@ -237,6 +260,10 @@ void TotalLagrangian<Dim>::damage_outputs(SolverContext<Dim>& c, const std::vect
         fail_point(c, i);
     }
     ends += p.broken_bonds[i];
+  }
+  if (c.domain) {  // every rank's count (whole numbers: exact)
+    const double* const broken = p.broken_bonds.data();
+    fracture_sum_.sum(c.domain, p.n, 1, [broken](std::size_t i, double* s) { s[0] += broken[i]; }, &ends);
   }
   bonds_.set_broken(static_cast<std::size_t>(std::llround(0.5 * ends)));
 }

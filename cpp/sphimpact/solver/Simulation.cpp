@@ -174,9 +174,8 @@ std::function<std::size_t(std::size_t, std::size_t)> Simulation<Dim>::bond_looku
 
 template <int Dim>
 void Simulation<Dim>::apply_contact(double dt) {
-  with_scheme([&](const auto& s) {
-    contact_.apply(c_, s.bonds().damage_values(), s.bonds().break_length_values(), dt);
-  });
+  if (c_.domain && keeps_current_list()) exchange_contact();  // on ranks: the candidates' x and v
+  with_scheme([&](const auto& s) { contact_.apply(c_, s.bonds().damage_values(), s.bonds().break_length_values(), dt); });
   if (c_.opt.has_gravity()) apply_gravity(dt);
 }
 
@@ -280,7 +279,7 @@ void Simulation<Dim>::rebuild_neighbours() {
     if (const NeighbourList* list = s.current_list()) check_neighbour_counts(*list, "SPH", radius * (1.0 + c_.opt.skin_factor));
   });
   // Contact candidates: other bodies within r_c plus the same skin (rebuilt on the same trigger).
-  contact_.build(c_, c_.opt.skin_factor * radius, bond_lookup());
+  build_contact(c_.opt.skin_factor * radius);
   check_neighbour_counts(contact_.list(), "contact",
                          std::max(c_.opt.contact_distance_factor * c_.opt.spacing, radius) + c_.opt.skin_factor * radius);
   // The displacement check of maybe_rebuild() needs the positions at the build (if it runs at all).
@@ -306,6 +305,7 @@ void Simulation<Dim>::maybe_rebuild() {
 template <int Dim>
 void Simulation<Dim>::rebuild_if_moved(double max2) {
   const double half_skin = 0.5 * c_.opt.skin_factor * c_.support_radius();
+  if (c_.domain) c_.domain->max(&max2, 1);  // on ranks: every rank rebuilds at the same step
   if (!(max2 < half_skin * half_skin)) rebuild_neighbours();
 }
 

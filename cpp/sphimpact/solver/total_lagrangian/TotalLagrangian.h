@@ -142,6 +142,8 @@ class TotalLagrangian {
   /// On ranks: rank 0's copy (every rank's, with everyone) of the carried state made complete:
   /// hourglass force and power of each rank's particles, the per-pair state of the pairs each owns.
   void gather(SolverContext<Dim>& c, bool everyone);
+  /// On ranks, once partitioned: the route of the pairs across cuts (distributed/TotalLagrangianRanks.cpp).
+  void partitioned(SolverContext<Dim>& c);
 
  private:
   std::size_t quadratic_weights(SolverContext<Dim>& c);  // gradient_order 2: omega; returns the linear fallbacks
@@ -160,6 +162,17 @@ class TotalLagrangian {
   void build_family(const SolverContext<Dim>& c);    // the reference pairs (graded: each within its own support)
   void graded_records(const SolverContext<Dim>& c);  // a graded body's records, at each pair's mean h
   void start_damage(SolverContext<Dim>& c);  // set-up: per-pair damage state, D = 1 - f of cut pairs
+  // On ranks (distributed/TotalLagrangianRanks.cpp): what a bond reads of its ghost end, from its
+  // owner; each owned pair across a cut shipped to the other end's rank with its changed flag
+  // (whole: its onset state and work too); the bonds of marked particles broken by each pair's
+  // owner; a degenerate family's break decided by its particle's rank; the rows a received pair
+  // weakened; whether any rank says true.
+  void exchange_fracture_inputs(SolverContext<Dim>& c);
+  void ship_pairs(SolverContext<Dim>& c, bool whole);
+  void break_marked_rows(SolverContext<Dim>& c, const std::vector<double>& marked);
+  void break_degenerate_on_ranks(SolverContext<Dim>& c);
+  void mark_received_rows(std::vector<std::uint8_t>& rows) const;
+  bool any_rank(SolverContext<Dim>& c, bool mine) const;
   void start_cut_contacts(SolverContext<Dim>& c);  // cut pairs without a break length: the length now
   // Per particle (those flagged in rows, or all): largest D and broken bonds; the broken count.
   void damage_outputs(SolverContext<Dim>& c, const std::vector<std::uint8_t>* rows = nullptr);
@@ -189,6 +202,11 @@ class TotalLagrangian {
   Bonds bonds_;
   std::vector<std::uint8_t> row_changed_;
   detail::NonlocalFailure<Dim> nonlocal_;  // bodies with a nonlocal_radius: their averaged state
+  distributed::BlockReduction fracture_sum_;  // the cohesive power's sum over blocks
+  // On ranks: each pair's ends (owner first), the pairs this rank ships and receives, their changed
+  // flags as shipped, the received pairs' damage at the start of the pass, and a particle mark.
+  std::vector<std::uint32_t> pair_owner_, pair_partner_, shipped_, received_;
+  std::vector<double> ship_changed_, received_damage_, marks_, gathered_factors_;
 };
 
 }  // namespace sphimpact

@@ -53,6 +53,16 @@ void TotalLagrangian<Dim>::gather(SolverContext<Dim>& c, bool everyone) {
   }
   for (int k = 0; k < static_cast<int>(PairState::Count); ++k)
     if (double* state = pairs_.state(static_cast<PairState>(k))) c.domain->gather(state, 1, pair_cuts, everyone);
+  if (!bonds_.fracturing()) return;
+  // The bonds each rank owns, and their f_ij (the fragments and the checkpoint read them): a rank's
+  // copy of the pairs it computes is its own or was shipped to it, and stays as it is.
+  for (std::vector<double>* b : {&bonds_.damage, &bonds_.onset_length, &bonds_.onset_traction, &bonds_.softening_width,
+                                 &bonds_.work, &bonds_.break_length})
+    c.domain->gather(b->data(), 1, pair_cuts, everyone);
+  pairs_.read_factors(gathered_factors_);
+  c.domain->gather(gathered_factors_.data(), 1, pair_cuts, everyone);
+  if (everyone || c.domain->rank() == 0)
+    for (std::size_t k = 0; k < gathered_factors_.size(); ++k) pairs_.set_factor(k, gathered_factors_[k]);
 }
 
 template <int Dim>
