@@ -81,9 +81,27 @@ def _graded():  # a graded plate (fine band, coarse ends): each particle's own h
     return sim
 
 
+def _crack():  # a strip with three notches pulled apart: bonds soften and break across the rank cuts, self-contact
+    from sphimpact import fracture as fr
+    dx, L, H = 0.5e-3, 0.02, 0.01
+    crit = fr.FailureCriterion("principal_stress", failure_stress=3e8, fracture_energy=2e2)
+    steel = si.ElasticMaterial(density=7850.0, youngs_modulus=200e9, poisson_ratio=0.3, failure=crit)
+    sim = si.Simulation(dim=2, spacing=dx, formulation="total", plane="strain")
+    x = si.lattice.rectangle(0, L, 0, H, dx)
+    keep = np.ones(len(x), dtype=bool)
+    for k, at in enumerate((L / 3, L / 2, 2 * L / 3)):  # from below, above, below
+        side = x[:, 1] < H / 4 if k % 2 == 0 else x[:, 1] > 3 * H / 4
+        keep &= ~((np.abs(x[:, 0] - at) < 1.01 * dx) & side)
+    x = x[keep]
+    v = np.zeros_like(x)
+    v[:, 0] = 1000.0 * (x[:, 0] - L / 2)
+    sim.add_body("strip", x, steel, velocities=v)
+    return sim
+
+
 # name: (set-up, steps)
 RUNS = {"plate": (_plate, 150), "strip": (_strip, 150), "parkes": (_parkes, 200), "block3d": (_block3d, 40),
-        "cylinder": (_cylinder, 150), "graded": (_graded, 150)}
+        "cylinder": (_cylinder, 150), "graded": (_graded, 150), "crack": (_crack, 300)}
 
 
 def main(argv=None) -> int:
@@ -108,6 +126,10 @@ def main(argv=None) -> int:
         arrays[f"state/{key}"] = np.frombuffer(value, dtype=np.uint8) if isinstance(value, bytes) else np.asarray(value)
     for key, value in energies.items():
         arrays[f"energy/{key}"] = np.asarray(value)
+    if sim.fracturing:  # the bonds and the fragments, as a serial run labels them
+        for key, value in sim.bonds().items():
+            arrays[f"bonds/{key}"] = np.asarray(value)
+        arrays["fragments/label"] = np.asarray(sim.fragments()["label"])
     np.savez(args.out, **arrays)
     print(f"{args.run}: {sim.n_particles} particles, {sim.step_count} steps, ranks {sim._core.ranks}, "
           f"threads {os.environ.get('OMP_NUM_THREADS', '?')}", flush=True)
