@@ -81,7 +81,8 @@ def _graded():  # a graded plate (fine band, coarse ends): each particle's own h
     return sim
 
 
-def _crack():  # a strip with three notches pulled apart: bonds soften and break across the rank cuts, self-contact
+def _crack():  # a strip with three notches pulled apart until it falls in pieces: bonds soften and break
+    # across the rank cuts, families degenerate, debris and fragments meet in self-contact
     from sphimpact import fracture as fr
     dx, L, H = 0.5e-3, 0.02, 0.01
     crit = fr.FailureCriterion("principal_stress", failure_stress=3e8, fracture_energy=2e2)
@@ -94,7 +95,7 @@ def _crack():  # a strip with three notches pulled apart: bonds soften and break
         keep &= ~((np.abs(x[:, 0] - at) < 1.01 * dx) & side)
     x = x[keep]
     v = np.zeros_like(x)
-    v[:, 0] = 1000.0 * (x[:, 0] - L / 2)
+    v[:, 0] = 3000.0 * (x[:, 0] - L / 2)
     sim.add_body("strip", x, steel, velocities=v)
     return sim
 

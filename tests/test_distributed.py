@@ -108,6 +108,61 @@ def test_yielding_springs_3d_axisymmetric_and_graded_on_three_ranks_equal_the_se
         assert np.any(np.load(out)["state/tl/pairs/state/hourglass_slip"] != 0.0)
 
 
+def rank_cuts(run, ranks: int, block: int = 64) -> np.ndarray:
+    """Partition.h's cost_cuts from a saved run: the storage order cut on blocks of 64 particles where
+    the running cost (1 + the particle's bond count) is nearest to equal shares."""
+    order = np.asarray(run["state/particles/id"])  # id by storage index
+    index = np.empty(order.size, dtype=np.int64)
+    index[order] = np.arange(order.size)
+    ends = np.concatenate([index[run["bonds/id_a"]], index[run["bonds/id_b"]]])
+    cost = 1.0 + np.bincount(ends, minlength=order.size)
+    blocks = -(-order.size // block)
+    prefix = np.concatenate([[0.0], np.cumsum([cost[b * block:(b + 1) * block].sum() for b in range(blocks)])])
+    cut = [0]
+    for r in range(1, ranks):
+        target = prefix[blocks] * r / ranks
+        k = cut[-1] + 1
+        while k < blocks and prefix[k] < target:
+            k += 1
+        if k > cut[-1] + 1 and target - prefix[k - 1] < prefix[k] - target:
+            k -= 1
+        cut.append(min(k, blocks - (ranks - r)))
+    cut.append(blocks)
+    return np.minimum(order.size, np.asarray(cut) * block)
+
+
+FRACTURE_CONFIGS = CONFIGS + [(2, 2)]
+
+
+@pytest.mark.parametrize("ranks,threads", FRACTURE_CONFIGS, ids=[f"{r}x{t}" for r, t in FRACTURE_CONFIGS])
+def test_a_strip_falling_in_pieces_across_the_cuts_equals_the_serial_run(ranks, threads, serial, tmp_path):
+    """A notched strip pulled apart (tests/distributed_runs.py `crack`): bonds soften and break across
+    every rank cut, each such pair decided by its owning rank and shipped to the other; families
+    degenerate, points fail, and the strip falls in three pieces and debris meeting in self-contact.
+    Every field, every pair's state (damage, onset, work, break length, f), the energies (fracture
+    work by blocks), the bonds and the fragment labels equal the serial run's bit for bit. (Seen to
+    fail with the shipping of pair changes switched off.)"""
+    out = str(tmp_path / f"crack-{ranks}x{threads}.npz")
+    done = mpirun(ranks, threads, [sys.executable, "-m", "mpi4py", SCRIPT, "crack", out, "--distribute"])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"ranks {ranks}" in done.stdout
+    assert differing(serial("crack"), out) == []
+    run = np.load(out)
+    label, damage = run["fragments/label"], run["bonds/damage"]
+    assert np.sum(np.bincount(label) > 50) == 3 and label.max() > 10  # three pieces and debris
+    if ranks > 1:  # the cuts lie in the damage: broken and softening pairs across each
+        cuts = rank_cuts(run, ranks)
+        order = np.asarray(run["state/particles/id"])
+        index = np.empty(order.size, dtype=np.int64)
+        index[order] = np.arange(order.size)
+        a = np.searchsorted(cuts, index[run["bonds/id_a"]], side="right")
+        b = np.searchsorted(cuts, index[run["bonds/id_b"]], side="right")
+        for cut in range(1, ranks):
+            across = (np.minimum(a, b) == cut) & (np.maximum(a, b) == cut + 1)
+            assert np.sum(across & (damage >= 1.0)) > 10
+        assert np.sum((a != b) & (damage > 0.0) & (damage < 1.0)) > 0
+
+
 def _datasets(path: str) -> dict:
     import h5py
     out = {}
@@ -116,17 +171,22 @@ def _datasets(path: str) -> dict:
     return out
 
 
-def test_mpirun_sphimpact_run_writes_the_serial_runs_results(tmp_path):
+@pytest.mark.parametrize("case,ranks,t_end", [("parkes", 2, 2e-4), ("parkes-severance", 2, 1e-4),
+                                              ("parkes-severance", 3, 1e-4)])
+def test_mpirun_sphimpact_run_writes_the_serial_runs_results(case, ranks, t_end, tmp_path):
     """`mpirun -n 2 python -m sphimpact run parkes`: rank 0 writes results.h5 with every frame and
-    series of the serial run's, bit for bit, and the same result figures; progress from rank 0 only."""
-    args = ["run", "parkes", "--set", "dx=0.002", "--set", "t_end=2e-4", "--set", "series=20"]
+    series of the serial run's, bit for bit, and the same result figures; progress from rank 0 only.
+    parkes-severance: the striker body in contact with the beam (on 3 ranks the striker and the tip
+    it strikes are on different ranks: the contact candidates' halo), Johnson-Cook failure with
+    cohesive softening, the fragments and the severance figures."""
+    args = ["run", case, "--set", "dx=0.002", "--set", f"t_end={t_end:g}", "--set", "series=20"]
     serial = subprocess.run([sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "serial")],
                             env={k: v for k, v in _env(1).items() if not k.startswith("OMPI_")},
                             capture_output=True, text=True)
     assert serial.returncode == 0, serial.stderr
-    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "ranks")])
+    done = mpirun(ranks, 1, [sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "ranks")])
     assert done.returncode == 0, done.stdout + done.stderr
-    assert done.stdout.count("parkes: results in") == 1  # rank 0's message only
+    assert done.stdout.count(f"{case}: results in") == 1  # rank 0's message only
     a, b = _datasets(str(tmp_path / "serial" / "results.h5")), _datasets(str(tmp_path / "ranks" / "results.h5"))
     assert sorted(a) == sorted(b)
     differ = [k for k in a if not np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f")]
@@ -135,12 +195,15 @@ def test_mpirun_sphimpact_run_writes_the_serial_runs_results(tmp_path):
     rb = json.loads((tmp_path / "ranks" / "summary.json").read_text())["results"]
     timing = {k for k in ra if "seconds" in k or "per_second" in k}
     assert {k: v for k, v in ra.items() if k not in timing} == {k: v for k, v in rb.items() if k not in timing}
+    if case == "parkes-severance":  # the beam did crack
+        assert ra["broken_bond_count"] > 0 and ra["fracture_work"] > 0.0
 
 
-@pytest.mark.parametrize("case,what", [("kalthoff-winkler", "fracture"), ("taylor-bar", "several bodies"),
-                                       ("elastic-bar", "updated-Lagrangian")])
-def test_what_is_not_distributed_is_refused_in_one_line(case, what, tmp_path):
-    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", "run", case, "--out", str(tmp_path)])
+@pytest.mark.parametrize("case,what,sets", [("kalthoff-winkler", "prescribed-velocity", []),
+                                            ("elastic-bar", "updated-Lagrangian", []),
+                                            ("parkes-severance", "nonlocal_radius", ["--set", "nonlocal_radius=0.004"])])
+def test_what_is_not_distributed_is_refused_in_one_line(case, what, sets, tmp_path):
+    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", "run", case, *sets, "--out", str(tmp_path)])
     assert done.returncode == 2
     ours = [line for line in done.stderr.splitlines() if line.startswith("sphimpact:")]
     assert len(ours) == 1 and ours[0].startswith("sphimpact: rank 0: ranks > 1: ") and what in ours[0], done.stderr
