@@ -11,8 +11,10 @@ mpi4py is imported only when the process was started by mpirun with more than on
 serial run never loads MPI. mpi4py (PyPI) must be built against the MPI the core links (Open MPI
 from Debian here); ``make test`` installs both.
 
-Not distributed yet (refused in one line): the updated-Lagrangian scheme, several bodies and
-their contact, rigid walls, fracture, the body force, prescribed-velocity particles.
+Fracture and contact between bodies are distributed too: each pair's state has one owning rank,
+which ships its changes to the other end's rank; contact candidates come from every rank's
+positions. Not distributed yet (refused in one line): the updated-Lagrangian scheme, rigid walls,
+a failure criterion's nonlocal_radius, the body force, prescribed-velocity particles.
 """
 from __future__ import annotations
 
@@ -97,7 +99,7 @@ class RankMethods:
         """Spread this run over the ranks of the mpi4py communicator ``comm`` (``sphimpact.distributed``):
         on every rank, with the same bodies, before the first step. Each rank then computes its own
         range of particles; results are bit for bit a serial run's. What is not distributed yet is
-        refused in one line ("ranks > 1: fracture is not distributed yet")."""
+        refused in one line ("ranks > 1: contact with rigid walls is not distributed yet")."""
         self._core.distribute(comm.py2f())
 
     @property
