@@ -81,11 +81,12 @@ def _graded():  # a graded plate (fine band, coarse ends): each particle's own h
     return sim
 
 
-def _crack():  # a strip with three notches pulled apart until it falls in pieces: bonds soften and break
-    # across the rank cuts, families degenerate, debris and fragments meet in self-contact
+def _crack(nonlocal_radius=0.0):  # a strip with three notches pulled apart until it falls in pieces: bonds
+    # soften and break across the rank cuts, families degenerate, debris and fragments meet in self-contact
     from sphimpact import fracture as fr
     dx, L, H = 0.5e-3, 0.02, 0.01
-    crit = fr.FailureCriterion("principal_stress", failure_stress=3e8, fracture_energy=2e2)
+    crit = fr.FailureCriterion("principal_stress", failure_stress=3e8, fracture_energy=2e2,
+                               nonlocal_radius=nonlocal_radius)
     steel = si.ElasticMaterial(density=7850.0, youngs_modulus=200e9, poisson_ratio=0.3, failure=crit)
     sim = si.Simulation(dim=2, spacing=dx, formulation="total", plane="strain")
     x = si.lattice.rectangle(0, L, 0, H, dx)
@@ -102,7 +103,8 @@ def _crack():  # a strip with three notches pulled apart until it falls in piece
 
 # name: (set-up, steps)
 RUNS = {"plate": (_plate, 150), "strip": (_strip, 150), "parkes": (_parkes, 200), "block3d": (_block3d, 40),
-        "cylinder": (_cylinder, 150), "graded": (_graded, 150), "crack": (_crack, 300)}
+        "cylinder": (_cylinder, 150), "graded": (_graded, 150), "crack": (_crack, 300),
+        "crack-nonlocal": (lambda: _crack(nonlocal_radius=1.25e-3), 300)}  # within the family's 1.3e-3 m
 
 
 def main(argv=None) -> int:

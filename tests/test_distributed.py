@@ -163,6 +163,17 @@ def test_a_strip_falling_in_pieces_across_the_cuts_equals_the_serial_run(ranks, 
         assert np.sum((a != b) & (damage > 0.0) & (damage < 1.0)) > 0
 
 
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_a_nonlocal_average_within_the_family_equals_the_serial_run(ranks, serial, tmp_path):
+    """The strip with a nonlocal_radius inside the bond family's reach: each rank averages its own
+    particles' rows (its own and its ghosts' states) and receives the ghosts' averages."""
+    out = str(tmp_path / f"crack-nonlocal-{ranks}.npz")
+    done = mpirun(ranks, 1, [sys.executable, "-m", "mpi4py", SCRIPT, "crack-nonlocal", out, "--distribute"])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert differing(serial("crack-nonlocal"), out) == []
+    assert not np.array_equal(np.load(serial("crack"))["bonds/damage"], np.load(out)["bonds/damage"])  # it averaged
+
+
 def _datasets(path: str) -> dict:
     import h5py
     out = {}
@@ -201,7 +212,8 @@ def test_mpirun_sphimpact_run_writes_the_serial_runs_results(case, ranks, t_end,
 
 @pytest.mark.parametrize("case,what,sets", [("kalthoff-winkler", "prescribed-velocity", []),
                                             ("elastic-bar", "updated-Lagrangian", []),
-                                            ("parkes-severance", "nonlocal_radius", ["--set", "nonlocal_radius=0.004"])])
+                                            ("parkes-severance", "nonlocal_radius reaching past the bond family",
+                                             ["--set", "nonlocal_radius=0.004"])])
 def test_what_is_not_distributed_is_refused_in_one_line(case, what, sets, tmp_path):
     done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", "run", case, *sets, "--out", str(tmp_path)])
     assert done.returncode == 2

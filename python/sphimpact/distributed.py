@@ -14,7 +14,8 @@ from Debian here); ``make test`` installs both.
 Fracture and contact between bodies are distributed too: each pair's state has one owning rank,
 which ships its changes to the other end's rank; contact candidates come from every rank's
 positions. Not distributed yet (refused in one line): the updated-Lagrangian scheme, rigid walls,
-a failure criterion's nonlocal_radius, the body force, prescribed-velocity particles.
+a failure criterion's nonlocal_radius wider than the kernel support, the body force,
+prescribed-velocity particles.
 """
 from __future__ import annotations
 

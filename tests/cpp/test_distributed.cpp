@@ -1,6 +1,6 @@
 // The decomposition's pure parts (distributed/Partition.h, BlockSums.h), without MPI: where the
-// ranks' ranges are cut, who sends whom which particles, and the block sums every rank count
-// shares.
+// ranks' ranges are cut, who sends whom which particles and which pairs, and the block sums every
+// rank count shares.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,6 +77,44 @@ TEST(Partition, WhatOneRankSendsIsWhatTheOtherExpects) {
       EXPECT_EQ(plans[r].send[m], other.recv[back]);
       for (std::uint32_t j : plans[r].recv[m]) EXPECT_EQ(owner_of(cuts, j), plans[r].neighbours[m]);
     }
+}
+
+TEST(Partition, EachPairAcrossACutIsShippedByItsOwnersRankToItsPartnersAlone) {
+  const std::size_t n = 400, reach = 3;
+  const NeighbourList f = chain(n, reach);
+  const std::vector<std::size_t> cuts = {0, 128, 256, 400};
+  std::vector<std::uint32_t> owner, partner;  // pairs numbered by owner (the lower end), as PairStore's
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t q = f.offset[i]; q < f.offset[i + 1]; ++q)
+      if (f.index[q] > i) {
+        owner.push_back(static_cast<std::uint32_t>(i));
+        partner.push_back(f.index[q]);
+      }
+  std::vector<GhostPlan> plans;
+  for (int r = 0; r < 3; ++r) plans.push_back(pair_plan(owner, partner, cuts, r, ghost_plan(f, cuts, r).neighbours));
+  // Across the cut at 128: the pairs (125..127, 128..130) with their ends at most 3 apart, owned by rank 0.
+  std::vector<std::uint32_t> across;
+  for (std::size_t u = 0; u < owner.size(); ++u)
+    if (owner[u] < 128 && partner[u] >= 128) across.push_back(static_cast<std::uint32_t>(u));
+  ASSERT_EQ(across.size(), 6u);
+  EXPECT_EQ(plans[0].send[0], across);  // rank 0's one neighbour is rank 1
+  EXPECT_TRUE(plans[0].recv[0].empty());  // rank 1 owns none of them
+  EXPECT_EQ(plans[1].recv[0], across);
+  EXPECT_TRUE(plans[1].send[0].empty());
+  std::size_t shipped = 0;
+  for (int r = 0; r < 3; ++r)
+    for (std::size_t m = 0; m < plans[r].neighbours.size(); ++m) {
+      const GhostPlan& other = plans[static_cast<std::size_t>(plans[r].neighbours[m])];
+      std::size_t back = 0;
+      while (other.neighbours[back] != r) ++back;
+      EXPECT_EQ(plans[r].send[m], other.recv[back]);
+      for (std::uint32_t u : plans[r].send[m]) {
+        EXPECT_EQ(owner_of(cuts, owner[u]), r);
+        EXPECT_EQ(owner_of(cuts, partner[u]), plans[r].neighbours[m]);
+      }
+      shipped += plans[r].send[m].size();
+    }
+  EXPECT_EQ(shipped, 12u);  // every pair across either cut, once
 }
 
 TEST(BlockSums, TheSameBitsWhateverTheCutsAndTheBlocksInOrder) {

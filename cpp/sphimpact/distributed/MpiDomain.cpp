@@ -52,6 +52,7 @@ class MpiDomain final : public Domain {
     std::vector<std::size_t> cuts = distributed::cost_cuts(cost, ranks_);
     same_on_every_rank(cuts, family);
     cuts_ = cuts;
+    partials_.clear();  // the ranks' blocks changed
     set_route(Route::Family, distributed::ghost_plan(family, cuts, rank_), n);
     check_partners(ids);
   }
@@ -108,22 +109,26 @@ class MpiDomain final : public Domain {
   }
 
   void all_partials(const double* mine, std::size_t count, std::vector<double>& out) override {
-    // A rank's count is the same at every call with the same partials per block: the counts are
-    // gathered again only when it changes.
-    if (static_cast<int>(count) != partial_count_ || partial_counts_.empty()) {
-      partial_count_ = static_cast<int>(count);
-      partial_counts_.assign(static_cast<std::size_t>(ranks_), 0);
-      partial_displs_.assign(static_cast<std::size_t>(ranks_), 0);
-      check(MPI_Allgather(&partial_count_, 1, MPI_INT, partial_counts_.data(), 1, MPI_INT, world_), "MPI_Allgather");
+    // A rank's count is K times its blocks for a sum of K partials per block, so each K has its
+    // own count on every rank: the counts of each K are gathered at its first sum only.
+    const int me = static_cast<int>(count);
+    Partials* layout = nullptr;
+    for (Partials& l : partials_)
+      if (l.count == me) layout = &l;
+    if (!layout) {
+      partials_.push_back(Partials{me, std::vector<int>(static_cast<std::size_t>(ranks_)),
+                                   std::vector<int>(static_cast<std::size_t>(ranks_)), 0});
+      layout = &partials_.back();
+      check(MPI_Allgather(&layout->count, 1, MPI_INT, layout->counts.data(), 1, MPI_INT, world_), "MPI_Allgather");
       int total = 0;
       for (int r = 0; r < ranks_; ++r) {
-        partial_displs_[static_cast<std::size_t>(r)] = total;
-        total += partial_counts_[static_cast<std::size_t>(r)];
+        layout->displs[static_cast<std::size_t>(r)] = total;
+        total += layout->counts[static_cast<std::size_t>(r)];
       }
-      partial_total_ = static_cast<std::size_t>(total);
+      layout->total = static_cast<std::size_t>(total);
     }
-    out.resize(partial_total_);
-    check(MPI_Allgatherv(mine, partial_count_, MPI_DOUBLE, out.data(), partial_counts_.data(), partial_displs_.data(),
+    out.resize(layout->total);
+    check(MPI_Allgatherv(mine, layout->count, MPI_DOUBLE, out.data(), layout->counts.data(), layout->displs.data(),
                          MPI_DOUBLE, world_),
           "MPI_Allgatherv");
   }
@@ -244,9 +249,13 @@ class MpiDomain final : public Domain {
   MPI_Comm world_ = MPI_COMM_NULL;
   int rank_ = 0, ranks_ = 1;
   std::array<Path, static_cast<std::size_t>(Route::Count)> paths_;
-  int partial_count_ = -1;
-  std::size_t partial_total_ = 0;
-  std::vector<int> partial_counts_, partial_displs_;
+  // all_partials: per count of partials, every rank's count and where it lands.
+  struct Partials {
+    int count;
+    std::vector<int> counts, displs;
+    std::size_t total;
+  };
+  std::vector<Partials> partials_;
 };
 
 }  // namespace

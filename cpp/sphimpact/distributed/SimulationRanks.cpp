@@ -22,9 +22,6 @@ void Simulation<Dim>::check_distributable() const {
   if (!domain_ || domain_->ranks() < 1) return;
   auto refuse = [](const std::string& what) { throw std::invalid_argument("ranks > 1: " + what + " is not distributed yet"); };
   if (!c_.total_lagrangian()) refuse("the updated-Lagrangian scheme (formulation='updated')");
-  for (const Body& b : c_.bodies)
-    if (b.material.failure.active() && b.material.failure.nonlocal_radius > 0.0)
-      refuse("a failure criterion's nonlocal_radius (body '" + b.name + "'; 0 is distributed)");
   if (!contact_.walls().empty()) refuse("contact with rigid walls");
   if (c_.opt.has_gravity()) refuse("the body force (gravity_*)");
   if (has_prescribed_) refuse("a body with prescribed-velocity particles");

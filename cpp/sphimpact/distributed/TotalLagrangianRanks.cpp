@@ -8,6 +8,8 @@
 // rounds in the same order, so the same pairs break with the same lengths. No MPI here.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "sphimpact/distributed/Domain.h"
 #include "sphimpact/distributed/Partition.h"
@@ -39,6 +41,20 @@ void TotalLagrangian<Dim>::partitioned(SolverContext<Dim>& c) {
   ship_changed_.assign(P, 0.0);
   received_damage_.assign(received_.size(), 0.0);
   marks_.assign(N, 0.0);
+  if (!nonlocal_.active()) return;
+  // A nonlocal average reads its whole row: every member must be this rank's or a ghost (a radius
+  // within the family's reach), else the run is refused on every rank alike.
+  std::vector<std::uint8_t> held(N, 0);
+  bool outside = false;
+  for (std::size_t i = c.owned_begin(); i < c.owned_end(); ++i) {
+    held[i] = 1;
+    for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q) held[list.index[q]] = 1;
+  }
+  for (std::size_t i = c.owned_begin(); i < c.owned_end() && !outside; ++i)
+    for (std::size_t k = 0; k < nonlocal_.average.row_size(i) && !outside; ++k) outside = !held[nonlocal_.average.row_index(i)[k]];
+  if (any_rank(c, outside))
+    throw std::invalid_argument("ranks > 1: a nonlocal_radius reaching past the bond family (at most the kernel support, " +
+                                std::to_string(c.support_radius()) + " m) is not distributed yet");
 }
 
 template <int Dim>

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sphimpact/distributed/Domain.h"
 #include "sphimpact/fracture/FailureCriteria.h"
 #include "sphimpact/fracture/NonlocalAverage.h"
 #include "sphimpact/neighbours/CellList.h"
@@ -54,15 +55,17 @@ struct NonlocalFailure {
   bool averages(std::size_t i) const { return average.averages(i); }
 
   /// The averaged state of this step, and each averaging particle's indicator bound (indicator
-  /// holds the local indicators on entry). bonds: the bond partners of each particle.
+  /// holds the local indicators on entry). bonds: the bond partners of each particle. On ranks
+  /// (c.domain), of its own particles, whose rows hold only its own and its ghosts (checked at
+  /// the partition), the ghosts' averages then received from their owners.
   void update(const SolverContext<Dim>& c, std::vector<double>& indicator, const NeighbourList& bonds) {
     const ParticleStore<Dim>& p = c.p;
     const std::size_t N = p.n;
-    const std::int64_t NN = static_cast<std::int64_t>(N);
+    const std::int64_t LO = static_cast<std::int64_t>(c.owned_begin()), HI = static_cast<std::int64_t>(c.owned_end());
     local = indicator;
     bool tensors = false;
 #pragma omp parallel for schedule(static) reduction(|| : tensors)
-    for (std::int64_t ii = 0; ii < NN; ++ii) {
+    for (std::int64_t ii = LO; ii < HI; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       if (!averages(i)) continue;
       const FailureParameters& f = c.bodies[p.body[i]].material.failure;
@@ -77,9 +80,16 @@ struct NonlocalFailure {
         tensors = true;
       }
     }
+    if (c.domain) {  // the ghosts' averages, and whether any rank averages a tensor
+      FieldRef fields[] = {{state.data(), 1}, {indicator.data(), 1}};
+      c.domain->exchange(4, fields, 2);
+      double any = tensors ? 1.0 : 0.0;
+      c.domain->max(&any, 1);
+      tensors = any != 0.0;
+    }
     if (!tensors) return;
 #pragma omp parallel for schedule(static)
-    for (std::int64_t ii = 0; ii < NN; ++ii) {
+    for (std::int64_t ii = LO; ii < HI; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       bool need = averages(i) && indicator[i] >= 1.0;
       for (std::size_t q = bonds.offset[i]; q < bonds.offset[i + 1] && averages(i) && !need; ++q)
@@ -87,7 +97,7 @@ struct NonlocalFailure {
       needed[i] = need ? 1 : 0;
     }
 #pragma omp parallel for schedule(static)
-    for (std::int64_t ii = 0; ii < NN; ++ii) {
+    for (std::int64_t ii = LO; ii < HI; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       if (!needed[i]) continue;
       if (c.bodies[p.body[i]].material.failure.kind == FailureKind::PrincipalStress)
@@ -100,6 +110,10 @@ struct NonlocalFailure {
           F.topLeftCorner<Dim, Dim>() = load_mat<Dim>(p.deformation_gradient, N, j);
           return F;
         });
+    }
+    if (c.domain) {
+      FieldRef fields[] = {{tensor.data()->data(), 9, 9}};  // each particle's 3x3, item-major
+      c.domain->exchange(5, fields, 1);
     }
   }
 };
