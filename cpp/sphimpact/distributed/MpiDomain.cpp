@@ -47,7 +47,7 @@ class MpiDomain final : public Domain {
   int ranks() const override { return ranks_; }
   std::size_t ghost_count() const override {
     std::size_t n = 0;
-    for (const std::vector<std::uint32_t>& items : plan_.recv) n += items.size();
+    for (const std::vector<std::uint32_t>& items : paths_[0].plan.recv) n += items.size();
     return n;
   }
 
