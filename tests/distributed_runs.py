@@ -2,6 +2,8 @@
 
     python tests/distributed_runs.py RUN OUT.npz                       # serial: the reference
     mpirun -n K python -m mpi4py tests/distributed_runs.py RUN OUT.npz --distribute
+    ... RUN - --checkpoint STEPS CK.h5 [--distribute]              # stop at STEPS with a checkpoint
+    ... RUN OUT.npz --resume CK.h5 [--distribute]                  # continue it, on any rank count
 
 steps RUN (RUNS below) and saves, from rank 0, every particle field (rows by id), every array of
 the solver's checkpoint state and the energies, as a serial run would hold them: the test compares
@@ -113,13 +115,25 @@ def main(argv=None) -> int:
     ap.add_argument("out")
     ap.add_argument("--distribute", action="store_true", help="spread the run over mpi4py's COMM_WORLD")
     ap.add_argument("--steps", type=int, default=None)
+    ap.add_argument("--checkpoint", nargs=2, metavar=("STEPS", "PATH"), default=None,
+                    help="stop after STEPS steps, writing the checkpoint PATH (rank 0's, on ranks)")
+    ap.add_argument("--resume", metavar="PATH", default=None,
+                    help="continue from the checkpoint PATH (written on any rank count) to the run's steps")
     args = ap.parse_args(argv)
     make, steps = RUNS[args.run]
     sim = make()
     if args.distribute:
         from mpi4py import MPI
         sim.distribute(MPI.COMM_WORLD)
-    sim.step(args.steps or steps)
+    if args.resume:
+        sim.restore_checkpoint(args.resume)
+    if args.checkpoint:
+        sim.step(int(args.checkpoint[0]) - sim.step_count)
+        sim.save_checkpoint(args.checkpoint[1])  # collective on ranks
+        if sim.rank == 0:
+            print(f"{args.run}: checkpoint at step {sim.step_count}, ranks {sim._core.ranks}", flush=True)
+        return 0
+    sim.step((args.steps or steps) - sim.step_count)
     energies = sim.energies()  # collective on ranks
     sim.gather(everyone=False)
     if sim.rank != 0:
@@ -134,8 +148,10 @@ def main(argv=None) -> int:
             arrays[f"bonds/{key}"] = np.asarray(value)
         arrays["fragments/label"] = np.asarray(sim.fragments()["label"])
     np.savez(args.out, **arrays)
+    # (exchanged: the ghosts' fields were received, which only a run cut over its ranks does)
     print(f"{args.run}: {sim.n_particles} particles, {sim.step_count} steps, ranks {sim._core.ranks}, "
-          f"threads {os.environ.get('OMP_NUM_THREADS', '?')}", flush=True)
+          f"threads {os.environ.get('OMP_NUM_THREADS', '?')}, exchanged {sim._core.timings()['exchange'] > 0.0}",
+          flush=True)
     return 0
 
 

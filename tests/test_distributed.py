@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -91,7 +92,7 @@ def test_every_array_equals_the_serial_run(run, ranks, threads, serial, tmp_path
     out = str(tmp_path / f"{run}-{ranks}x{threads}.npz")
     done = mpirun(ranks, threads, [sys.executable, "-m", "mpi4py", SCRIPT, run, out, "--distribute"])
     assert done.returncode == 0, done.stdout + done.stderr
-    assert f"ranks {ranks}" in done.stdout
+    assert f"ranks {ranks}, threads {threads}, exchanged True" in done.stdout  # (one rank: a domain of one)
     assert differing(serial(run), out) == []
 
 
@@ -182,32 +183,116 @@ def _datasets(path: str) -> dict:
     return out
 
 
-@pytest.mark.parametrize("case,ranks,t_end", [("parkes", 2, 2e-4), ("parkes-severance", 2, 1e-4),
-                                              ("parkes-severance", 3, 1e-4)])
-def test_mpirun_sphimpact_run_writes_the_serial_runs_results(case, ranks, t_end, tmp_path):
+PARKES = ["run", "parkes", "--set", "dx=0.002", "--set", "t_end=2e-4", "--set", "series=20"]
+
+
+def _plain_env() -> dict:
+    """This process's environment without Open MPI's settings (--ranks makes its own), one thread."""
+    env = {k: v for k, v in _env(1).items() if not k.startswith("OMPI_")}
+    return env
+
+
+def sphimpact(*args, env=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sphimpact", *args], env=env or _plain_env(), capture_output=True,
+                          text=True)
+
+
+@pytest.fixture(scope="module")
+def serial_parkes(tmp_path_factory):
+    """The small parkes run, serially: its output directory."""
+    out = tmp_path_factory.mktemp("parkes") / "serial"
+    done = sphimpact(*PARKES, "--quiet", "--out", str(out))
+    assert done.returncode == 0, done.stderr
+    return out
+
+
+def assert_same_run(a, b):
+    """results.h5 (every frame and series) and summary.json's figures the same, bit for bit."""
+    ra, rb = _datasets(str(a / "results.h5")), _datasets(str(b / "results.h5"))
+    assert sorted(ra) == sorted(rb)
+    assert [k for k in ra if not np.array_equal(ra[k], rb[k], equal_nan=ra[k].dtype.kind == "f")] == []
+    sa = json.loads((a / "summary.json").read_text())["results"]
+    sb = json.loads((b / "summary.json").read_text())["results"]
+    timing = {k for k in sa if "seconds" in k or "per_second" in k}
+    assert {k: v for k, v in sa.items() if k not in timing} == {k: v for k, v in sb.items() if k not in timing}
+
+
+def test_mpirun_sphimpact_run_writes_the_serial_runs_results(serial_parkes, tmp_path):
     """`mpirun -n 2 python -m sphimpact run parkes`: rank 0 writes results.h5 with every frame and
-    series of the serial run's, bit for bit, and the same result figures; progress from rank 0 only.
-    parkes-severance: the striker body in contact with the beam (on 3 ranks the striker and the tip
-    it strikes are on different ranks: the contact candidates' halo), Johnson-Cook failure with
-    cohesive softening, the fragments and the severance figures."""
-    args = ["run", case, "--set", "dx=0.002", "--set", f"t_end={t_end:g}", "--set", "series=20"]
-    serial = subprocess.run([sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "serial")],
-                            env={k: v for k, v in _env(1).items() if not k.startswith("OMPI_")},
-                            capture_output=True, text=True)
-    assert serial.returncode == 0, serial.stderr
+    series of the serial run's, bit for bit, and the same result figures; progress from rank 0 only."""
+    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", *PARKES, "--out", str(tmp_path / "ranks")])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.count("parkes: results in") == 1  # rank 0's message only
+    assert_same_run(serial_parkes, tmp_path / "ranks")
+
+
+def test_ranks_n_starts_mpirun_itself_with_progress_and_messages_from_rank_0(serial_parkes, tmp_path):
+    """`sphimpact run parkes --ranks 2`: mpirun started by sphimpact, the serial run's results; one
+    progress line per tenth and one closing message (rank 0's)."""
+    done = sphimpact(*PARKES, "--out", str(tmp_path / "ranks"), "--ranks", "2")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.count("parkes: results in") == 1
+    progress = [line.split(" (")[0] for line in done.stderr.splitlines() if line.startswith("parkes: ")]
+    assert progress and len(progress) == len(set(progress)) and "parkes: 100 %" in progress, done.stderr
+    assert_same_run(serial_parkes, tmp_path / "ranks")
+
+
+# `sphimpact run ...` that stops after writing its second checkpoint (every rank raises there).
+CUT = ("import sys\nfrom sphimpact import cli, solver\norig = solver.Simulation.save_checkpoint\nn = [0]\n"
+       "def cut(self, path, run=None):\n    orig(self, path, run)\n    n[0] += 1\n"
+       "    if n[0] == 2:\n        raise RuntimeError('cut')\n"
+       "solver.Simulation.save_checkpoint = cut\nsys.exit(cli.main(sys.argv[1:]))\n")
+
+
+def cut_run(ranks: int, out, every: str = "40") -> None:
+    done = mpirun(ranks, 1, [sys.executable, "-c", CUT, *PARKES, "--quiet", "--out", str(out), "--checkpoint-every",
+                             every])
+    assert done.returncode != 0 and "RuntimeError: cut" in done.stderr, done.stdout + done.stderr
+    assert (out / "checkpoint.h5").exists() and not (out / "summary.json").exists()
+
+
+def test_a_run_cut_on_three_ranks_resumes_on_two_to_the_uninterrupted_runs_results(serial_parkes, tmp_path):
+    """A run on 3 ranks stopped after its second checkpoint, then `sphimpact run --resume DIR
+    --ranks 2`: results.h5 and the figures of the serial run, whole."""
+    out = tmp_path / "cut"
+    cut_run(3, out)
+    done = sphimpact("run", "--resume", str(out), "--quiet", "--ranks", "2")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert not (out / "checkpoint.h5").exists()
+    assert_same_run(serial_parkes, out)
+
+
+def test_an_unstable_run_on_two_ranks_stops_both_in_one_line_and_keeps_its_results(tmp_path):
+    """A run that goes unstable under --ranks 2: exit status 3 (mpirun's), one line naming the rank
+    and the diagnosis, and results.h5 readable with the frames and series written before."""
+    out = tmp_path / "unstable"
+    done = sphimpact(*PARKES, "--set", "cfl=1", "--set", "hourglass_alpha=100", "--quiet", "--out", str(out),
+                     "--ranks", "2")
+    assert done.returncode == 3, done.stdout + done.stderr
+    ours = [line for line in done.stderr.splitlines() if line.startswith("sphimpact:")]
+    assert len(ours) == 1 and re.match(r"sphimpact: rank [01]: simulation unstable at step \d+", ours[0]), done.stderr
+    assert f"results so far in {out / 'results.h5'}" in ours[0]
+    assert "MPI_ABORT" not in done.stderr  # (Open MPI's banner left out: mpirun -q)
+    import h5py
+    with h5py.File(out / "results.h5") as f:
+        assert len(f["frames/times"]) >= 1 and len(f["timeseries/time"]) >= 1
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_mpirun_parkes_severance_writes_the_serial_runs_results(ranks, tmp_path):
+    """`mpirun -n 2 python -m sphimpact run parkes-severance`: the striker body in contact with the
+    beam (on 3 ranks the striker and the tip it strikes are on different ranks: the contact
+    candidates' halo), Johnson-Cook failure with cohesive softening, the fragments and the
+    severance figures: results.h5 and summary.json the serial run's, bit for bit."""
+    args = ["run", "parkes-severance", "--set", "dx=0.002", "--set", "t_end=1e-4", "--set", "series=20"]
+    done = sphimpact(*args, "--quiet", "--out", str(tmp_path / "serial"))
+    assert done.returncode == 0, done.stderr
     done = mpirun(ranks, 1, [sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "ranks")])
     assert done.returncode == 0, done.stdout + done.stderr
-    assert done.stdout.count(f"{case}: results in") == 1  # rank 0's message only
-    a, b = _datasets(str(tmp_path / "serial" / "results.h5")), _datasets(str(tmp_path / "ranks" / "results.h5"))
-    assert sorted(a) == sorted(b)
-    differ = [k for k in a if not np.array_equal(a[k], b[k], equal_nan=a[k].dtype.kind == "f")]
-    assert differ == []
-    ra = json.loads((tmp_path / "serial" / "summary.json").read_text())["results"]
-    rb = json.loads((tmp_path / "ranks" / "summary.json").read_text())["results"]
-    timing = {k for k in ra if "seconds" in k or "per_second" in k}
-    assert {k: v for k, v in ra.items() if k not in timing} == {k: v for k, v in rb.items() if k not in timing}
-    if case == "parkes-severance":  # the beam did crack
-        assert ra["broken_bond_count"] > 0 and ra["fracture_work"] > 0.0
+    assert done.stdout.count("parkes-severance: results in") == 1  # rank 0's message only
+    assert_same_run(tmp_path / "serial", tmp_path / "ranks")
+    figures = json.loads((tmp_path / "serial" / "summary.json").read_text())["results"]
+    assert figures["broken_bond_count"] > 0 and figures["fracture_work"] > 0.0  # the beam did crack
 
 
 @pytest.mark.parametrize("case,what,sets", [("kalthoff-winkler", "prescribed-velocity", []),
@@ -235,16 +320,57 @@ def test_an_error_on_one_rank_stops_every_rank_with_one_line_naming_it(tmp_path)
     assert ours == ["sphimpact: rank 1: the state is not finite"]
 
 
-def test_resuming_a_checkpoint_on_ranks_is_refused_in_one_line(tmp_path):
-    script = (f"import sys\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nfrom distributed_runs import _plate\n"
-              f"path = {str(tmp_path)!r} + f'/c{{MPI.COMM_WORLD.Get_rank()}}.h5'\n"
-              "a = _plate(); a.step(2); a.save_checkpoint(path)\n"
-              "b = _plate(); b.distribute(MPI.COMM_WORLD)\n"
-              "try:\n    b.restore_checkpoint(path)\nexcept ValueError as e:\n    sys.stdout.write(f'refused: {e}\\n')\n")
-    done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
-    assert done.returncode == 0, done.stderr
-    # (each rank refuses; their lines may interleave in mpirun's output)
-    assert done.stdout.count("ranks > 1: resuming from a checkpoint is not distributed yet") == 2
+def _script(ranks: int, args: list[str]) -> subprocess.CompletedProcess:
+    """distributed_runs.py on `ranks` ranks; 1: serially, without MPI."""
+    if ranks == 1:
+        env = {k: v for k, v in _env(1).items() if not k.startswith("OMPI_")}
+        return subprocess.run([sys.executable, SCRIPT, *args], env=env, capture_output=True, text=True)
+    return mpirun(ranks, 1, [sys.executable, "-m", "mpi4py", SCRIPT, *args, "--distribute"])
+
+
+# (run, ranks writing the checkpoint, ranks resuming from it; 1: serially, without MPI)
+RESUMES = [("plate", 3, 2), ("plate", 3, 1), ("plate", 1, 2), ("strip", 3, 2), ("parkes", 2, 3), ("crack", 3, 2),
+           ("crack", 2, 1)]
+
+
+@pytest.mark.parametrize("run,written,resumed", RESUMES, ids=[f"{r}-{w}to{n}" for r, w, n in RESUMES])
+def test_a_checkpoint_resumes_on_another_rank_count_to_the_uninterrupted_runs_bits(run, written, resumed, serial,
+                                                                                     tmp_path):
+    """Stopped at step 60 with a checkpoint on one rank count, continued on another to the run's
+    end: every particle field, every array of the solver's state and the energies are the
+    uninterrupted serial run's (the strip's and parkes' hourglass springs have slipped by then:
+    per-pair state carried across the new cuts; the cracking strip's bonds are softening and
+    breaking, its pairs across the new cuts shipped and its contact candidates' ghosts made again)."""
+    ck = str(tmp_path / "checkpoint.h5")
+    done = _script(written, [run, "-", "--checkpoint", "60", ck])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"checkpoint at step 60, ranks {written}" in done.stdout
+    out = str(tmp_path / "resumed.npz")
+    done = _script(resumed, [run, out, "--resume", ck])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"ranks {resumed}" in done.stdout and f"exchanged {resumed > 1}" in done.stdout
+    assert differing(serial(run), out) == []
+    if run in ("strip", "parkes"):
+        assert np.any(_datasets(ck)["tl/pairs/state/hourglass_slip"] != 0.0)
+    if run == "crack":  # bonds part-way through softening at the checkpoint, more breaking after
+        damage = _datasets(ck)["tl/bonds/damage"]
+        assert np.any((damage > 0.0) & (damage < 1.0))
+        assert np.sum(np.load(out)["bonds/damage"] >= 1.0) > np.sum(damage >= 1.0)
+
+
+@pytest.mark.parametrize("run", ["plate", "parkes"])
+def test_a_checkpoint_holds_nothing_of_the_ranks_that_wrote_it(run, tmp_path):
+    """Written at the same step on 3 ranks and serially: the same datasets and attributes, bit for bit."""
+    paths = [str(tmp_path / f"{n}.h5") for n in (1, 3)]
+    for n, path in zip((1, 3), paths):
+        done = _script(n, [run, "-", "--checkpoint", "60", path])
+        assert done.returncode == 0, done.stdout + done.stderr
+    a, b = _datasets(paths[0]), _datasets(paths[1])
+    assert sorted(a) == sorted(b)
+    assert [k for k in a if not np.array_equal(a[k], b[k])] == []
+    import h5py
+    with h5py.File(paths[0]) as fa, h5py.File(paths[1]) as fb:
+        assert dict(fa.attrs) == dict(fb.attrs)
 
 
 def test_a_rigid_wall_and_the_body_force_are_refused_in_one_line():
@@ -282,3 +408,37 @@ def test_the_halo_is_the_ghosts_fields_once_per_exchange():
     for before, after in out["ranks"]:
         assert 0 < before["ghosts"] < before["owned"]
         assert after["exchanged_doubles"] - before["exchanged_doubles"] == 5 * before["ghosts"] * (2 * 2 + 2 * 4 + 3)
+
+
+def test_a_sweep_with_two_ranks_per_run_gives_the_serial_sweeps_results(tmp_path):
+    """`sweep --ranks-per-run 2`: each run of a 2-point sweep started on 2 ranks by its worker; the
+    same figures and results.h5 as the sweep of serial runs. (Its figures are read back from the
+    run's summary.json, as a reused run's are: an unmeasured one is null there, NaN in memory.)"""
+    from sphimpact import sweep as sw
+    from sphimpact.cases.common.base import json_safe
+    fixed, varied = {"dx": 0.002, "t_end": 2e-4, "series": 20}, {"V0": [5.0, 7.0]}
+    docs = []
+    for k in (1, 2):
+        with sw.open_pool("parkes", str(tmp_path / f"k{k}"), workers=1, ranks_per_run=k) as pool:
+            docs.append(sw.sweep(pool, varied, fixed))
+    assert docs[1]["ranks_per_run"] == 2
+    for a, b in zip(docs[0]["runs"], docs[1]["runs"]):
+        assert a["status"] == b["status"] == "done", (a["error"], b["error"])
+        timing = {k for k in a["results"] if "seconds" in k or "per_second" in k}
+        assert json_safe({k: v for k, v in a["results"].items() if k not in timing}) == \
+            {k: v for k, v in b["results"].items() if k not in timing}
+        assert_same_run(tmp_path / "k1" / a["directory"], tmp_path / "k2" / b["directory"])
+
+
+def test_a_sweep_run_on_ranks_continues_from_the_checkpoint_a_cut_one_left(serial_parkes, tmp_path):
+    """A sweep's run directory holding the checkpoint of a run of its parameters cut on 3 ranks:
+    the run on 2 ranks per run continues from it, to the serial run's results."""
+    from sphimpact import checkpoint as ck, sweep as sw
+    run_dir = tmp_path / "run"
+    cut_run(3, run_dir)
+    step = ck.read_step(str(run_dir / "checkpoint.h5"))
+    overrides = {"dx": 0.002, "t_end": 2e-4, "series": 20}
+    record = sw.execute_run("parkes", overrides, str(run_dir), None, ck.Interval(steps=40), ranks_per_run=2)
+    assert record["status"] == "done", record["error"]
+    assert record["resumed_from_step"] == step > 0
+    assert_same_run(serial_parkes, run_dir)

@@ -55,6 +55,7 @@ void Simulation<Dim>::partition_ranks(const NeighbourList& family) {
 // every rank and symmetric, so the family's plan applies to it as it is.
 template <int Dim>
 void Simulation<Dim>::contact_route() {
+  if (contact_.list().offset.size() != c_.p.n + 1) return;  // not listed yet (a resumed run): set at its build
   domain_->set_route(Route::Contact, distributed::ghost_plan(contact_.list(), domain_->cuts(), domain_->rank()), c_.p.n);
 }
 
