@@ -109,6 +109,72 @@ def test_yielding_springs_3d_axisymmetric_and_graded_on_three_ranks_equal_the_se
         assert np.any(np.load(out)["state/tl/pairs/state/hourglass_slip"] != 0.0)
 
 
+def rank_cuts(run, ranks: int, block: int = 64) -> np.ndarray:
+    """Partition.h's cost_cuts from a saved run: the storage order cut on blocks of 64 particles where
+    the running cost (1 + the particle's bond count) is nearest to equal shares."""
+    order = np.asarray(run["state/particles/id"])  # id by storage index
+    index = np.empty(order.size, dtype=np.int64)
+    index[order] = np.arange(order.size)
+    ends = np.concatenate([index[run["bonds/id_a"]], index[run["bonds/id_b"]]])
+    cost = 1.0 + np.bincount(ends, minlength=order.size)
+    blocks = -(-order.size // block)
+    prefix = np.concatenate([[0.0], np.cumsum([cost[b * block:(b + 1) * block].sum() for b in range(blocks)])])
+    cut = [0]
+    for r in range(1, ranks):
+        target = prefix[blocks] * r / ranks
+        k = cut[-1] + 1
+        while k < blocks and prefix[k] < target:
+            k += 1
+        if k > cut[-1] + 1 and target - prefix[k - 1] < prefix[k] - target:
+            k -= 1
+        cut.append(min(k, blocks - (ranks - r)))
+    cut.append(blocks)
+    return np.minimum(order.size, np.asarray(cut) * block)
+
+
+FRACTURE_CONFIGS = CONFIGS + [(2, 2)]
+
+
+@pytest.mark.parametrize("ranks,threads", FRACTURE_CONFIGS, ids=[f"{r}x{t}" for r, t in FRACTURE_CONFIGS])
+def test_a_strip_falling_in_pieces_across_the_cuts_equals_the_serial_run(ranks, threads, serial, tmp_path):
+    """A notched strip pulled apart (tests/distributed_runs.py `crack`): bonds soften and break across
+    every rank cut, each such pair decided by its owning rank and shipped to the other; families
+    degenerate, points fail, and the strip falls in three pieces and debris meeting in self-contact.
+    Every field, every pair's state (damage, onset, work, break length, f), the energies (fracture
+    work by blocks), the bonds and the fragment labels equal the serial run's bit for bit. (Seen to
+    fail with the shipping of pair changes switched off.)"""
+    out = str(tmp_path / f"crack-{ranks}x{threads}.npz")
+    done = mpirun(ranks, threads, [sys.executable, "-m", "mpi4py", SCRIPT, "crack", out, "--distribute"])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"ranks {ranks}" in done.stdout
+    assert differing(serial("crack"), out) == []
+    run = np.load(out)
+    label, damage = run["fragments/label"], run["bonds/damage"]
+    assert np.sum(np.bincount(label) > 50) == 3 and label.max() > 10  # three pieces and debris
+    if ranks > 1:  # the cuts lie in the damage: broken and softening pairs across each
+        cuts = rank_cuts(run, ranks)
+        order = np.asarray(run["state/particles/id"])
+        index = np.empty(order.size, dtype=np.int64)
+        index[order] = np.arange(order.size)
+        a = np.searchsorted(cuts, index[run["bonds/id_a"]], side="right")
+        b = np.searchsorted(cuts, index[run["bonds/id_b"]], side="right")
+        for cut in range(1, ranks):
+            across = (np.minimum(a, b) == cut) & (np.maximum(a, b) == cut + 1)
+            assert np.sum(across & (damage >= 1.0)) > 10
+        assert np.sum((a != b) & (damage > 0.0) & (damage < 1.0)) > 0
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_a_nonlocal_average_within_the_family_equals_the_serial_run(ranks, serial, tmp_path):
+    """The strip with a nonlocal_radius inside the bond family's reach: each rank averages its own
+    particles' rows (its own and its ghosts' states) and receives the ghosts' averages."""
+    out = str(tmp_path / f"crack-nonlocal-{ranks}.npz")
+    done = mpirun(ranks, 1, [sys.executable, "-m", "mpi4py", SCRIPT, "crack-nonlocal", out, "--distribute"])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert differing(serial("crack-nonlocal"), out) == []
+    assert not np.array_equal(np.load(serial("crack"))["bonds/damage"], np.load(out)["bonds/damage"])  # it averaged
+
+
 def _datasets(path: str) -> dict:
     import h5py
     out = {}
@@ -212,10 +278,29 @@ def test_an_unstable_run_on_two_ranks_stops_both_in_one_line_and_keeps_its_resul
         assert len(f["frames/times"]) >= 1 and len(f["timeseries/time"]) >= 1
 
 
-@pytest.mark.parametrize("case,what", [("kalthoff-winkler", "fracture"), ("taylor-bar", "several bodies"),
-                                       ("elastic-bar", "updated-Lagrangian")])
-def test_what_is_not_distributed_is_refused_in_one_line(case, what, tmp_path):
-    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", "run", case, "--out", str(tmp_path)])
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_mpirun_parkes_severance_writes_the_serial_runs_results(ranks, tmp_path):
+    """`mpirun -n 2 python -m sphimpact run parkes-severance`: the striker body in contact with the
+    beam (on 3 ranks the striker and the tip it strikes are on different ranks: the contact
+    candidates' halo), Johnson-Cook failure with cohesive softening, the fragments and the
+    severance figures: results.h5 and summary.json the serial run's, bit for bit."""
+    args = ["run", "parkes-severance", "--set", "dx=0.002", "--set", "t_end=1e-4", "--set", "series=20"]
+    done = sphimpact(*args, "--quiet", "--out", str(tmp_path / "serial"))
+    assert done.returncode == 0, done.stderr
+    done = mpirun(ranks, 1, [sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "ranks")])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert done.stdout.count("parkes-severance: results in") == 1  # rank 0's message only
+    assert_same_run(tmp_path / "serial", tmp_path / "ranks")
+    figures = json.loads((tmp_path / "serial" / "summary.json").read_text())["results"]
+    assert figures["broken_bond_count"] > 0 and figures["fracture_work"] > 0.0  # the beam did crack
+
+
+@pytest.mark.parametrize("case,what,sets", [("kalthoff-winkler", "prescribed-velocity", []),
+                                            ("elastic-bar", "updated-Lagrangian", []),
+                                            ("parkes-severance", "nonlocal_radius reaching past the bond family",
+                                             ["--set", "nonlocal_radius=0.004"])])
+def test_what_is_not_distributed_is_refused_in_one_line(case, what, sets, tmp_path):
+    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", "run", case, *sets, "--out", str(tmp_path)])
     assert done.returncode == 2
     ours = [line for line in done.stderr.splitlines() if line.startswith("sphimpact:")]
     assert len(ours) == 1 and ours[0].startswith("sphimpact: rank 0: ranks > 1: ") and what in ours[0], done.stderr
@@ -244,7 +329,8 @@ def _script(ranks: int, args: list[str]) -> subprocess.CompletedProcess:
 
 
 # (run, ranks writing the checkpoint, ranks resuming from it; 1: serially, without MPI)
-RESUMES = [("plate", 3, 2), ("plate", 3, 1), ("plate", 1, 2), ("strip", 3, 2), ("parkes", 2, 3)]
+RESUMES = [("plate", 3, 2), ("plate", 3, 1), ("plate", 1, 2), ("strip", 3, 2), ("parkes", 2, 3), ("crack", 3, 2),
+           ("crack", 2, 1)]
 
 
 @pytest.mark.parametrize("run,written,resumed", RESUMES, ids=[f"{r}-{w}to{n}" for r, w, n in RESUMES])
@@ -253,7 +339,8 @@ def test_a_checkpoint_resumes_on_another_rank_count_to_the_uninterrupted_runs_bi
     """Stopped at step 60 with a checkpoint on one rank count, continued on another to the run's
     end: every particle field, every array of the solver's state and the energies are the
     uninterrupted serial run's (the strip's and parkes' hourglass springs have slipped by then:
-    per-pair state carried across the new cuts)."""
+    per-pair state carried across the new cuts; the cracking strip's bonds are softening and
+    breaking, its pairs across the new cuts shipped and its contact candidates' ghosts made again)."""
     ck = str(tmp_path / "checkpoint.h5")
     done = _script(written, [run, "-", "--checkpoint", "60", ck])
     assert done.returncode == 0, done.stdout + done.stderr
@@ -263,8 +350,12 @@ def test_a_checkpoint_resumes_on_another_rank_count_to_the_uninterrupted_runs_bi
     assert done.returncode == 0, done.stdout + done.stderr
     assert f"ranks {resumed}" in done.stdout and f"exchanged {resumed > 1}" in done.stdout
     assert differing(serial(run), out) == []
-    if run != "plate":
+    if run in ("strip", "parkes"):
         assert np.any(_datasets(ck)["tl/pairs/state/hourglass_slip"] != 0.0)
+    if run == "crack":  # bonds part-way through softening at the checkpoint, more breaking after
+        damage = _datasets(ck)["tl/bonds/damage"]
+        assert np.any((damage > 0.0) & (damage < 1.0))
+        assert np.sum(np.load(out)["bonds/damage"] >= 1.0) > np.sum(damage >= 1.0)
 
 
 @pytest.mark.parametrize("run", ["plate", "parkes"])

@@ -15,8 +15,11 @@ from Debian here); ``make test`` installs both.
 A checkpoint holds the whole run's state (rank 0 writes it from the state gathered there): resumed
 on any number of ranks, every rank reads it and the core cuts the order again for them.
 
-Not distributed yet (refused in one line): the updated-Lagrangian scheme, several bodies and
-their contact, rigid walls, fracture, the body force, prescribed-velocity particles.
+Fracture and contact between bodies are distributed too: each pair's state has one owning rank,
+which ships its changes to the other end's rank; contact candidates come from every rank's
+positions. Not distributed yet (refused in one line): the updated-Lagrangian scheme, rigid walls,
+a failure criterion's nonlocal_radius wider than the kernel support, the body force,
+prescribed-velocity particles.
 """
 from __future__ import annotations
 
@@ -116,7 +119,7 @@ class RankMethods:
         on every rank, with the same bodies, before the first step (and before ``restore_checkpoint``,
         which then continues the run on these ranks, whatever rank count wrote it). Each rank then
         computes its own range of particles; results are bit for bit a serial run's. What is not
-        distributed yet is refused in one line ("ranks > 1: fracture is not distributed yet")."""
+        distributed yet is refused in one line ("ranks > 1: contact with rigid walls is not distributed yet")."""
         self._core.distribute(comm.py2f())
 
     @property
