@@ -27,6 +27,14 @@ NeighbourList chain(std::size_t n, std::size_t reach) {
   return f;
 }
 
+// What rank r's m-th neighbour expects to receive from r (its list in r's slot): what r must send.
+const std::vector<std::uint32_t>& expected_from(const std::vector<GhostPlan>& plans, int r, std::size_t m) {
+  const GhostPlan& other = plans[static_cast<std::size_t>(plans[static_cast<std::size_t>(r)].neighbours[m])];
+  std::size_t back = 0;
+  while (other.neighbours[back] != r) ++back;
+  return other.recv[back];
+}
+
 }  // namespace
 
 TEST(Partition, CutsFallOnBlockBoundariesAndBalanceTheCost) {
@@ -71,10 +79,7 @@ TEST(Partition, WhatOneRankSendsIsWhatTheOtherExpects) {
   EXPECT_EQ(plans[1].send[0], (std::vector<std::uint32_t>{128, 129, 130}));
   for (int r = 0; r < 3; ++r)
     for (std::size_t m = 0; m < plans[r].neighbours.size(); ++m) {
-      const GhostPlan& other = plans[static_cast<std::size_t>(plans[r].neighbours[m])];
-      std::size_t back = 0;
-      while (other.neighbours[back] != r) ++back;
-      EXPECT_EQ(plans[r].send[m], other.recv[back]);
+      EXPECT_EQ(plans[r].send[m], expected_from(plans, r, m));
       for (std::uint32_t j : plans[r].recv[m]) EXPECT_EQ(owner_of(cuts, j), plans[r].neighbours[m]);
     }
 }
@@ -104,10 +109,7 @@ TEST(Partition, EachPairAcrossACutIsShippedByItsOwnersRankToItsPartnersAlone) {
   std::size_t shipped = 0;
   for (int r = 0; r < 3; ++r)
     for (std::size_t m = 0; m < plans[r].neighbours.size(); ++m) {
-      const GhostPlan& other = plans[static_cast<std::size_t>(plans[r].neighbours[m])];
-      std::size_t back = 0;
-      while (other.neighbours[back] != r) ++back;
-      EXPECT_EQ(plans[r].send[m], other.recv[back]);
+      EXPECT_EQ(plans[r].send[m], expected_from(plans, r, m));
       for (std::uint32_t u : plans[r].send[m]) {
         EXPECT_EQ(owner_of(cuts, owner[u]), r);
         EXPECT_EQ(owner_of(cuts, partner[u]), plans[r].neighbours[m]);
