@@ -65,20 +65,27 @@ class BeamSections:
         """Per-section centroid c (k,2), unit tangent t (k,2), normal n (k,2) and axial width w (k,)."""
         if self.count < 2:
             raise ValueError("the axis direction needs at least two sections")
-        x = _field(position, self.n, "position")[self._index]
-        V = np.ones(self._index.size) if volume is None else _field(volume, self.n, "volume")[self._index]
+        x0, x1 = self._columns(_field(position, self.n, "position"))
+        V = np.ones(self._index.size) if volume is None else _field(volume, self.n, "volume").take(self._index)
         Vk = self._sum(V)
-        c = np.column_stack([self._sum(V * x[:, 0]), self._sum(V * x[:, 1])]) / Vk[:, None]
+        c = np.empty((self.count, 2))
+        c[:, 0], c[:, 1] = self._sum(V * x0) / Vk, self._sum(V * x1) / Vk
         # Central differences inside, one-sided at the two ends (like np.gradient).
         d = np.empty_like(c)
         d[1:-1] = 0.5 * (c[2:] - c[:-2])
         d[0], d[-1] = c[1] - c[0], c[-1] - c[-2]
-        w = np.linalg.norm(d, axis=1)
+        w = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
         if np.any(w <= 0):
             raise ValueError("two neighbouring section centroids coincide; the axis is undefined")
         t = d / w[:, None]
-        n = np.column_stack([-t[:, 1], t[:, 0]])  # t rotated by +90 degrees
+        n = np.empty_like(t)
+        n[:, 0], n[:, 1] = -t[:, 1], t[:, 0]  # t rotated by +90 degrees
         return c, t, n, w
+
+    def _columns(self, position):
+        """x and y of the (particle, section) pairs, one contiguous array each (gathers by row are
+        much cheaper than a fancy index of the (n, 2) array)."""
+        return position[:, 0].take(self._index), position[:, 1].take(self._index)
 
     def resultants(self, position, volume, sxx, syy, sxy, width: float) -> dict:
         """Axial force N (N), shear force Q (N) and bending moment M (N m) of each section.
@@ -97,16 +104,15 @@ class BeamSections:
             raise ValueError(f"width must be a finite value > 0 m, got {width!r}")
         c, t, n, w = self._geometry(position, volume)
         i, k = self._index, self._section
-        x = np.asarray(position, dtype=float)[i]
-        V = np.asarray(volume, dtype=float)[i]
-        s_xx, s_yy, s_xy = (_field(s, self.n, name)[i] for s, name in
+        x0, x1 = self._columns(np.asarray(position, dtype=float))
+        V = np.asarray(volume, dtype=float).take(i)
+        s_xx, s_yy, s_xy = (_field(s, self.n, name).take(i) for s, name in
                             ((sxx, "sxx"), (syy, "syy"), (sxy, "sxy")))
-        tk, nk = t[k], n[k]
-        s_tt = tk[:, 0] ** 2 * s_xx + 2 * tk[:, 0] * tk[:, 1] * s_xy + tk[:, 1] ** 2 * s_yy
-        s_tn = (tk[:, 0] * nk[:, 0] * s_xx + (tk[:, 0] * nk[:, 1] + tk[:, 1] * nk[:, 0]) * s_xy
-                + tk[:, 1] * nk[:, 1] * s_yy)
-        eta = np.einsum("ij,ij->i", x - c[k], nk)
-        strip = V / w[k]  # strip height, m
+        t0, t1, n0, n1 = t[:, 0].take(k), t[:, 1].take(k), n[:, 0].take(k), n[:, 1].take(k)
+        s_tt = t0 ** 2 * s_xx + 2 * t0 * t1 * s_xy + t1 ** 2 * s_yy
+        s_tn = t0 * n0 * s_xx + (t0 * n1 + t1 * n0) * s_xy + t1 * n1 * s_yy
+        eta = (x0 - c[:, 0].take(k)) * n0 + (x1 - c[:, 1].take(k)) * n1
+        strip = V / w.take(k)  # strip height, m
         return {
             "axial_force": width * self._sum(s_tt * strip),
             "shear_force": width * self._sum(s_tn * strip),
@@ -118,8 +124,11 @@ class BeamSections:
     def average(self, values, volume) -> np.ndarray:
         """Volume-weighted mean of a per-particle field over each section, shape (k, ...) in the
         field's units; ``volume`` (n,) in m^2."""
-        v = _field(values, self.n, "values")[self._index]
-        V = _field(volume, self.n, "volume")[self._index]
+        v = _field(values, self.n, "values")
+        V = _field(volume, self.n, "volume").take(self._index)
+        if v.ndim == 1:
+            return self._sum(V * v.take(self._index)) / self._sum(V)
+        v = v[self._index]
         weighted = (V.reshape((-1,) + (1,) * (v.ndim - 1)) * v).reshape(v.shape[0], -1)
         total = np.column_stack([self._sum(weighted[:, c]) for c in range(weighted.shape[1])])
         return total.reshape((self.count,) + v.shape[1:]) / self._sum(V).reshape((-1,) + (1,) * (v.ndim - 1))
@@ -131,14 +140,14 @@ class BeamSections:
         kappa = -d eps / dY. The sign of ``resultants``' M: kappa > 0 sagging, so an elastic
         section has M = E I kappa. ``F`` (n, d, d); ``volume`` (n,) the weights (m^2)."""
         Y = _field(reference_position, self.n, "reference_position")[:, 1]
-        Fx = np.asarray(F, dtype=float)[:, :, 0]
-        eps = np.linalg.norm(Fx, axis=1) - 1.0
+        F = np.asarray(F, dtype=float)
+        eps = np.linalg.norm(F[:, :, 0], axis=1) - 1.0
         Ym = self.average(Y, volume)
         em = self.average(eps, volume)
-        k = self._section
-        dY = Y[self._index] - Ym[k]
-        V = _field(volume, self.n, "volume")[self._index]
-        return -self._sum(V * dY * (eps[self._index] - em[k])) / self._sum(V * dY * dY)
+        i, k = self._index, self._section
+        dY = Y.take(i) - Ym.take(k)
+        V = _field(volume, self.n, "volume").take(i)
+        return -self._sum(V * dY * (eps.take(i) - em.take(k))) / self._sum(V * dY * dY)
 
     def profile(self, section_index: int, position, values, volume=None):
         """Through-thickness profile of a field on one section: (eta, values) sorted by eta.
@@ -232,8 +241,12 @@ class ReferenceGradient:
         x = _field(position, self.n, "position")
         if x.shape != (self.n, self.dim):
             raise ValueError(f"position must have shape {(self.n, self.dim)}, got {x.shape}")
-        xT = np.ascontiguousarray(x.T)
-        return self._end_sum(xT[:, self._j] - xT[:, self._i], self._c_i, self._c_j)
+        # Row by row: a gather from a contiguous row is much cheaper than a fancy index of (d, n).
+        d = np.empty((self.dim, self._i.size))
+        for a in range(self.dim):
+            row = np.ascontiguousarray(x[:, a])
+            np.subtract(row.take(self._j), row.take(self._i), out=d[a])
+        return self._end_sum(d, self._c_i, self._c_j)
 
 
 def deformation_gradient(reference_position, position, reference_volume, kernel_name: str,
