@@ -157,3 +157,23 @@ def test_striker_rotary_inertia_enters_the_tip_node():
     assert spun.energies()["kinetic"] - beam.energies()["kinetic"] == pytest.approx(0.5 * 2e-6 * 9.0, rel=1e-12)
     with pytest.raises(ValueError, match="tip_rotary_inertia"):
         Beam(0.1, 0.01, 0.01, aluminium(), elements=10, fibres=4, tip_rotary_inertia=-1.0)
+
+
+def test_reference_in_background_is_the_reference_and_restores_the_switch_interval():
+    # The SPH cases' post-process runs the beam reference on a thread while it plots: the same
+    # figures bit for bit as the reference run in the caller's thread, an error in the thread
+    # raised to the caller, and the interpreter's switch interval put back either way.
+    case = get_case("parkes")
+    p = case.derive(case.resolve({"t_end": "0.001", "series": "100"}))
+    interval = sys.getswitchinterval()
+    direct = fibre_beam.reference(p, striker_rotary_inertia=1e-7)
+    with fibre_beam.reference_in_background(p, 1e-7) as result:
+        assert sys.getswitchinterval() <= fibre_beam.BACKGROUND_SWITCH_INTERVAL
+        background = result()
+    assert sys.getswitchinterval() == interval
+    assert background["figures"] == direct["figures"]
+    assert np.array_equal(background["series"]["tip_deflection"], direct["series"]["tip_deflection"])
+    with pytest.raises(ValueError, match="youngs_modulus"):
+        with fibre_beam.reference_in_background({**p, "E": -1.0}) as result:
+            result()
+    assert sys.getswitchinterval() == interval

@@ -240,23 +240,24 @@ def simulate(p: dict, sim, setup: Setup, out: Output) -> dict:
 
 def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     """The analysis against theory and against the fibre beam model of the same cantilever
-    (fibre_beam.reference, seconds: the third curve of the comparison), /analysis in results.h5,
-    the figures."""
+    (fibre_beam.reference, seconds: the third curve of the comparison, computed on a thread while
+    the SPH analysis and its figures are made), /analysis in results.h5, the figures."""
     centres = setup.info["probes"].sections.centres
     th = parkes_theory(p)
-    a = analyse(series, p, centres)
-    final = {"position": sim.get("position"), "plastic_strain": sim.get("plastic_strain")}
-    results = figures(p, a, series, scale=depth_scale(p))
-    results["plastic_shear_zone_length"] = plastic_shear_zone(series["shear_strain_mid"][-1], p, centres)
-    a["record"] = hinge_record.record(series, p, centres)
-    results.update(hinge_record.figures(a["record"]))
-    beam = fibre_beam.reference(p, striker_rotary_inertia=setup.info["striker_rotary_inertia"])
+    with fibre_beam.reference_in_background(p, setup.info["striker_rotary_inertia"]) as beam_reference:
+        a = analyse(series, p, centres)
+        final = {"position": sim.get("position"), "plastic_strain": sim.get("plastic_strain")}
+        results = figures(p, a, series, scale=depth_scale(p))
+        results["plastic_shear_zone_length"] = plastic_shear_zone(series["shear_strain_mid"][-1], p, centres)
+        a["record"] = hinge_record.record(series, p, centres)
+        results.update(hinge_record.figures(a["record"]))
+        store_analysis(os.path.join(out.out_dir, "results.h5"), a, centres)
+        hinge_record.store(os.path.join(out.out_dir, "results.h5"), a["record"])
+        cantilever_plots.plot_all(out.out_dir, series, a, p, th, setup.info["probes"], final, beam=beam_reference)
+        beam = beam_reference()
     for key in ("final_tip_deflection", "hinge_arrival_time", "max_hinge_travel", "energy_error", "arrest_position",
                 "root_hinge_time"):
         results[f"{key}_beam"] = beam["figures"][key]
-    store_analysis(os.path.join(out.out_dir, "results.h5"), a, centres)
-    hinge_record.store(os.path.join(out.out_dir, "results.h5"), a["record"])
-    cantilever_plots.plot_all(out.out_dir, series, a, p, th, setup.info["probes"], final, beam=beam)
     return results
 
 

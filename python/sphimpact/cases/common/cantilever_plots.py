@@ -159,42 +159,15 @@ def residual_record_figure(plt, th, p: dict, records, t_end: float):
 
 
 def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: dict,
-             beam: dict | None = None) -> list[str]:
+             beam=None) -> list[str]:
+    """The figures of FIGURES; ``beam``: the fibre beam reference (``fibre_beam.reference``), a
+    function returning it (called once the figures without it are drawn), or None."""
     plt = _plt()
     T, L, M0 = th.response_time, p["L"], th.M0
     t = series["time"]
     paths = []
     save = figure_saver(out_dir, plt, paths)
-
-    # Hinge travel xi/L against t/T (whole run) and t/t1 (travelling phase).
-    fig, panels = hinge_travel_figure(plt, th)
-    hinge_travel(panels, th, a, "SPH")
-    hinge_path(panels, a["moment_time"], a["moment_xi"], L, "x", ms=3, alpha=0.5, label="SPH: |M| max, >= 0.9 M0")
-    if beam is not None:
-        ab = beam["analysis"]
-        hinge_path(panels, ab["hinge_time"], ab["hinge_xi"], L, "+", ms=4, color="C3", label="beam model: peak rate")
-    finish_hinge_travel(panels, t[-1], th, [a["hinge_arrival_time"]]
-                        + ([beam["analysis"]["hinge_arrival_time"]] if beam is not None else []))
-    save(fig, "hinge_travel.png")
-
-    # Tip deflection with theory.
-    fig, ax = plt.subplots(figsize=(6, 4))
-    tip_deflection(ax, th, t, series["tip_deflection"], a["final_tip_deflection"], "SPH")
-    if beam is not None:
-        sb = beam["series"]
-        ax.plot(sb["time"] * 1e3, sb["tip_deflection"] * 1e3, color="C3", lw=1, label="beam model")
-    ax.legend()
-    save(fig, "tip_deflection.png")
-
-    # Final (permanent) centreline against the theoretical profile.
-    fig, ax = plt.subplots(figsize=(6, 3.5))
     x = probes.sections.centres
-    final_shape(ax, th, x, a["final_profile"], "SPH")
-    if beam is not None:
-        ax.plot(beam["centres"] * 1e3, beam["analysis"]["final_profile"] * 1e3, color="C3", lw=1,
-                label="beam model permanent")
-    ax.legend()
-    save(fig, "final_shape.png")
 
     # M / M0 along the beam at several times.
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -227,9 +200,6 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
                               ("hourglass_work", "hourglass work")), scale=depth_scale(p))
     save(fig, "energies.png")
 
-    records = [("SPH", a["record"], "C0")] + ([("beam model", beam["analysis"]["record"], "C3")] if beam else [])
-    save(residual_record_figure(plt, th, p, records, t[-1]), "residual_curvature.png")
-
     # Equivalent plastic strain on the deformed beam.
     fig, ax = plt.subplots(figsize=(9, 2.8))
     pos, ep = final["position"], final["plastic_strain"]
@@ -239,4 +209,41 @@ def plot_all(out_dir: str, series: dict, a: dict, p: dict, th, probes, final: di
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     save(fig, "plastic_strain_map.png")
+
+    # The figures with the beam model last: a reference still being computed (``beam`` a function
+    # that waits for it) overlaps the ones without it.
+    if callable(beam):
+        beam = beam()
+
+    # Hinge travel xi/L against t/T (whole run) and t/t1 (travelling phase).
+    fig, panels = hinge_travel_figure(plt, th)
+    hinge_travel(panels, th, a, "SPH")
+    hinge_path(panels, a["moment_time"], a["moment_xi"], L, "x", ms=3, alpha=0.5, label="SPH: |M| max, >= 0.9 M0")
+    if beam is not None:
+        ab = beam["analysis"]
+        hinge_path(panels, ab["hinge_time"], ab["hinge_xi"], L, "+", ms=4, color="C3", label="beam model: peak rate")
+    finish_hinge_travel(panels, t[-1], th, [a["hinge_arrival_time"]]
+                        + ([beam["analysis"]["hinge_arrival_time"]] if beam is not None else []))
+    save(fig, "hinge_travel.png")
+
+    # Tip deflection with theory.
+    fig, ax = plt.subplots(figsize=(6, 4))
+    tip_deflection(ax, th, t, series["tip_deflection"], a["final_tip_deflection"], "SPH")
+    if beam is not None:
+        sb = beam["series"]
+        ax.plot(sb["time"] * 1e3, sb["tip_deflection"] * 1e3, color="C3", lw=1, label="beam model")
+    ax.legend()
+    save(fig, "tip_deflection.png")
+
+    # Final (permanent) centreline against the theoretical profile.
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    final_shape(ax, th, x, a["final_profile"], "SPH")
+    if beam is not None:
+        ax.plot(beam["centres"] * 1e3, beam["analysis"]["final_profile"] * 1e3, color="C3", lw=1,
+                label="beam model permanent")
+    ax.legend()
+    save(fig, "final_shape.png")
+
+    records = [("SPH", a["record"], "C0")] + ([("beam model", beam["analysis"]["record"], "C3")] if beam else [])
+    save(residual_record_figure(plt, th, p, records, t[-1]), "residual_curvature.png")
     return paths

@@ -5,7 +5,10 @@ runs it; the SPH cantilever cases run it as their reference (``reference``).
 """
 from __future__ import annotations
 
+import contextlib
 import math
+import sys
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -17,6 +20,10 @@ from .base import Parameter, Setup
 from .cantilever_model import PRESETS, analyse, analysis_defaults, effective_modulus, figures as model_figures
 
 ELEMENTS_PER_DEPTH = 10   # default mesh: element length H / 10 (the SPH default's dx)
+# The interpreter's thread switch interval (s) while the reference runs on its thread: it returns to
+# Python between output times, and the default interval (5 ms) would leave it waiting for the main
+# thread's plotting longer than its stepping takes.
+BACKGROUND_SWITCH_INTERVAL = 2e-4
 
 # --- 1. parameters ----------------------------------------------------------------------------------
 
@@ -182,3 +189,19 @@ def reference(p: dict, striker_rotary_inertia: float = 0.0) -> dict:
     series = advance(beam, q)
     a, fig = figures(q, series, beam)
     return {"series": series, "analysis": a, "figures": fig, "centres": beam.element_centres, "params": q}
+
+
+@contextlib.contextmanager
+def reference_in_background(p: dict, striker_rotary_inertia: float = 0.0):
+    """``reference`` on a thread of its own while the caller goes on: yields a function that waits
+    for it and returns it (or raises its error). The beam's stepping releases the interpreter, so
+    the reference takes the core that an SPH run's single-threaded post-processing leaves idle;
+    the result is the same as ``reference``'s. Leaving the block waits for the thread."""
+    previous = sys.getswitchinterval()
+    sys.setswitchinterval(min(previous, BACKGROUND_SWITCH_INTERVAL))
+    try:
+        with ThreadPoolExecutor(max_workers=1, thread_name_prefix="fibre-beam") as pool:
+            future = pool.submit(reference, p, striker_rotary_inertia)
+            yield future.result
+    finally:
+        sys.setswitchinterval(previous)
