@@ -18,7 +18,7 @@ BUILD_TOOLS := scikit-build-core pybind11 cmake ninja
 demo: $(STAMP)/install
 	$(PY) -m sphimpact run parkes --out results/parkes
 	@echo "demo: figures in results/parkes/ (hinge_travel.png, tip_deflection.png, final_shape.png," \
-	  "bending_moment.png, shear_strain.png, energies.png, plastic_strain_map.png);" \
+	  "bending_moment.png, shear_strain.png, energies.png, plastic_strain_map.png, residual_curvature.png);" \
 	  "numbers in results/parkes/summary.json; fields in results/parkes/results.h5 (+ .xdmf for ParaView)"
 
 test: test-cpp test-python
