@@ -119,6 +119,47 @@ TEST(Partition, EachPairAcrossACutIsShippedByItsOwnersRankToItsPartnersAlone) {
   EXPECT_EQ(shipped, 12u);  // every pair across either cut, once
 }
 
+TEST(Partition, TheForcePassRowsCoverEveryPairOfTheRangeOnceAndOnlyInteriorOnesNeedNoGhost) {
+  const std::size_t n = 60, reach = 3, a = 20, b = 40;
+  const NeighbourList f = chain(n, reach);
+  std::vector<std::size_t> split(n);  // each row's owned part: its partners above it
+  for (std::size_t i = 0; i < n; ++i) {
+    split[i] = f.offset[i];
+    while (split[i] < f.offset[i + 1] && f.index[split[i]] < i) ++split[i];
+  }
+  const ForceRows rows = force_rows(f, split, a, b, reach);
+  // The pairs each row's pass computes: its whole owned part for a row of the range, the part
+  // inside [a, b) for a ghost's row below it. Every pair with an end in [a, b) exactly once.
+  std::vector<int> computed(n * n, 0);
+  auto computes = [&](std::uint32_t i, bool needs_no_ghost) {
+    for (std::size_t q = split[i]; q < f.offset[i + 1]; ++q) {
+      const std::size_t j = f.index[q];
+      if (i < a && (j < a || j >= b)) continue;
+      ++computed[i * n + j];
+      if (needs_no_ghost) {
+        EXPECT_TRUE(i >= a && j < b) << "interior row " << i << " reads ghost " << j;
+      }
+    }
+  };
+  for (std::uint32_t i : rows.interior) computes(i, true);
+  bool ghost_seen = false;
+  for (std::uint32_t i : rows.boundary) {
+    computes(i, false);
+    bool reads_ghost = i < a;
+    for (std::size_t q = split[i]; q < f.offset[i + 1]; ++q) reads_ghost = reads_ghost || f.index[q] >= b;
+    EXPECT_TRUE(reads_ghost) << "boundary row " << i << " reads no ghost";
+    ghost_seen = ghost_seen || i < a;
+  }
+  EXPECT_TRUE(ghost_seen);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < std::min(n, i + reach + 1); ++j) {
+      const bool in_range = (i >= a && i < b) || (j >= a && j < b);
+      EXPECT_EQ(computed[i * n + j], in_range ? 1 : 0) << "pair " << i << "-" << j;
+    }
+  EXPECT_EQ(rows.interior.size(), b - a - reach);  // the last `reach` rows reach beyond b
+  EXPECT_EQ(rows.boundary.size(), 2 * reach);
+}
+
 TEST(BlockSums, TheSameBitsWhateverTheCutsAndTheBlocksInOrder) {
   const std::size_t n = 3 * kBlock + 17;  // a last block that is not full
   std::vector<double> v(n);

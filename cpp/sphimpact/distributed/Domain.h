@@ -57,6 +57,14 @@ class Domain {
   virtual void set_route(Route route, GhostPlan plan, std::size_t items) = 0;
   /// The exchange of a route set by set_route (channel: as exchange's, per route).
   virtual void exchange_route(Route route, int channel, const FieldRef* fields, int count) = 0;
+  /// exchange() in two halves, so that work that needs no ghost runs while the data moves: begin
+  /// packs the owned values (final by then) and posts the transfer; progress lets it advance and
+  /// says whether it is done; end waits for it and writes the ghosts. Between begin and end the
+  /// fields must stay where they are, their owned values unchanged and their ghosts unread. The
+  /// rank's main thread only (MPI_THREAD_FUNNELED), one pending exchange per channel.
+  virtual void begin_exchange(int channel, const FieldRef* fields, int count) = 0;
+  virtual bool progress_exchange(int channel) = 0;
+  virtual void end_exchange(int channel) = 0;
   /// The route's plan (Family: the bond partners' of partition).
   virtual const GhostPlan& plan(Route route) const = 0;
   /// Exact reductions over all ranks, in place (max and min never round).

@@ -1,7 +1,8 @@
 // The exchange and reductions of a run spread over MPI ranks (Domain.h): each route's neighbourhood
 // of ranks is a distributed-graph communicator (the family's and the pairs' made once, at the
-// partition; the contact candidates' at each list build); each exchange packs the fields of the particles a neighbour needs into a buffer kept per call site,
-// and one MPI_Neighbor_alltoallv moves them. Reductions are MAX/MIN (exact) or gathers of partial
+// partition; the contact candidates' at each list build); each exchange packs the fields of the
+// particles a neighbour needs into a buffer kept per call site, and one MPI_Neighbor_alltoallv moves
+// them (or its non-blocking form, MPI_Ineighbor_alltoallv, for an exchange begun and ended apart). Reductions are MAX/MIN (exact) or gathers of partial
 // sums that every rank then adds in the same order (BlockSums.h): no MPI arithmetic on doubles.
 #include "sphimpact/distributed/MpiDomain.h"
 
@@ -82,29 +83,43 @@ class MpiDomain final : public Domain {
 
   void exchange_route(Route route, int channel, const FieldRef* fields, int count) override {
     Path& path = paths_[static_cast<std::size_t>(route)];
-    if (static_cast<std::size_t>(channel) >= path.channels.size()) path.channels.resize(static_cast<std::size_t>(channel) + 1);
-    Channel& ch = path.channels[static_cast<std::size_t>(channel)];
-    int width = 0;
-    for (int f = 0; f < count; ++f) width += fields[f].components;
-    if (width != ch.width) layout(path, ch, width);
-    const std::size_t n = path.items;
-    auto at_of = [n](const FieldRef& f, std::size_t i, int a) {
-      return f.stride ? i * f.stride + static_cast<std::size_t>(a) : static_cast<std::size_t>(a) * n + i;
-    };
-    std::size_t at = 0;
-    for (const std::vector<std::uint32_t>& items : path.plan.send)
-      for (const std::uint32_t i : items)
-        for (int f = 0; f < count; ++f)
-          for (int a = 0; a < fields[f].components; ++a) ch.send[at++] = fields[f].data[at_of(fields[f], i, a)];
+    Channel& ch = pack(path, channel, fields, count);
     check(MPI_Neighbor_alltoallv(ch.send.data(), ch.send_count.data(), ch.send_displ.data(), MPI_DOUBLE, ch.recv.data(),
                                  ch.recv_count.data(), ch.recv_displ.data(), MPI_DOUBLE, path.graph),
           "MPI_Neighbor_alltoallv");
-    received_doubles_ += ch.recv.size();
-    at = 0;
-    for (const std::vector<std::uint32_t>& items : path.plan.recv)
-      for (const std::uint32_t j : items)
-        for (int f = 0; f < count; ++f)
-          for (int a = 0; a < fields[f].components; ++a) fields[f].data[at_of(fields[f], j, a)] = ch.recv[at++];
+    unpack(path, ch);
+  }
+
+  void begin_exchange(int channel, const FieldRef* fields, int count) override {
+    Path& path = paths_[static_cast<std::size_t>(Route::Family)];
+    Channel& ch = pack(path, channel, fields, count);
+    check(MPI_Ineighbor_alltoallv(ch.send.data(), ch.send_count.data(), ch.send_displ.data(), MPI_DOUBLE,
+                                  ch.recv.data(), ch.recv_count.data(), ch.recv_displ.data(), MPI_DOUBLE, path.graph,
+                                  &ch.request),
+          "MPI_Ineighbor_alltoallv");
+  }
+
+  bool progress_exchange(int channel) override {
+    std::vector<Channel>& channels = paths_[static_cast<std::size_t>(Route::Family)].channels;
+    if (static_cast<std::size_t>(channel) >= channels.size()) return true;  // none begun there
+    Channel& ch = channels[static_cast<std::size_t>(channel)];
+    if (ch.request == MPI_REQUEST_NULL) return true;
+    int done = 0;
+    check(MPI_Test(&ch.request, &done, MPI_STATUS_IGNORE), "MPI_Test");
+    ch.arrived = ch.arrived || done != 0;
+    return done != 0;
+  }
+
+  void end_exchange(int channel) override {
+    Path& path = paths_[static_cast<std::size_t>(Route::Family)];
+    if (static_cast<std::size_t>(channel) >= path.channels.size() ||
+        (path.channels[static_cast<std::size_t>(channel)].request == MPI_REQUEST_NULL &&
+         !path.channels[static_cast<std::size_t>(channel)].arrived))
+      throw std::logic_error("end_exchange: no exchange pending on channel " + std::to_string(channel));
+    Channel& ch = path.channels[static_cast<std::size_t>(channel)];
+    check(MPI_Wait(&ch.request, MPI_STATUS_IGNORE), "MPI_Wait");
+    ch.arrived = false;
+    unpack(path, ch);
   }
 
   void max(double* values, int count) override {
@@ -162,6 +177,9 @@ class MpiDomain final : public Domain {
     int width = -1;
     std::vector<double> send, recv;
     std::vector<int> send_count, send_displ, recv_count, recv_displ;
+    std::vector<FieldRef> fields;              // where the received values go
+    MPI_Request request = MPI_REQUEST_NULL;    // a begun exchange's
+    bool arrived = false;                      // progress saw it complete (the request is then null)
   };
   // One route: its plan, the items its fields run over, its neighbourhood communicator, and the
   // buffers of each call site.
@@ -171,6 +189,39 @@ class MpiDomain final : public Domain {
     MPI_Comm graph = MPI_COMM_NULL;
     std::vector<Channel> channels;
   };
+
+  // The channel's send buffer filled with the fields' values of the particles each neighbour needs
+  // (laid out first when the width changed); the fields kept for the unpack.
+  Channel& pack(Path& path, int channel, const FieldRef* fields, int count) {
+    if (static_cast<std::size_t>(channel) >= path.channels.size()) path.channels.resize(static_cast<std::size_t>(channel) + 1);
+    Channel& ch = path.channels[static_cast<std::size_t>(channel)];
+    if (ch.request != MPI_REQUEST_NULL || ch.arrived)
+      throw std::logic_error("exchange channel " + std::to_string(channel) + " already has an exchange pending");
+    int width = 0;
+    for (int f = 0; f < count; ++f) width += fields[f].components;
+    if (width != ch.width) layout(path, ch, width);
+    ch.fields.assign(fields, fields + count);
+    std::size_t at = 0;
+    for (const std::vector<std::uint32_t>& items : path.plan.send)
+      for (const std::uint32_t i : items)
+        for (const FieldRef& f : ch.fields)
+          for (int a = 0; a < f.components; ++a) ch.send[at++] = f.data[index(path, f, i, a)];
+    return ch;
+  }
+
+  void unpack(const Path& path, Channel& ch) {
+    received_doubles_ += ch.recv.size();
+    std::size_t at = 0;
+    for (const std::vector<std::uint32_t>& items : path.plan.recv)
+      for (const std::uint32_t j : items)
+        for (const FieldRef& f : ch.fields)
+          for (int a = 0; a < f.components; ++a) f.data[index(path, f, j, a)] = ch.recv[at++];
+  }
+
+  // Where component a of item i lies in a field: component-major over the route's items, or item-major.
+  static std::size_t index(const Path& path, const FieldRef& f, std::size_t i, int a) {
+    return f.stride ? i * f.stride + static_cast<std::size_t>(a) : static_cast<std::size_t>(a) * path.items + i;
+  }
 
   void layout(const Path& path, Channel& ch, int width) {
     const GhostPlan& gp = path.plan;

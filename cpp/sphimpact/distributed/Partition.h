@@ -99,4 +99,30 @@ inline GhostPlan pair_plan(const std::vector<std::uint32_t>& owner, const std::v
   return plan;
 }
 
+/// The rows of a rank's total-Lagrangian force pass over [a, b), in two lists of ascending rows:
+/// `interior`, its own rows whose pairs (the owned part of the row, split[i] to the row's end,
+/// ascending in j) all have their other end on this rank, which need no ghost's inputs; `boundary`,
+/// the rows below a within `reach` that own a pair with an end in [a, b) (a ghost's row, computed
+/// here as its owner computes it), then its own rows with a partner at or beyond b. Together they
+/// are every row the rank computes pairs of, each once.
+struct ForceRows {
+  std::vector<std::uint32_t> interior, boundary;
+};
+
+inline ForceRows force_rows(const NeighbourList& list, const std::vector<std::size_t>& split, std::size_t a,
+                            std::size_t b, std::size_t reach) {
+  ForceRows rows;
+  for (std::size_t i = a > reach ? a - reach : 0; i < a; ++i) {
+    const auto row0 = list.index.begin() + static_cast<std::ptrdiff_t>(split[i]);
+    const auto row1 = list.index.begin() + static_cast<std::ptrdiff_t>(list.offset[i + 1]);
+    const auto lo = std::lower_bound(row0, row1, static_cast<std::uint32_t>(a));
+    if (lo != row1 && *lo < b) rows.boundary.push_back(static_cast<std::uint32_t>(i));
+  }
+  for (std::size_t i = a; i < b; ++i) {  // the owned entries ascend in j: the last tells
+    const bool ghost = list.offset[i + 1] > split[i] && list.index[list.offset[i + 1] - 1] >= b;
+    (ghost ? rows.boundary : rows.interior).push_back(static_cast<std::uint32_t>(i));
+  }
+  return rows;
+}
+
 }  // namespace sphimpact::distributed

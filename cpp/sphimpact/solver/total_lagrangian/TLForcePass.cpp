@@ -12,7 +12,10 @@
 // and each particle gathers in its fixed order: the results are bit-identical between them and
 // for any number of threads.
 #include <algorithm>
+#include <exception>
 
+#include "sphimpact/distributed/Domain.h"
+#include "sphimpact/distributed/Partition.h"
 #include "sphimpact/solver/total_lagrangian/PairForce.h"
 #include "sphimpact/parallel/ThreadRange.h"
 #include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
@@ -36,6 +39,7 @@ void TotalLagrangian<Dim>::ring_setup(std::size_t U, bool distributed) {
   for (std::size_t i = 0; i < N; ++i) pair_begin[i + 1] = pair_begin[i] + (list.offset[i + 1] - split[i]);
   std::size_t window = 0;
   ref_reach_ = 0;
+  rows_begin_ = rows_end_ = 0;  // a rank's force rows are listed again from this layout
   for (std::size_t i = 0; i < N; ++i) {
     const bool lower = list.offset[i] < split[i];
     const std::size_t first = lower ? pair_of[list.offset[i]] : pair_begin[i];
@@ -129,40 +133,73 @@ void TotalLagrangian<Dim>::force_sweeps(SolverContext<Dim>& c, const Eval& eval)
 // the gathers of [a, b). A pair whose owner (its lower end) lies on a rank below is computed here
 // too, the owner's way, from the ghosts' inputs: both ranks then gather the same record bits. Each
 // rank keeps its own copy of the pairs' hourglass slip, and both write the same value into theirs;
-// within a rank each pair is computed once, so storing it races with nothing.
+// within a rank each pair is computed once, so storing it races with nothing. The ghosts' inputs
+// arrive during the pass (begin_inputs): the rows that read no ghost come first, the main thread
+// letting the exchange advance between its chunks and ending it after them (it writes the ghosts
+// only, which those rows never read); the rows that read ghosts follow the barrier. Which rows go
+// first changes no record, so neither the split nor the timing of the exchange changes a bit.
 template <int Dim>
 template <class Eval>
 void TotalLagrangian<Dim>::distributed_sweeps(SolverContext<Dim>& c, const Eval& eval) {
   const NeighbourList& list = pairs_.list();
   const std::vector<std::size_t>& split = pairs_.splits();
   const std::size_t a = c.owned_begin(), b = c.owned_end();
-  const std::size_t below = a > ref_reach_ ? a - ref_reach_ : 0;
+  if (rows_begin_ != a || rows_end_ != b) {  // the range's rows, once (Partition.h)
+    rows_ = distributed::force_rows(list, split, a, b, ref_reach_);
+    rows_begin_ = a;
+    rows_end_ = b;
+  }
   const std::size_t all = ~std::size_t{0};
   double* const out = pair_out_.data();
-  c.particle_loop.reset(below, b, max_threads());
+  const std::uint32_t* const interior = rows_.interior.data();
+  const std::uint32_t* const boundary = rows_.boundary.data();
+  const std::int64_t n_boundary = static_cast<std::int64_t>(rows_.boundary.size());
+  Domain* const domain = c.domain;
+  c.particle_loop.reset(0, rows_.interior.size(), max_threads());
   c.gather_loop.reset(a, b, max_threads());
   constexpr std::size_t kChunk = SolverContext<Dim>::kStealChunk;
+  std::exception_ptr failure;  // of the exchange, raised after the region
+  const bool pending = inputs_pending_;  // (a pass again after damage has its inputs already)
+  inputs_pending_ = false;
 #pragma omp parallel
   {
-    c.particle_loop.run(kChunk, [&](std::size_t i0, std::size_t i1) {
-      for (std::size_t i = i0; i < i1; ++i) {
-        if (i >= a) {
-          eval.owner_pairs(i, split[i], list.offset[i + 1], out, all, true);
-          continue;
-        }
-        const auto first = list.index.begin();
-        const auto row0 = first + static_cast<std::ptrdiff_t>(split[i]);
-        const auto row1 = first + static_cast<std::ptrdiff_t>(list.offset[i + 1]);
-        const auto lo = std::lower_bound(row0, row1, static_cast<std::uint32_t>(a));
-        const auto hi = std::lower_bound(lo, row1, static_cast<std::uint32_t>(b));
-        if (lo != hi) eval.owner_pairs(i, static_cast<std::size_t>(lo - first), static_cast<std::size_t>(hi - first), out, all, true);
+    const bool main = thread_index() == 0 && pending;
+    bool arrived = false;
+    c.particle_loop.run(kChunk, [&](std::size_t k0, std::size_t k1) {
+      for (std::size_t k = k0; k < k1; ++k) {
+        const std::size_t i = interior[k];
+        eval.owner_pairs(i, split[i], list.offset[i + 1], out, all, true);
+      }
+      if (main && !arrived) {
+        try { arrived = domain->progress_exchange(kInputChannel); } catch (...) { failure = std::current_exception(); arrived = true; }
       }
     });
+    if (main && !failure) {
+      try {
+        PhaseTimer timer(c.times.exchange);
+        domain->end_exchange(kInputChannel);
+      } catch (...) { failure = std::current_exception(); }
+    }
 #pragma omp barrier
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < n_boundary; ++k) {
+      const std::size_t i = boundary[k];
+      if (i >= a) {
+        eval.owner_pairs(i, split[i], list.offset[i + 1], out, all, true);
+        continue;
+      }
+      const auto first = list.index.begin();
+      const auto row0 = first + static_cast<std::ptrdiff_t>(split[i]);
+      const auto row1 = first + static_cast<std::ptrdiff_t>(list.offset[i + 1]);
+      const auto lo = std::lower_bound(row0, row1, static_cast<std::uint32_t>(a));
+      const auto hi = std::lower_bound(lo, row1, static_cast<std::uint32_t>(b));
+      eval.owner_pairs(i, static_cast<std::size_t>(lo - first), static_cast<std::size_t>(hi - first), out, all, true);
+    }
     c.gather_loop.run(kChunk, [&](std::size_t i0, std::size_t i1) {
       for (std::size_t i = i0; i < i1; ++i) eval.gather(i, out, all);
     });
   }  // omp parallel
+  if (failure) std::rethrow_exception(failure);
 }
 
 template void TotalLagrangian<2>::ring_setup(std::size_t, bool);

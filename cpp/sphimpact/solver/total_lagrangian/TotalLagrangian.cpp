@@ -43,6 +43,7 @@
 #include "sphimpact/solver/total_lagrangian/TotalLagrangian.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "sphimpact/distributed/Domain.h"
@@ -220,7 +221,9 @@ void TotalLagrangian<Dim>::rates(SolverContext<Dim>& c, double dt) {
 template <int Dim>
 void TotalLagrangian<Dim>::evaluate(SolverContext<Dim>& c, double dt) {
   rates(c, dt);  // gradients are stored per pair: no kernel evaluation here
-  if (c.domain) exchange_inputs(c);
+  // On ranks the ghosts' inputs are on their way while the force pass computes the pairs that need
+  // none (distributed_sweeps ends the exchange).
+  if (c.domain) begin_inputs(c);
   forces(c, dt);
   hourglass_work(c, dt);
 }
@@ -241,12 +244,28 @@ void TotalLagrangian<Dim>::hourglass_work(SolverContext<Dim>& c, double dt) {
 // A rank's ghosts: what the force pass reads of a bond partner, from the partner's owner, once
 // the material pass has written it there.
 template <int Dim>
+int TotalLagrangian<Dim>::input_fields(SolverContext<Dim>& c, FieldRef* fields) {
+  ParticleStore<Dim>& p = c.p;
+  const FieldRef all[] = {{c.tau_B.data(), Dim * Dim}, {p.deformation_gradient.data(), Dim * Dim}, {p.density.data(), 1},
+                          {p.sound_speed.data(), 1},   {p.flow_stress.data(), 1},                  {c.visc_factor.data(), 1}};
+  const int count = c.visc_factor.empty() ? 5 : 6;
+  std::copy(all, all + count, fields);
+  return count;
+}
+
+template <int Dim>
 void TotalLagrangian<Dim>::exchange_inputs(SolverContext<Dim>& c) {
   PhaseTimer timer(c.times.exchange);
-  ParticleStore<Dim>& p = c.p;
-  FieldRef fields[] = {{c.tau_B.data(), Dim * Dim}, {p.deformation_gradient.data(), Dim * Dim}, {p.density.data(), 1},
-                       {p.sound_speed.data(), 1},   {p.flow_stress.data(), 1},                  {c.visc_factor.data(), 1}};
-  c.domain->exchange(1, fields, c.visc_factor.empty() ? 5 : 6);
+  FieldRef fields[6];
+  c.domain->exchange(kInputChannel, fields, input_fields(c, fields));
+}
+
+template <int Dim>
+void TotalLagrangian<Dim>::begin_inputs(SolverContext<Dim>& c) {
+  PhaseTimer timer(c.times.exchange);
+  FieldRef fields[6];
+  c.domain->begin_exchange(kInputChannel, fields, input_fields(c, fields));
+  inputs_pending_ = true;
 }
 
 template class TotalLagrangian<2>;

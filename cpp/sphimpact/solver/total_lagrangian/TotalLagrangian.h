@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "sphimpact/distributed/BlockSums.h"
+#include "sphimpact/distributed/Partition.h"
 #include "sphimpact/fracture/Bonds.h"
 #include "sphimpact/fracture/NonlocalFailure.h"
 #include "sphimpact/fracture/PairFactors.h"
@@ -25,6 +26,10 @@
 #include "sphimpact/solver/total_lagrangian/PairStore.h"
 #include "sphimpact/solver/SolverContext.h"
 #include "sphimpact/solver/SolverState.h"
+
+namespace sphimpact {
+struct FieldRef;  // distributed/Domain.h
+}
 
 namespace sphimpact {
 
@@ -154,6 +159,9 @@ class TotalLagrangian {
   void forces(SolverContext<Dim>& c, double dt);  // TLForcePass.cpp
   void hourglass_work(SolverContext<Dim>& c, double dt);  // hg_power_ summed into hg_work_
   void exchange_inputs(SolverContext<Dim>& c);  // on ranks: the ghosts' force-pass inputs
+  void begin_inputs(SolverContext<Dim>& c);     // ... begun, ended by distributed_sweeps
+  static int input_fields(SolverContext<Dim>& c, FieldRef* fields);  // what they are (at most 6)
+  static constexpr int kInputChannel = 1;
   // On ranks: pairs with an end in this rank's range, then its particles' gathers (TLForcePass.cpp).
   template <class Eval> void distributed_sweeps(SolverContext<Dim>& c, const Eval& eval);
   // B0_i of particle i's family weighted by f_ij (identity when the correction is off or its
@@ -188,6 +196,10 @@ class TotalLagrangian {
   // instead), the farthest back a particle's lower neighbour lies (in index), and the rings,
   // ring_size_ records per thread.
   std::size_t ring_size_ = 0, ref_reach_ = 0;
+  // On ranks: the force pass's rows that read no ghost and those that do (distributed_sweeps).
+  distributed::ForceRows rows_;
+  std::size_t rows_begin_ = 0, rows_end_ = 0;  // the range they are of (0, 0: none yet)
+  bool inputs_pending_ = false;                 // begin_inputs was called, the force pass ends it
   std::vector<double> pair_out_, pair_ring_;
   // Per particle: the hourglass force of the last evaluation (Dim), and v . (f_hg^n + f_hg^{n+1})
   // with the half-step v, the integrand of the step's trapezoidal hourglass work, both written by
