@@ -10,7 +10,8 @@ rank's share of its node's injection bandwidth. Per rank and step the model adds
 - compute: n / (one core's particle-steps/s);
 - halo: a cube of n particles has 6 faces of n^(2/3) particles, each with the measured ghost depth
   (ghosts per face particle) and width (doubles per ghost per step); two exchanges per step, one
-  message per neighbouring rank (26 for a cube among cubes);
+  message per neighbouring rank (26 for a cube among cubes); two ranks share one face only (the
+  measured case), more ranks are counted with all six;
 - reductions: the time step's MIN (log2 P latencies) and the hourglass work's per-block partials,
   which every rank receives whole (8 bytes per 64 particles of the whole run: this grows with P);
 - memory: every rank holds the whole run's arrays today (bytes per particle times P n).
