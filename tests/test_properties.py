@@ -95,3 +95,12 @@ def test_the_cli_answers_bad_values_with_one_line_and_status_2(drawn):
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_every_case_has_parameters_the_strategies_can_draw(name):
     assert CASES[name].parameters
+
+
+def test_blanks_around_a_text_value_read_alike_through_the_api_and_the_cli():
+    # Found by the CLI property above: the CLI strips --set values, so " " for an outline file was
+    # no outline there while the API looked for a file named " " and refused it.
+    case = CASES["borvik-plate"]
+    assert case.resolve({"projectile_outline": " "})["projectile_outline"] == ""
+    assert case.resolve({"projectile_outline": "  "}) == case.resolve(cli.overrides_from(case, None, ["projectile_outline=  "]))
+    assert CASES["parkes"].resolve({"formulation": " total "})["formulation"] == "total"

@@ -94,7 +94,9 @@ class Parameter:
                     raise ValueError
                 value = float(raw)
             else:
-                value = str(raw)
+                # Surrounding blanks are never part of a name or a path, and the CLI strips them from
+                # --set values: the API and the command line read a value alike.
+                value = str(raw).strip()
         except (TypeError, ValueError):
             raise ParameterError(f"{self.name}: expected {t.__name__} ({self.describe_range()}{unit}), "
                                  f"got {raw!r}") from None
