@@ -19,6 +19,21 @@ TEST(PenaltyContact, ForceIsMinusTheDerivativeOfThePotential) {
   EXPECT_EQ(c.potential(2e-3), 0.0);
 }
 
+TEST(PenaltyContact, AShortenedSpringKeepsItsStiffnessAndItsPotential) {
+  // A broken bond's contact from its break length 0.01 r_c, with the stiffness over r_c / 2.
+  PenaltyContact c{2e9, 1e-3, 1e-5, 0.5e-3};
+  for (double r : {0.1e-5, 0.5e-5, 0.9e-5}) {
+    const double e = 1e-11;
+    const double dUdr = (c.potential(r + e) - c.potential(r - e)) / (2 * e);
+    EXPECT_NEAR(c.force(r), -dUdr, 1e-6 * c.force(r));
+    EXPECT_NEAR(c.force(r), 2e9 * 1e-3 * (1e-5 - r) / 0.5e-3, 1e-9 * c.force(r));  // k A / l per metre
+  }
+  EXPECT_EQ(c.force(1e-5), 0.0);
+  EXPECT_EQ(c.potential(1e-5), 0.0);
+  EXPECT_EQ(c.stiffness_over(), 0.5e-3);
+  EXPECT_EQ((PenaltyContact{2e9, 1e-3, 1e-3}.stiffness_over()), 1e-3);
+}
+
 TEST(Friction, StickBranchIsViscousSlipIsCoulombAndTheForceIsContinuousAndBounded) {
   const Friction f{0.5, 0.3, 100.0, 0.5};
   const double normal = 40.0, k = 2e6, m = 0.1;

@@ -279,8 +279,13 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
           if (damage[b] < 1.0) continue;  // still bonded: the bond holds the pair
           // A broken bond's contact starts at its length when it broke, so that breaking stores
           // no contact energy (a bond may break shorter than r_c, e.g. across a Poisson contraction).
-          pair_law.distance = std::min(pair_law.distance, break_length[b]);
+          // Its stiffness is at most that of a spring over half the contact distance: a bond broken
+          // far shorter (crushed failed points) would otherwise ring faster than the step resolves
+          // and make energy.
+          const double full = pair_law.distance;
+          pair_law.distance = std::min(full, break_length[b]);
           if (r >= pair_law.distance) continue;
+          if (pair_law.distance < kStiffestShare * full) pair_law.stiffness_length = kStiffestShare * full;
         }
       }
       // A body of revolution: the rings' contact per radian, over the arc of their mean radius.
@@ -297,7 +302,7 @@ void BodyContact<Dim>::apply_pairs(SolverContext<Dim>& c, const double* damage, 
         const double s = vt.norm();
         if (s > 0.0) {
           const double mi = p.mass[i] + p.added_mass[i], mj = p.mass[j] + p.added_mass[j];
-          const double stiffness = arc * pair_law.modulus * pair_law.area / pair_law.distance;
+          const double stiffness = arc * pair_law.modulus * pair_law.area / pair_law.stiffness_over();
           Ft -= friction.factor(normal, stiffness, mi * mj / (mi + mj), s) * vt;
         }
       }

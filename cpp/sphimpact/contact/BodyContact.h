@@ -126,6 +126,8 @@ class BodyContact {
     wall_work_ = wall_work;
   }
   static constexpr std::size_t kNoBond = ~std::size_t{0};
+  // A broken bond's contact spring is at most as stiff as one over this share of the contact distance.
+  static constexpr double kStiffestShare = 0.5;
   double energy() const { return energy_; }
   std::size_t candidates() const { return list_.size(); }
   const NeighbourList& list() const { return list_; }

@@ -15,14 +15,26 @@ struct PenaltyContact {
   double modulus = 0.0;   // k, Pa
   double area = 0.0;      // A, m^(Dim-1)
   double distance = 0.0;  // r_c, m
+  // 0: the law above. Else the spring starts at `distance` with the stiffness k A / stiffness_length,
+  //   F(r) = k A (r_c - r) / l,   U(r) = k A (r_c - r)^2 / (2 l):
+  // a broken bond's contact, which starts at its break length, keeps a bounded stiffness so
+  // that its frequency stays inside the step however short the bond was when it broke.
+  double stiffness_length = 0.0;
   /// Repulsive force magnitude at separation r (0 beyond r_c), N (2D: N/m).
-  double force(double r) const { return r < distance ? modulus * area * (1.0 - r / distance) : 0.0; }
+  double force(double r) const {
+    if (r >= distance) return 0.0;
+    return stiffness_length > 0.0 ? modulus * area * (distance - r) / stiffness_length
+                                  : modulus * area * (1.0 - r / distance);
+  }
   /// Stored energy of a pair at separation r, J (2D: J/m).
   double potential(double r) const {
     if (r >= distance) return 0.0;
+    if (stiffness_length > 0.0) return 0.5 * modulus * area * (distance - r) * (distance - r) / stiffness_length;
     const double g = 1.0 - r / distance;
     return 0.5 * modulus * area * distance * g * g;
   }
+  /// The length the pair stiffness k A / l is taken over, m.
+  double stiffness_over() const { return stiffness_length > 0.0 ? stiffness_length : distance; }
 };
 
 }  // namespace sphimpact
