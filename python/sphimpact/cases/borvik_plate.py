@@ -34,22 +34,19 @@ per radian (kg/rad).
 """
 from __future__ import annotations
 
-import math
 import os
 
 import numpy as np
 
 from .. import lattice
-from ..materials import J2Material
-from .common import axisymmetric, fracture_plots, johnson_cook, perforation, projectiles
+from .common import axisymmetric, borvik, fracture_plots, johnson_cook, perforation, projectiles
 from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
 from .common.perforation import clamp_depth, run_parameters, simulate
 from .common.runner import sph_scheme
 
 _POS = dict(low=0.0, low_open=True)
 
-# Børvik et al.: the measured ballistic limit of this plate and projectile, m/s.
-MEASURED_BALLISTIC_LIMIT = 184.5
+MEASURED_BALLISTIC_LIMIT = borvik.MEASURED_BALLISTIC_LIMIT
 
 PARAMETERS = (
     Parameter("v_impact", 250.0, "m/s", "projectile impact velocity (along -y)", **_POS),
@@ -63,12 +60,7 @@ PARAMETERS = (
     Parameter("projectile_outline", "", "", "meridian profile file (outline format, m, r >= 0) in place of the "
               "built-in projectile; empty: the built-in one"),
     *johnson_cook.weldox_460e(bond_ends="max"),
-    Parameter("projectile_rho", 7850.0, "kg/m^3", "projectile density", **_POS),
-    Parameter("projectile_E", 204e9, "Pa", "projectile Young's modulus", **_POS),
-    Parameter("projectile_nu", 0.33, "", "projectile Poisson's ratio", low=-1.0, high=0.5, low_open=True,
-              high_open=True),
-    Parameter("projectile_yield", 1.9e9, "Pa", "projectile J2 yield stress", **_POS),
-    Parameter("projectile_hardening", 15e9, "Pa", "projectile plastic modulus", low=0.0),
+    *borvik.projectile_parameters(),
     Parameter("dx_fine", 0.0, "m", "graded plate: the spacing through the shear zone, r within fine_width / 2 of "
               "D / 2 and the whole thickness, growing to dx away from it (lattice.graded); 0: uniform dx",
               low=0.0),
@@ -127,21 +119,6 @@ def _plate(p: dict, r_max: float):
     return lattice.graded(0.0, r_max, -h, 0.0, p["dx_fine"], dx, (r - w / 2, r + w / 2), axisymmetric=True)
 
 
-def projectile_material(p: dict):
-    return J2Material(p["projectile_rho"], p["projectile_E"], p["projectile_nu"], yield_stress=p["projectile_yield"],
-                      hardening_modulus=p["projectile_hardening"])
-
-
-def projectile_mass(p: dict) -> float:
-    """kg, the whole built-in projectile: rho pi D^2 L_p / 4 (every nose: their volumes are equal)."""
-    return p["projectile_rho"] * math.pi * p["projectile_diameter"] ** 2 * p["projectile_length"] / 4
-
-
-def nominal_plug_mass(p: dict) -> float:
-    """kg, the plate's mass under the projectile's face: rho h pi D^2 / 4."""
-    return p["rho"] * p["plate_thickness"] * math.pi * p["projectile_diameter"] ** 2 / 4
-
-
 def particles(p: dict) -> Setup:
     """The plate (clamped beyond the span) and the projectile above its centre; info as
     plate-perforation's, with the plug threshold's mass per radian."""
@@ -153,7 +130,7 @@ def particles(p: dict) -> Setup:
     projectile_spacing = None
     if shaped is None:
         block, volumes, outline = axisymmetric.cylinder(D / 2, 0.0, Lp, dx), None, None
-        mass = projectile_mass(p)
+        mass = borvik.projectile_mass(p)
         if p["projectile_dx"] > 0.0:  # a body of its own spacing: rings of dx_p^2 r per radian
             dxp = p["projectile_dx"]
             block = axisymmetric.cylinder(D / 2, 0.0, Lp, dxp)
@@ -165,12 +142,12 @@ def particles(p: dict) -> Setup:
     n_plate = len(plate)
     info = {"plate": slice(0, n_plate), "projectile": slice(n_plate, n_plate + len(block)),
             "clamp": kinds == 1, "nose": np.nonzero(block[:, 1] < (p["projectile_dx"] or dx))[0] + n_plate, "n_clamp": n_clamp,
-            "nominal_plug_mass": nominal_plug_mass(p) / axisymmetric.REVOLUTION, "projectile_mass": mass}
+            "nominal_plug_mass": borvik.nominal_plug_mass(p) / axisymmetric.REVOLUTION, "projectile_mass": mass}
     surfaces = {} if outline is None else {"projectile_outline": outline.polyline()}
     return Setup(dim=2, spacing=dx, plane="strain", geometry="axisymmetric", info=info, surfaces=surfaces,
                  bodies=[Body("plate", plate, johnson_cook.material(p), kinds=kinds, volumes=plate_volumes,
                               spacing=plate_spacing),
-                         Body("projectile", block, projectile_material(p), vel, volumes=volumes,
+                         Body("projectile", block, borvik.projectile_material(p), vel, volumes=volumes,
                               spacing=projectile_spacing)])
 
 
@@ -179,7 +156,7 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     (damage_map.png, final_state.png) in r and z, the plug's masses in them the whole body's."""
     whole = axisymmetric.REVOLUTION
     results = {**perforation.summary(p, sim, setup, series, setup.info["projectile_mass"], whole=whole),
-               "nominal_plug_mass": nominal_plug_mass(p)}
+               "nominal_plug_mass": borvik.nominal_plug_mass(p)}
     path = os.path.join(out.out_dir, "results.h5")
     h, D = p["plate_thickness"], p["projectile_diameter"]
     window = ((0.0, 2.0 * D), (-h - 2.5 * D, 1.0 * D))
