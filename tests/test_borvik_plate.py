@@ -6,7 +6,7 @@ import h5py
 import pytest
 
 from sphimpact.cases import ParameterError, borvik_plate as bp, get_case
-from sphimpact.cases.common import perforation
+from sphimpact.cases.common import borvik, perforation
 from sphimpact.cases.common.base import Output
 
 CASE = get_case("borvik-plate")
@@ -21,8 +21,8 @@ def derived(**over):
 def test_defaults_give_borviks_whole_projectile_and_plate():
     # The constants themselves: test_cases.PUBLISHED.
     p = derived()
-    assert bp.projectile_mass(p) == pytest.approx(0.197, rel=0.005)          # Børvik's 197 g, whole body
-    assert bp.nominal_plug_mass(p) == pytest.approx(7850 * 0.012 * math.pi * 0.01**2)
+    assert borvik.projectile_mass(p) == pytest.approx(0.197, rel=0.005)          # Børvik's 197 g, whole body
+    assert borvik.nominal_plug_mass(p) == pytest.approx(7850 * 0.012 * math.pi * 0.01**2)
     setup = bp.particles(p)
     assert (p["formulation"], setup.geometry) == ("total", "axisymmetric")
     plate = setup.bodies[0].positions

@@ -47,6 +47,7 @@ COARSE = {
     "sphere-breathing": {"dx": "0.01"},
     "taylor-bar": {"dx": "0.000635"},
     "borvik-plate": {"dx": "0.002", "span": "0.06"},
+    "borvik-oblique": {"dx": "0.002", "span": "0.04"},
 }
 ENERGIES = ("kinetic_energy", "internal_energy_total", "total_energy")
 
@@ -125,6 +126,7 @@ AL_2024_T351 = {  # Johnson & Cook 1983 (strength), Johnson & Holmquist 1989 (fa
     "jc_d5": 0.0}
 PUBLISHED = {"plate-perforation": {**WELDOX_460E, **BORVIK_PROJECTILE},
              "borvik-plate": {**WELDOX_460E, **BORVIK_PROJECTILE, "span": 0.5},
+             "borvik-oblique": {**WELDOX_460E, **BORVIK_PROJECTILE},
              "taylor-bar": OFHC_COPPER, "parkes-severance": AL_2024_T351}
 
 

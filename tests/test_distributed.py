@@ -295,6 +295,20 @@ def test_mpirun_parkes_severance_writes_the_serial_runs_results(ranks, tmp_path)
     assert figures["broken_bond_count"] > 0 and figures["fracture_work"] > 0.0  # the beam did crack
 
 
+def test_mpirun_borvik_oblique_writes_the_serial_runs_results(tmp_path):
+    """`mpirun -n 2 python -m sphimpact run borvik-oblique`: the 3D oblique impact (contact between
+    the bodies, Johnson-Cook damage in the plate) on two ranks, bit for bit the serial run."""
+    args = ["run", "borvik-oblique", "--set", "dx=0.002", "--set", "span=0.04", "--set", "t_end=3e-5",
+            "--set", "series=20", "--set", "frames=2"]
+    done = sphimpact(*args, "--quiet", "--out", str(tmp_path / "serial"))
+    assert done.returncode == 0, done.stderr
+    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", *args, "--quiet", "--out", str(tmp_path / "ranks")])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert_same_run(tmp_path / "serial", tmp_path / "ranks")
+    figures = json.loads((tmp_path / "serial" / "summary.json").read_text())["results"]
+    assert figures["broken_bond_count"] > 0 and figures["plastic_work"] > 0.0  # the plate did yield and crack
+
+
 @pytest.mark.parametrize("case,what,sets", [("kalthoff-winkler", "prescribed-velocity", []),
                                             ("elastic-bar", "updated-Lagrangian", []),
                                             ("parkes-severance", "nonlocal_radius reaching past the bond family",

@@ -13,7 +13,7 @@ import pytest
 
 from sphimpact import lattice, mesh
 from sphimpact.cases import ParameterError, borvik_plate as bp, get_case
-from sphimpact.cases.common import axisymmetric, projectiles
+from sphimpact.cases.common import axisymmetric, borvik, projectiles
 from sphimpact.cases.common.runner import sph_scheme
 from sphimpact.outline import Outline, read_outline, write_outline
 
@@ -45,7 +45,7 @@ def test_the_default_blunt_projectile_is_todays_bit_for_bit():
     assert [b.name for b in setup.bodies] == ["plate", "projectile"]
     assert np.array_equal(setup.bodies[0].positions, plate) and np.array_equal(setup.bodies[0].kinds, kinds)
     assert np.array_equal(setup.bodies[1].positions, block) and np.array_equal(setup.bodies[1].velocities, vel)
-    assert setup.bodies[1].volumes is None and setup.info["projectile_mass"] == bp.projectile_mass(p)
+    assert setup.bodies[1].volumes is None and setup.info["projectile_mass"] == borvik.projectile_mass(p)
     # A few steps of the case's scheme against the same bodies added as before: the same bits.
     sim = sph_scheme(p, setup)
     ref = sph_scheme(p, type(setup)(dim=2, spacing=p["dx"], geometry="axisymmetric",
@@ -63,8 +63,8 @@ def test_shaped_noses_weigh_what_the_blunt_one_does(nose, length):
     shape = projectiles.nose_profile(nose, p["projectile_diameter"], p["projectile_length"])
     assert shape.bounds[1][1] == pytest.approx(length, rel=1e-12)
     volume = 2 * math.pi * shape.revolved_volume
-    assert p["projectile_rho"] * volume == pytest.approx(bp.projectile_mass(p), rel=2e-5)   # Børvik's 197 g
-    assert bp.projectile_mass(p) == pytest.approx(0.197, rel=0.005)
+    assert p["projectile_rho"] * volume == pytest.approx(borvik.projectile_mass(p), rel=2e-5)   # Børvik's 197 g
+    assert borvik.projectile_mass(p) == pytest.approx(0.197, rel=0.005)
     setup = bp.particles(p)
     block, vol = setup.bodies[1].positions, setup.bodies[1].volumes
     assert setup.info["projectile_mass"] == pytest.approx(p["projectile_rho"] * volume, rel=1e-12)
@@ -108,7 +108,7 @@ def test_an_outline_file_of_the_blunt_profile_gives_the_blunt_projectile(tmp_pat
     setup = bp.particles(q)
     assert np.array_equal(setup.bodies[1].positions, bp.particles(p).bodies[1].positions)
     assert np.allclose(setup.bodies[1].volumes, p["dx"]**2 * setup.bodies[1].positions[:, 0], rtol=1e-12, atol=0)
-    assert setup.info["projectile_mass"] == pytest.approx(bp.projectile_mass(p), rel=1e-12)
+    assert setup.info["projectile_mass"] == pytest.approx(borvik.projectile_mass(p), rel=1e-12)
 
 
 def test_the_shipped_ogive_profile_runs_as_a_projectile_outline(tmp_path):

@@ -10,6 +10,7 @@ import pytest
 
 from sphimpact import limit as lm, sweep as sw
 from sphimpact.cases import borvik_plate as bp
+from sphimpact.cases.common import borvik
 
 pytestmark = pytest.mark.validate
 
@@ -42,7 +43,7 @@ def recht_ipson_of_the_test(v):
     """Recht & Ipson's closed form with Børvik's measured limit: v_r = a (v^2 - v_bl^2)^(1/2), a =
     m_p / (m_p + m_plug), the plug the plate's disc under the projectile's face."""
     p = bp.CASE.derive(bp.CASE.resolve())
-    m_p, m_plug = bp.projectile_mass(p), bp.nominal_plug_mass(p)
+    m_p, m_plug = borvik.projectile_mass(p), borvik.nominal_plug_mass(p)
     return m_p / (m_p + m_plug) * math.sqrt(max(v * v - MEASURED * MEASURED, 0.0))
 
 

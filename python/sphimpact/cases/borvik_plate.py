@@ -34,12 +34,10 @@ per radian (kg/rad).
 """
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from .. import lattice
-from .common import axisymmetric, borvik, fracture_plots, johnson_cook, perforation, projectiles
+from .common import axisymmetric, borvik, johnson_cook, perforation, projectiles
 from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
 from .common.perforation import clamp_depth, run_parameters, simulate
 from .common.runner import sph_scheme
@@ -157,15 +155,9 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     whole = axisymmetric.REVOLUTION
     results = {**perforation.summary(p, sim, setup, series, setup.info["projectile_mass"], whole=whole),
                "nominal_plug_mass": borvik.nominal_plug_mass(p)}
-    path = os.path.join(out.out_dir, "results.h5")
-    h, D = p["plate_thickness"], p["projectile_diameter"]
-    window = ((0.0, 2.0 * D), (-h - 2.5 * D, 1.0 * D))
-    fracture_plots.damage_map(path, os.path.join(out.out_dir, "damage_map.png"), panels=4, window=window,
-                              axes=("r", "z"))
     # Whole-body plug masses, as in the summary (the run's are per radian).
-    perforation.final_state_figure(path, os.path.join(out.out_dir, "final_state.png"), setup,
-                                   setup.info["probes"].pieces(), results, whole=whole, mass_unit="kg",
-                                   axes=("r", "z"))
+    perforation.figures(p, out.out_dir, setup, results, (0.0, 2.0 * p["projectile_diameter"]), whole=whole,
+                        mass_unit="kg", axes=("r", "z"))
     return results
 
 

@@ -63,13 +63,11 @@ time step still collapses ends flagged ``time_step_collapsed``.
 """
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from .. import lattice
 from ..materials import ElasticMaterial, J2Material
-from .common import fracture_plots, johnson_cook, perforation, projectiles
+from .common import johnson_cook, perforation, projectiles
 from .common.base import Body, Case, Output, Parameter, ParameterError, Setup, numerical_parameters, require_whole_multiples
 from .common.perforation import clamp_depth, run_parameters, simulate
 from .common.runner import sph_scheme
@@ -177,12 +175,8 @@ def post_process(p: dict, sim, setup: Setup, series: dict, out: Output) -> dict:
     """The summary figures (module docstring) and the figures: damage_map.png (a window around the
     impact zone), final_state.png."""
     results = perforation.summary(p, sim, setup, series, setup.info["projectile_mass"])
-    path = os.path.join(out.out_dir, "results.h5")
-    h, D = p["plate_thickness"], p["projectile_diameter"]
-    window = ((-1.5 * D, 1.5 * D), (-h - 2.5 * D, 1.0 * D))
-    fracture_plots.damage_map(path, os.path.join(out.out_dir, "damage_map.png"), panels=4, window=window)
-    perforation.final_state_figure(path, os.path.join(out.out_dir, "final_state.png"), setup,
-                                   setup.info["probes"].pieces(), results)
+    D = p["projectile_diameter"]
+    perforation.figures(p, out.out_dir, setup, results, (-1.5 * D, 1.5 * D))
     return results
 
 

@@ -10,12 +10,13 @@ from ...results import read_frames
 
 
 def damage_map(results_path: str, out_path: str, panels: int = 4, scale: float = 1e3, unit: str = "mm",
-               window=None, times=None, axes: tuple = ("x", "y")) -> str:
+               window=None, times=None, axes: tuple = ("x", "y"), depth: float | None = None) -> str:
     """damage_map.png: ``panels`` frames evenly spread over the run (the last included), or the
     frames nearest ``times`` (s) when given; positions in ``unit`` (metres times ``scale``), colour
     the damage in [0, 1]; ``window`` ((x0, x1), (y0, y1)) in m: draw only the particles inside it
     (e.g. the centre of a wide plate); ``axes``: the names of the two coordinates (r, z for a body of
-    revolution)."""
+    revolution); ``depth`` (m, 3D): only the particles with |z| <= depth, a slice through the
+    plane z = 0."""
     plt = plotting.pyplot()
     names = axes
     frames = read_frames(results_path)
@@ -29,6 +30,9 @@ def damage_map(results_path: str, out_path: str, panels: int = 4, scale: float =
     for ax, k in zip(axes[0], picks):
         t, f = frames[k]
         x, damage = f["position"], f["damage"]
+        if depth is not None:
+            near = np.abs(x[:, 2]) <= depth
+            x, damage = x[near], damage[near]
         if window is not None:
             (x0, x1), (y0, y1) = window
             inside = (x[:, 0] >= x0) & (x[:, 0] <= x1) & (x[:, 1] >= y0) & (x[:, 1] <= y1)
@@ -72,14 +76,19 @@ def crack_path_figure(points, out_path: str, reference=None, scale: float = 1e3,
 
 
 def final_state_figure(results_path: str, out_path: str, groups, title: str = "", scale: float = 1e3,
-                       unit: str = "mm", axes: tuple = ("x", "y")) -> str:
+                       unit: str = "mm", axes: tuple = ("x", "y"), depth: float | None = None) -> str:
     """final_state.png: the last frame of results.h5, its particles drawn in groups, each
     (particle rows in storage order, colour, legend label or None), in that order; positions in
-    ``unit`` (metres times ``scale``) along ``axes``; the title after the frame's time."""
+    ``unit`` (metres times ``scale``) along ``axes``; the title after the frame's time; ``depth``
+    (m, 3D): only the particles with |z| <= depth."""
     plt = plotting.pyplot()
     t, f = read_frames(results_path)[-1]
     x = f["position"] * scale
-    size = max(0.5, 4000.0 / max(len(x), 1))
+    if depth is not None:
+        near = np.abs(f["position"][:, 2]) <= depth
+        groups = [(np.asarray(rows)[near[np.asarray(rows, dtype=np.int64)]], colour, label)
+                  for rows, colour, label in groups]
+    size = max(0.5, 4000.0 / max(len(x) if depth is None else int(near.sum()), 1))
     fig, ax = plt.subplots(figsize=(8, 5))
     for rows, colour, label in groups:
         rows = np.asarray(rows)

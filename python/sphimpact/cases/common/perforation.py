@@ -9,6 +9,7 @@ strain) or per radian (axisymmetric); ``summary`` gives the case's values (``who
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 
@@ -56,6 +57,8 @@ class PerforationProbes:
     def __init__(self, sim, p: dict, info: dict):
         self.sim, self.plate, self.projectile = sim, info["plate"], info["projectile"]
         self.clamp, self.nose = info["clamp"], info["nose"]
+        # The line of flight (a unit vector): -y unless the case gives its own (an oblique impact).
+        self.direction = info.get("direction")
         self.rear = -p["plate_thickness"]
         # The plate's mass under the projectile's face, in the run's mass unit (per metre of depth or
         # per radian).
@@ -113,8 +116,10 @@ class PerforationProbes:
         key = (sim.step_count, sim.time)
         if key != self._key:
             m = sim.inertia()[self.projectile]
-            v = sim.get("velocity")[self.projectile, 1]
-            velocity = -float((m * v).sum() / m.sum())
+            if self.direction is None:
+                velocity = -float((m * sim.get("velocity")[self.projectile, 1]).sum() / m.sum())
+            else:
+                velocity = float((m * (sim.get("velocity")[self.projectile] @ self.direction)).sum() / m.sum())
             nose = float(sim.get("position")[self.nose, 1].mean())
             # The pieces only once the nose is past the rear face: before, the run is not through.
             plug_mass = 0.0
@@ -153,7 +158,8 @@ PROBES = ("projectile_velocity", "nose_position", "plug_mass", "through")
 
 
 def units(setup: Setup) -> dict:
-    """The probes' units; plug_mass in the run's mass unit (kg/m or kg/rad). The series' plug_mass is
+    """The probes' units (projectile_velocity: the mass-weighted mean along the line of flight, -y
+    or the case's ``direction``; nose_position: the nose particles' mean y); plug_mass in the run's mass unit (kg/m or kg/rad). The series' plug_mass is
     0 until the nose has passed the rear face (the pieces are sought from then)."""
     return {"projectile_velocity": "m/s", "nose_position": "m",
             "plug_mass": extensive_unit("kg", setup.dim, setup.geometry), "through": ""}
@@ -209,11 +215,27 @@ def plug_labels(pieces: dict, whole: float = 1.0, unit: str = "kg/m") -> list[st
     return [f"plug, {pieces['mass'][i] * whole:.3g} {unit}" for i in np.nonzero(pieces["plug"])[0][:4]]
 
 
+def figures(p: dict, out_dir: str, setup: Setup, results: dict, x_range: tuple, whole: float = 1.0,
+            mass_unit: str = "kg/m", axes: tuple = ("x", "y"), depth: float | None = None) -> None:
+    """The perforation cases' figures in ``out_dir``: damage_map.png (four frames, the particles with x
+    in ``x_range`` (m) and y from 2.5 D under the plate to D above it) and final_state.png; ``whole``,
+    ``mass_unit``, ``axes`` and ``depth`` as final_state_figure's."""
+    path = os.path.join(out_dir, "results.h5")
+    h, D = p["plate_thickness"], p["projectile_diameter"]
+    window = (x_range, (-h - 2.5 * D, 1.0 * D))
+    fracture_plots.damage_map(path, os.path.join(out_dir, "damage_map.png"), panels=4, window=window, axes=axes,
+                              depth=depth)
+    final_state_figure(path, os.path.join(out_dir, "final_state.png"), setup, setup.info["probes"].pieces(), results,
+                       whole=whole, mass_unit=mass_unit, axes=axes, depth=depth)
+
+
 def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: dict, results: dict,
-                       whole: float = 1.0, mass_unit: str = "kg/m", axes: tuple = ("x", "y")) -> str:
+                       whole: float = 1.0, mass_unit: str = "kg/m", axes: tuple = ("x", "y"),
+                       depth: float | None = None) -> str:
     """final_state.png: the last frame, the plate's part held by the clamps grey, the plug's pieces in
     colours (legend: ``plug_labels``), other detached chips and debris black, the projectile blue;
-    positions in mm along ``axes`` (r, z for a body of revolution)."""
+    positions in mm along ``axes`` (r, z for a body of revolution); ``depth`` (m, 3D): the slice
+    |z| <= depth."""
     plate, projectile = setup.info["plate"], setup.info["projectile"]
     piece = np.searchsorted(pieces["ids"], pieces["label"])
     rows = np.arange(plate.start, plate.stop)
@@ -226,4 +248,4 @@ def final_state_figure(results_path: str, out_path: str, setup: Setup, pieces: d
     groups.append((rows[loose[piece]], "k", "chips and debris"))
     state = (f"perforated, residual velocity {results['residual_velocity']:.0f} m/s" if results["perforated"]
              else f"not perforated, projectile at {results['residual_velocity']:.0f} m/s")
-    return fracture_plots.final_state_figure(results_path, out_path, groups, title=state, axes=axes)
+    return fracture_plots.final_state_figure(results_path, out_path, groups, title=state, axes=axes, depth=depth)
