@@ -50,6 +50,8 @@ RUNS = {
     "taylor-bar": ("taylor-bar", ["dx=0.000635", "t_end=1e-5", "series=20", "frames=2"]),
     "borvik-plate": ("borvik-plate", ["dx=0.002", "span=0.06", "v_impact=600", "t_end=2e-5", "series=20",
                                       "frames=2"]),
+    "borvik-oblique": ("borvik-oblique", ["dx=0.002", "span=0.04", "v_impact=600", "t_end=5e-6", "series=20",
+                                          "frames=2"]),
 }
 # The CI subset: each scheme once (updated- and total-Lagrangian, gradient_order 2, contact with pair
 # damage, the fibre beam) and the two-thread run.
