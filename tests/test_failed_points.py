@@ -1,6 +1,6 @@
 """Failed material points inside the step (cpp/sphimpact/fracture/FailedPoints.h): a point whose bonds
-are all broken, or whose sound speed runs past the material's erosion_sound_speed_ratio, carries no
-stress, no longer sets the time step, keeps its momentum in the balance and still meets the others in
+are all broken, or whose sound speed runs past the material's erosion_sound_speed_ratio, or (total
+Lagrangian) whose remaining family no longer carries its deformation, carries no stress, no longer sets the time step, keeps its momentum in the balance and still meets the others in
 contact; in both schemes, with the same bits on any thread count."""
 import numpy as np
 import pytest
@@ -73,6 +73,34 @@ def test_a_runaway_point_fails_its_bonds_cut_and_the_time_step_recovers(formulat
         # neighbours a jolt in the one step before it fails, which then sets the step.)
         sim.step(1)
         assert sim.stable_dt() >= 0.9 * dt0
+
+
+@pytest.mark.parametrize("mirrored", [False, True])
+def test_a_point_whose_remaining_family_jumps_its_volume_fails_with_it(mirrored):
+    # The neighbours on the left of the centre point run away (erosion) and lose all their bonds. At
+    # rest, the centre's remaining right-hand family gives the same F: it stays. With the left side
+    # folded through it (x - X_k -> -(x - X_k) / 2 along x) its F had det about 1/4, and the right-hand
+    # family alone gives about 1: a factor 4, which the rates pass would have turned into a stress
+    # no material reaches; it fails with the runaway points instead.
+    sim, x = _block("total", ratio=3.0)
+    k = _centre(x)
+    left = (x[:, 0] < x[k, 0] - 0.5 * DX) & (np.linalg.norm(x - x[k], axis=1) < 3.0 * DX)
+    sim.step(1)
+    ids = sim.storage_ids()
+    rows = np.isin(ids, np.nonzero(left)[0])
+    if mirrored:
+        position = sim.view("position", writable=True)
+        position[rows, 0] = x[k, 0] - 0.5 * (position[rows, 0] - x[k, 0])
+        del position
+    density = sim.view("density", writable=True)
+    density[rows] = 0.01 * RHO
+    del density
+    sim.step(1)
+    failed = sim.get("failed") == 1.0
+    assert np.all(failed[left])
+    assert failed[k] == mirrored
+    if not mirrored:
+        assert np.array_equal(failed, left)  # an erosion in a body at rest fails no one else
 
 
 def test_without_an_erosion_ratio_a_runaway_point_stays():

@@ -1,12 +1,11 @@
 """Slow validation of borvik-oblique (``make validate``): at normal impact, the 3D run against the
 axisymmetric borvik-plate (the same problem on the meridian) at dx = 2 and 1 mm; at 30 degrees, the
-oblique perforation at 2 mm (residual velocity, exit direction, energy balance) and, a strict xfail,
-at 1 mm (it goes unstable).
+oblique perforation at 2 and 1 mm (residual velocity, exit direction, energy balance) and, a strict
+xfail, the residual velocity's convergence between them.
 Figures: docs/validation.md#borvik-oblique."""
 import pytest
 
 from sphimpact.cases import get_case
-from sphimpact import InstabilityError
 
 pytestmark = pytest.mark.validate
 
@@ -53,17 +52,22 @@ def test_at_normal_impact_the_plugs_come_closer_as_the_spacing_halves(normal):
     assert gap["0.001"] < gap["0.002"]
 
 
-def test_the_oblique_projectile_perforates_turned_towards_the_normal_at_2_mm(tmp_path):
-    s = _run("borvik-oblique", {"dx": "0.002", "v_impact": OBLIQUE_SPEED, "obliquity": "30"}, tmp_path)
+@pytest.fixture(scope="module")
+def oblique(tmp_path_factory):
+    out = tmp_path_factory.mktemp("oblique")
+    return {dx: _run("borvik-oblique", {"dx": dx, "v_impact": OBLIQUE_SPEED, "obliquity": "30"}, out / dx)
+            for dx in SPACINGS}
+
+
+@pytest.mark.parametrize("dx", SPACINGS)
+def test_the_oblique_projectile_perforates_turned_towards_the_normal(oblique, dx):
+    s = oblique[dx]
     assert s["perforated"] and 0.0 < s["residual_velocity"] < float(OBLIQUE_SPEED)
     assert 20.0 < s["exit_angle"] < 30.0       # the plate's reaction turns the flight towards its normal
     assert s["energy_error"] < 0.01
 
 
-@pytest.mark.xfail(strict=True, raises=InstabilityError, reason="at dx = 1 mm the 30-degree run at 450 m/s goes "
-                   "unstable at 30 us (a plate particle of a degenerate family at 30 km/s), "
-                   "docs/validation.md#borvik-oblique")
-def test_the_oblique_run_at_1_mm_gives_the_2_mm_residual_velocity(tmp_path):
-    fine = _run("borvik-oblique", {"dx": "0.001", "v_impact": OBLIQUE_SPEED, "obliquity": "30"}, tmp_path / "1")
-    coarse = _run("borvik-oblique", {"dx": "0.002", "v_impact": OBLIQUE_SPEED, "obliquity": "30"}, tmp_path / "2")
-    assert fine["residual_velocity"] == pytest.approx(coarse["residual_velocity"], rel=0.10)
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="local fracture has no length scale: the residual "
+                   "velocity grows as the spacing halves, as at normal impact, docs/validation.md#borvik-oblique")
+def test_the_oblique_run_at_1_mm_gives_the_2_mm_residual_velocity(oblique):
+    assert oblique["0.001"]["residual_velocity"] == pytest.approx(oblique["0.002"]["residual_velocity"], rel=0.10)

@@ -114,7 +114,6 @@ void TotalLagrangian<Dim>::break_degenerate_on_ranks(SolverContext<Dim>& c) {
   const std::size_t N = p.n;
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
-  const double min_det = std::pow(c.opt.correction_threshold, Dim);
   const std::int64_t LO = static_cast<std::int64_t>(c.owned_begin()), HI = static_cast<std::int64_t>(c.owned_end());
   for (;;) {
     bool any = false;
@@ -126,11 +125,7 @@ void TotalLagrangian<Dim>::break_degenerate_on_ranks(SolverContext<Dim>& c) {
       for (std::size_t q = list.offset[i]; q < list.offset[i + 1] && !changed_row; ++q) changed_row = bonds_.changed[pair_of[q]];
       if (!changed_row) continue;
       row_changed_[i] = 1;
-      double det = 0.0;
-      store_mat<Dim>(p.correction, N, i, correction_of(c, i, det));
-      bool intact = false;  // any bond left?
-      for (std::size_t q = list.offset[i]; q < list.offset[i + 1] && !intact; ++q) intact = bonds_.damage[pair_of[q]] < 1.0;
-      if (intact && !(std::isfinite(det) && det > min_det)) {
+      if (changed_family_degenerate(c, i)) {
         marks_[i] = 1.0;
         any = true;
       }

@@ -191,7 +191,6 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
   // 3. B0 of the particles whose bonds changed; a degenerate family breaks its remaining bonds,
   //    which changes its neighbours' families in turn: repeated until none is left.
   row_changed_.assign(N, 0);
-  const double min_det = std::pow(c.opt.correction_threshold, Dim);
   break_degenerate_families(
       N, bonds_.degenerate,
       [&](std::size_t i) {
@@ -201,11 +200,7 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
       },
       [&](std::size_t i) {
         row_changed_[i] = 1;
-        double det = 0.0;
-        store_mat<Dim>(p.correction, N, i, correction_of(c, i, det));
-        bool intact = false;  // any bond left?
-        for (std::size_t q = list.offset[i]; q < list.offset[i + 1] && !intact; ++q) intact = D[pair_of[q]] < 1.0;
-        return intact && !(std::isfinite(det) && det > min_det);
+        return changed_family_degenerate(c, i);
       },
       [&] { bonds_.clear_changed(); }, break_row);
   pairs_.rows_not_unit(row_changed_);  // a changed bond's f is below 1 for good

@@ -191,6 +191,33 @@ Mat<Dim> TotalLagrangian<Dim>::correction_of(const SolverContext<Dim>& c, std::s
 }
 
 template <int Dim>
+bool TotalLagrangian<Dim>::changed_family_degenerate(SolverContext<Dim>& c, std::size_t i) const {
+  ParticleStore<Dim>& p = c.p;
+  const std::size_t N = p.n;
+  const NeighbourList& list = pairs_.list();
+  const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
+  double det = 0.0;
+  const Mat<Dim> B = correction_of(c, i, det);
+  store_mat<Dim>(p.correction, N, i, B);
+  bool intact = false;  // any bond left?
+  for (std::size_t q = list.offset[i]; q < list.offset[i + 1] && !intact; ++q) intact = bonds_.damage[pair_of[q]] < 1.0;
+  if (!intact) return false;
+  if (!(std::isfinite(det) && det > std::pow(c.opt.correction_threshold, Dim))) return true;
+  if (c.opt.gradient_order != 1) return false;
+  // F of the remaining family, as the rates pass gathers it (TLGradient.h), against the stored one.
+  const Vec<Dim> xi = load_vec<Dim>(p.position, N, i);
+  Mat<Dim> F = Mat<Dim>::Zero();
+  for (std::size_t q = list.offset[i]; q < list.offset[i + 1]; ++q) {
+    const std::size_t j = list.index[q];
+    const Vec<Dim> g = pairs_.gradient(p.reference_position, i, j, pair_of[q]);
+    F.noalias() += (pairs_.factor(pair_of[q]) * ref_volume_[j] * (load_vec<Dim>(p.position, N, j) - xi)) * g.transpose();
+  }
+  const double J_new = (F * B).determinant(), J_old = load_mat<Dim>(p.deformation_gradient, N, i).determinant();
+  const double ratio = J_new / J_old;
+  return !(std::isfinite(ratio) && ratio > 1.0 / kFamilyJumpLimit && ratio < kFamilyJumpLimit);
+}
+
+template <int Dim>
 void TotalLagrangian<Dim>::set_factors(SolverContext<Dim>& c, const PairFactors& factors) {
   pairs_.set_factors(factors, c.p.id.data(), bonds_.fracturing() ? bonds_.damage.data() : nullptr);
   const std::size_t N = c.p.n;

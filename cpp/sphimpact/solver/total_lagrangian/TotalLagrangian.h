@@ -167,6 +167,13 @@ class TotalLagrangian {
   // B0_i of particle i's family weighted by f_ij (identity when the correction is off or its
   // matrix is degenerate); det: the determinant of the uninverted matrix.
   Eigen::Matrix<double, Dim, Dim> correction_of(const SolverContext<Dim>& c, std::size_t i, double& det) const;
+  // Particle i's family changed: stores its new B0 and says whether it must break its remaining
+  // bonds: it keeps one, but the family no longer spans (det K at most correction_threshold^Dim) or
+  // no longer carries the point's deformation (with order-1 gradients: det F from the remaining
+  // bonds off det F before the change by more than a factor kFamilyJumpLimit). The rates of a
+  // point whose F jumps come from that F's inverse: a stress no material reaches, in one step.
+  bool changed_family_degenerate(SolverContext<Dim>& c, std::size_t i) const;
+  static constexpr double kFamilyJumpLimit = 2.0;
   void build_family(const SolverContext<Dim>& c);    // the reference pairs (graded: each within its own support)
   void graded_records(const SolverContext<Dim>& c);  // a graded body's records, at each pair's mean h
   void start_damage(SolverContext<Dim>& c);  // set-up: per-pair damage state, D = 1 - f of cut pairs
