@@ -4,11 +4,12 @@
 // carries the point's deformation, breaks its last ones: BondLaw.h,
 // TotalLagrangian::changed_family_degenerate) or when its state runs away: its sound speed above
 // erosion_sound_speed_ratio times its material's longitudinal speed, its remaining bonds then cut.
-// A failed point carries no stress for good: the material pass holds its deviator, pressure and sound speed at zero and its force input
-// at zero, so it is mass in contact only (broken bonds keep a compression-only contact, other
-// bodies meet it in the contact pass). Its momentum and kinetic energy stay in the balance; its
-// internal energy stays as it was (the elastic energy it held is kept there, as heat); with no
-// sound speed it no longer sets the time step, and the speed-limit check passes it by.
+// A failed point carries no stress for good: the material pass holds its deviator, pressure and
+// sound speed at zero and its force input at zero, so it is mass in contact only (broken bonds keep
+// a compression-only contact, other bodies meet it in the contact pass). Its momentum and kinetic
+// energy stay in the balance; its internal energy stays as it was (the elastic energy it held is
+// kept there, as heat); with no sound speed it no longer sets the time step, and the speed-limit
+// check passes it by.
 #include <algorithm>
 #include <cstddef>
 #include <vector>
