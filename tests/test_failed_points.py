@@ -1,7 +1,8 @@
 """Failed material points inside the step (cpp/sphimpact/fracture/FailedPoints.h): a point whose bonds
 are all broken, or whose sound speed runs past the material's erosion_sound_speed_ratio, or (total
-Lagrangian) whose remaining family no longer carries its deformation, carries no stress, no longer sets the time step, keeps its momentum in the balance and still meets the others in
-contact; in both schemes, with the same bits on any thread count."""
+Lagrangian) whose remaining family no longer carries its deformation, carries no stress, no longer
+sets the time step, keeps its momentum in the balance and still meets the others in contact; in
+both schemes, with the same bits on any thread count."""
 import numpy as np
 import pytest
 

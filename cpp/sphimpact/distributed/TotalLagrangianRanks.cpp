@@ -110,8 +110,6 @@ void TotalLagrangian<Dim>::break_marked_rows(SolverContext<Dim>& c, const std::v
 // while any rank flagged a row.
 template <int Dim>
 void TotalLagrangian<Dim>::break_degenerate_on_ranks(SolverContext<Dim>& c) {
-  ParticleStore<Dim>& p = c.p;
-  const std::size_t N = p.n;
   const NeighbourList& list = pairs_.list();
   const std::vector<std::uint32_t>& pair_of = pairs_.entry_pairs();
   const std::int64_t LO = static_cast<std::int64_t>(c.owned_begin()), HI = static_cast<std::int64_t>(c.owned_end());
