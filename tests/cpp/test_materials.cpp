@@ -82,6 +82,36 @@ TEST(Elastic, PlaneStressUniaxialGivesYoungsModulus) {
   EXPECT_NEAR(r.d_zz, -nu, 1e-5);
 }
 
+// The elastic predictor alone solves an elastic plane-stress step: the full update accepts its
+// d_zz without iterating, under a fast, finite-strain rate where the thickness's exp(dt d_zz) is
+// far from linear, for a pre-stressed point and both equations of state.
+template <class Eos>
+void expect_predictor_solves_elastic_step(const MaterialParameters& m, const Eos& eos) {
+  MaterialPoint mp;
+  mp.density = m.density * 1.002;
+  mp.thickness_ratio = 0.999;
+  mp.S << 3e7, 1e7, 0, 1e7, -1e7, 0, 0, 0, -2e7;
+  mp.internal_energy = 50.0;
+  Eigen::Matrix3d L = Eigen::Matrix3d::Zero();
+  L(0, 0) = 300.0; L(1, 1) = -80.0; L(0, 1) = 150.0; L(1, 0) = -40.0;
+  const double dt = 2e-6, G = m.shear_modulus();
+  const double rho = mp.density * std::exp(-dt * (L(0, 0) + L(1, 1)));
+  const double noise = 8.0 * std::numeric_limits<double>::epsilon() * (eos.dp_drho(rho, mp.internal_energy) * rho + G);
+  const double small_strain_guess = -m.poisson_ratio / (1.0 - m.poisson_ratio) * (L(0, 0) + L(1, 1));
+  const double x = elastic_plane_stress_rate(eos, G, dt, rho, mp.thickness_ratio, mp.internal_energy,
+                                             mp.S(2, 2) - mp.S.trace() / 3.0, L(0, 0) + L(1, 1), small_strain_guess, noise);
+  const auto r = material_update(m, eos, 2, PlaneKind::Stress, L, dt, mp);
+  EXPECT_EQ(r.d_zz, x);
+  EXPECT_LE(std::abs(-r.pressure + mp.S(2, 2)), noise);
+  EXPECT_EQ(mp.plastic_strain, 0.0);
+}
+
+TEST(Elastic, PlaneStressElasticPredictorSolvesTheStepAlone) {
+  const auto m = steel();
+  expect_predictor_solves_elastic_step(m, LinearEos{m.density, m.bulk_modulus()});
+  expect_predictor_solves_elastic_step(m, MieGruneisenEos{m.density, 4570.0, 1.49, 2.17});
+}
+
 TEST(Elastic, ValidationNamesTheParameter) {
   auto m = steel();
   m.poisson_ratio = 0.5;

@@ -37,6 +37,27 @@ struct MaterialResponse {
   double flow_stress = 0.0;  // Pa, current yield stress (0 for an elastic body)
 };
 
+/// The out-of-plane strain rate that makes sigma_zz vanish after an elastic plane-stress step:
+/// g(dzz) = S_zz - p is S_zz linear in dzz (the deviatoric rate) and p at the thickness lz_n e^(dt
+/// dzz), solved by Newton on these scalars alone from guess until |g| <= tol. A point that stays
+/// elastic then needs one full update, whose sigma_zz is this g up to rounding; a yielding one
+/// goes on from here.
+template <class Eos>
+double elastic_plane_stress_rate(const Eos& eos, double G, double dt, double rho, double lz_n, double energy,
+                                 double szz_start, double tr_plane, double guess, double tol) {
+  const double c = 2.0 * G * dt / 3.0;
+  double x = guess;
+  for (int it = 0; it < 4; ++it) {
+    const double rho_t = x == 0.0 ? rho / lz_n : rho / (lz_n * std::exp(dt * x));
+    const double g = szz_start + c * (2.0 * x - tr_plane) - eos.pressure(rho_t, energy);
+    if (!(std::abs(g) > tol)) break;
+    const double slope = 2.0 * c + eos.dp_drho(rho_t, energy) * dt * rho_t;
+    if (!(slope > 0.0)) break;
+    x -= g / slope;
+  }
+  return std::isfinite(x) ? x : guess;
+}
+
 /// Advance one material point by dt under the velocity gradient L (3x3; in 2D the z row and
 /// column are zero on input but for L_zz = v_r / r of an axisymmetric body). Pure: depends on nothing but its arguments.
 /// This form takes whether zz is a body of revolution's hoop direction at compile time
@@ -83,16 +104,18 @@ MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, 
     // g(dzz) = sigma_zz = -p + S_zz grows with dzz. Newton with the elastic slope while elastic,
     // the secant slope once the return is active (plastic flow lowers the slope), bisection
     // whenever a step would leave the bracket found so far.
-    const double nu = mat.poisson_ratio;
-    double x = -nu / (1.0 - nu) * tr_plane;  // elastic guess
-    t = update_at(x);
-    double g = -t.p + t.S(2, 2);
-    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
     // The tolerance is relative to the stresses, with a floor at the rounding of g itself (a few
     // ulps of the moduli): below that floor the residual is noise, and chasing it took tens of
     // updates per point at small strain rates with no effect on sigma_zz beyond that noise.
-    const double scale = std::abs(t.p) + von_mises(t.S) + von_mises(S0) + 1.0;
     const double noise = 8.0 * std::numeric_limits<double>::epsilon() * (eos.dp_drho(rho, mp.internal_energy) * rho + G);
+    const double nu = mat.poisson_ratio;
+    double x = -nu / (1.0 - nu) * tr_plane;  // small-strain elastic guess
+    x = elastic_plane_stress_rate(eos, G, dt, rho, lz_n, mp.internal_energy, S0(2, 2) - S0.trace() / 3.0,
+                                  tr_plane, x, noise);
+    t = update_at(x);
+    double g = -t.p + t.S(2, 2);
+    double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+    const double scale = std::abs(t.p) + von_mises(t.S) + von_mises(S0) + 1.0;
     const double tol = std::max(1e-12 * scale, noise);
     for (int it = 0; it < 60 && std::abs(g) > tol; ++it) {
       if (g < 0.0) lo = x; else hi = x;
