@@ -43,6 +43,20 @@ def test_buffered_rows_reach_the_file_in_blocks(tmp_path):
     np.testing.assert_array_equal(s["m"][5], [0.0, 5.0, 10.0])
 
 
+def test_write_rows_writes_the_pending_rows_and_leaves_the_xdmf_to_its_schedule(tmp_path):
+    path = tmp_path / "r.h5"
+    with results.ResultsWriter(path, dim=2, parameters={}, buffer_rows=100, xdmf_seconds=3600.0) as w:
+        w.write_frame(0.0, {"position": np.zeros((2, 2))})
+        w.write_frame(0.1, {"position": np.zeros((2, 2))})
+        listed = (tmp_path / "r.xdmf").read_text().count("<Time ")
+        for i in range(3):
+            w.append_timeseries({"time": 0.1 * i})
+        assert written(w) == 0
+        w.write_rows()
+        assert written(w) == 3
+        assert (tmp_path / "r.xdmf").read_text().count("<Time ") == listed
+
+
 def test_rows_are_flushed_after_flush_seconds(tmp_path):
     path = tmp_path / "t.h5"
     with results.ResultsWriter(path, dim=2, parameters={}, buffer_rows=10**6, flush_seconds=0.05) as w:

@@ -19,8 +19,8 @@ every frame, and rewrites the XDMF atomically (temp file + os.replace), so a rea
 that points at data that is not on disk yet. Time-series rows are flushed one by one by default; with
 ``buffer_rows`` > 1 they are held in memory and written as one block per dataset (a resize and one
 slice write each) once that many are pending, once ``flush_seconds`` of wall time have passed since
-the last write, at ``flush()`` and at ``close()`` (a frame does not wait for them). A killed run then
-keeps every row up to the last of those writes. Likewise with ``xdmf_seconds`` > 0 the XDMF is
+the last write, at ``write_rows()``, ``flush()`` and ``close()`` (a frame does not wait for them).
+A killed run then keeps every row up to the last of those writes. Likewise with ``xdmf_seconds`` > 0 the XDMF is
 rewritten at most that often (and at ``flush()`` and ``close()``): it may then list fewer frames
 than the HDF5 file holds, never one that is not there. Only the default (oldest) HDF5
 file format is used on purpose: the newer one marks a file "open for writing" in its superblock, and a
@@ -331,6 +331,13 @@ class ResultsWriter:
     def n_timeseries_rows(self) -> int:
         """Rows appended so far (written or still pending)."""
         return self._ts_rows + len(self._pending)
+
+    def write_rows(self) -> None:
+        """Write the pending time-series rows and flush the file; the XDMF keeps its schedule."""
+        self._check_open()
+        if self._pending:
+            self._write_pending()
+            self._file.flush()
 
     def flush(self) -> None:
         """Write the pending time-series rows and flush the file to disk."""

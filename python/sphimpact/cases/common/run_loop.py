@@ -4,9 +4,10 @@ output time to output time, and hands each sample to its ``Recorder``, each chec
 
 Frames (particle fields) go to results.h5 at ``frames`` evenly spaced times; the time series
 (energies and the case's probes) at ``series`` evenly spaced times. Frames are flushed as written;
-the series are held in memory and written in blocks, and the XDMF rewritten, every
-``FLUSH_SECONDS`` of wall time and at the end (also when the run stops on an exception), so a run
-that is killed leaves a readable file with every frame and the series up to the last flush; one
+the series are held in memory and written in blocks with each frame, every ``FLUSH_SECONDS`` of
+wall time and at the end (also when the run stops on an exception), and the XDMF rewritten every
+``FLUSH_SECONDS`` and at the end, so a run that is killed (on ranks: rank 0, stopped by another
+rank's failure) leaves a readable file with every frame and the series up to the last frame; one
 that goes unstable (InstabilityError) also gets its last state as a final frame before the error
 is passed on.
 
@@ -119,6 +120,7 @@ class Recorder:
             fields["fragment"] = frag["label"]
             tables = {"fragments": {c: frag[c] for c in FRAGMENT_COLUMNS}}
         self.writer.write_frame(sim.time, fields, tables=tables)
+        self.writer.write_rows()  # the series up to this frame survive a kill
         self.last_frame_step = sim.step_count
 
     def frame_if_new(self, sim) -> None:
