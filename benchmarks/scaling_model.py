@@ -12,8 +12,9 @@ rank's share of its node's injection bandwidth. Per rank and step the model adds
   (ghosts per face particle) and width (doubles per ghost per step); two exchanges per step, one
   message per neighbouring rank (26 for a cube among cubes); two ranks share one face only (the
   measured case), more ranks are counted with all six;
-- reductions: the time step's MIN (log2 P latencies) and the hourglass work's per-block partials,
-  which every rank receives whole (8 bytes per 64 particles of the whole run: this grows with P);
+- reductions: the time step's MIN (log2 P latencies) and the hourglass work's sum up the fixed tree
+  over the blocks (BlockSums.h): one buffer of the nodes where the cuts fall, at most two a level of
+  the tree, reduced and broadcast (2 log2 P messages of it);
 - memory: every rank holds the whole run's arrays today (bytes per particle times P n).
 
 It prints a markdown table for docs/performance.md: the parallel efficiency compute / (compute +
@@ -32,6 +33,14 @@ NEIGHBOURS = 26
 BLOCK = 64                  # particles per block of the deterministic sums (distributed/BlockSums.h)
 
 
+def tree_buffer_bytes(particles: float, sums: int) -> float:
+    """The buffer of a partial tree (PartialTree::buffer_doubles): a header of 3 doubles and room
+    for two nodes a level plus two, each its level, index and `sums` values."""
+    blocks = math.ceil(particles / BLOCK)
+    levels = 1 + math.ceil(math.log2(max(blocks, 1)))
+    return 8.0 * (3 + (2 * levels + 2) * (2 + sums))
+
+
 def model(measured: dict, n: float, ranks: int, bytes_per_particle: float) -> dict:
     rate = measured["one_rank_particle_steps_per_s"]
     depth, width = measured["ghost_depth"], measured["doubles_per_ghost_per_step"]
@@ -41,8 +50,9 @@ def model(measured: dict, n: float, ranks: int, bytes_per_particle: float) -> di
     halo_bytes = 8.0 * width * ghosts
     messages = 2 * min(NEIGHBOURS, ranks - 1)
     halo = messages * LATENCY_S + halo_bytes / BANDWIDTH_PER_RANK
-    partial_bytes = 8.0 * n * ranks / BLOCK
-    reductions = 2 * math.ceil(math.log2(max(ranks, 2))) * LATENCY_S + partial_bytes / BANDWIDTH_PER_RANK
+    hops = math.ceil(math.log2(max(ranks, 2)))
+    partial_bytes = 2 * hops * tree_buffer_bytes(n * ranks, sums=1)
+    reductions = hops * LATENCY_S + 2 * hops * LATENCY_S + partial_bytes / BANDWIDTH_PER_RANK
     return {"ranks": ranks, "compute_s": compute, "halo_bytes": halo_bytes, "halo_s": halo,
             "partial_bytes": partial_bytes, "reductions_s": reductions,
             "efficiency": compute / (compute + halo + reductions), "memory_bytes": bytes_per_particle * n * ranks}

@@ -27,12 +27,14 @@ def test_measured_figures_are_per_face_particle_and_per_ghost(tmp_path):
     assert m["doubles_per_ghost_per_step"] == pytest.approx(27.0)
 
 
-def test_the_model_adds_compute_halo_and_the_partials_that_grow_with_the_ranks(tmp_path):
+def test_the_model_adds_compute_halo_and_the_tree_of_partials_that_grows_with_log_ranks(tmp_path):
     m = _measured(tmp_path)
     n = 1e5
     small, large = (scaling_model.model(m, n, r, 4000.0) for r in (32, 2048))
     assert small["compute_s"] == large["compute_s"] == pytest.approx(n / 3e5)
     assert small["halo_bytes"] == pytest.approx(8 * 27 * 6 * n ** (2 / 3) * m["ghost_depth"])
-    assert large["partial_bytes"] == pytest.approx(2048 / 32 * small["partial_bytes"])
+    # 2 log2 P buffers of the tree over the whole run's blocks: 5 and 11 hops, 17 and 23 levels.
+    assert small["partial_bytes"] == pytest.approx(2 * 5 * 8 * (3 + (2 * 17 + 2) * 3))
+    assert large["partial_bytes"] == pytest.approx(2 * 11 * 8 * (3 + (2 * 23 + 2) * 3))
     assert 0 < large["efficiency"] < small["efficiency"] < 1
     assert large["memory_bytes"] == pytest.approx(4000.0 * n * 2048)  # every rank holds the whole run

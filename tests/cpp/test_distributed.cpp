@@ -1,6 +1,6 @@
 // The decomposition's pure parts (distributed/Partition.h, BlockSums.h), without MPI: where the
 // ranks' ranges are cut, who sends whom which particles and which pairs, and the block sums every
-// rank count shares.
+// rank count shares (the fixed tree over the blocks, merged from any cuts).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -160,19 +160,124 @@ TEST(Partition, TheForcePassRowsCoverEveryPairOfTheRangeOnceAndOnlyInteriorOnesN
   EXPECT_EQ(rows.boundary.size(), 2 * reach);
 }
 
-TEST(BlockSums, TheSameBitsWhateverTheCutsAndTheBlocksInOrder) {
-  const std::size_t n = 3 * kBlock + 17;  // a last block that is not full
+namespace {
+
+// The tree written out as its definition: node (l, m) is its children's sum, or its left child
+// where the right one starts past the last block; leaves are the blocks' partials.
+double tree_node(const std::vector<double>& part, std::size_t l, std::size_t m) {
+  if (l == 0) return part[m];
+  const double left = tree_node(part, l - 1, 2 * m);
+  return ((2 * m + 1) << (l - 1)) < part.size() ? left + tree_node(part, l - 1, 2 * m + 1) : left;
+}
+
+double tree_sum(const std::vector<double>& part) {
+  std::size_t root = 0;
+  while ((std::size_t{1} << root) < part.size()) ++root;
+  return part.empty() ? 0.0 : tree_node(part, root, 0);
+}
+
+// Values spread over eight decades with both signs: any change of the order of addition shows.
+std::vector<double> spread_values(std::size_t n) {
   std::vector<double> v(n);
-  for (std::size_t i = 0; i < n; ++i) v[i] = std::sin(0.37 * static_cast<double>(i)) * std::pow(10.0, (i % 7) - 3.0);
-  BlockReduction sum;
-  double total[2];
-  sum.sum(nullptr, n, 2, [&](std::size_t i, double* s) { s[0] += v[i]; s[1] += 2.0 * v[i]; }, total);
-  double expected = 0.0;
-  for (std::size_t b = 0; b * kBlock < n; ++b) {  // each block in index order, the blocks in order
-    double part = 0.0;
-    for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) part += v[i];
-    expected += part;
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::sin(0.37 * static_cast<double>(i)) * std::pow(10.0, (i % 9) - 4.0);
+  return v;
+}
+
+// One rank's tree: the blocks of [b0, b1) of values v (K = 2: v and 3 v).
+PartialTree rank_tree(const std::vector<double>& v, std::size_t b0, std::size_t b1) {
+  PartialTree t;
+  t.reset(2, block_count(v.size()));
+  for (std::size_t b = b0; b < b1; ++b) {
+    double part[2] = {0.0, 0.0};
+    for (std::size_t i = b * kBlock; i < std::min(v.size(), (b + 1) * kBlock); ++i) {
+      part[0] += v[i];
+      part[1] += 3.0 * v[i];
+    }
+    t.push_block(b, part);
   }
-  EXPECT_EQ(total[0], expected);
-  EXPECT_EQ(total[1], 2.0 * expected);  // doubling is exact
+  return t;
+}
+
+}  // namespace
+
+TEST(BlockSums, TheSerialSumIsTheFixedTreeOverTheBlocksEachInIndexOrder) {
+  for (std::size_t n : {std::size_t{1}, kBlock, 3 * kBlock + 17, 37 * kBlock + 5, 64 * kBlock}) {
+    const std::vector<double> v = spread_values(n);
+    BlockReduction sum;
+    double total[2];
+    sum.sum(nullptr, n, 2, [&](std::size_t i, double* s) { s[0] += v[i]; s[1] += 2.0 * v[i]; }, total);
+    std::vector<double> part(block_count(n), 0.0);  // each block in index order
+    for (std::size_t i = 0; i < n; ++i) part[i / kBlock] += v[i];
+    EXPECT_EQ(total[0], tree_sum(part)) << n << " particles";
+    EXPECT_EQ(total[1], 2.0 * tree_sum(part)) << n << " particles";  // doubling is exact
+  }
+  double none = 1.0;
+  BlockReduction().sum(nullptr, 0, 1, [](std::size_t, double*) {}, &none);
+  EXPECT_EQ(none, 0.0);
+}
+
+TEST(BlockSums, AnyCutsMergedInAnyGroupingGiveTheSerialBits) {
+  const std::size_t n = 37 * kBlock + 5, blocks = block_count(n);  // 38 blocks: no power of two
+  const std::vector<double> v = spread_values(n);
+  double serial[2];
+  PartialTree whole = rank_tree(v, 0, blocks);
+  whole.total(serial);
+  std::vector<double> part(blocks, 0.0);
+  for (std::size_t i = 0; i < n; ++i) part[i / kBlock] += v[i];
+  ASSERT_EQ(serial[0], tree_sum(part));
+  // Cuts: one rank a block, uneven ranges, an empty range, cuts on and off the tree's nodes.
+  const std::vector<std::vector<std::size_t>> cut_sets = {
+      {0, 19, 38}, {0, 1, 2, 3, 38}, {0, 5, 5, 22, 31, 38}, {0, 13, 26, 37, 38}, {0, 0, 38, 38}};
+  for (const std::vector<std::size_t>& cuts : cut_sets) {
+    std::vector<PartialTree> ranks;
+    for (std::size_t r = 0; r + 1 < cuts.size(); ++r) ranks.push_back(rank_tree(v, cuts[r], cuts[r + 1]));
+    // In rank order from the left, from the right (each rank's tree merged into the next one's
+    // buffer, as an MPI reduction does), in pairs of neighbours level by level, and from the left
+    // with the operands passed the other way round.
+    std::vector<PartialTree> left = ranks, right = ranks, pairs = ranks, swapped = ranks;
+    for (std::size_t r = 1; r < ranks.size(); ++r) PartialTree::merge(left[r - 1].data(), left[r].data());
+    for (std::size_t r = ranks.size() - 1; r > 0; --r) {
+      PartialTree::merge(right[r - 1].data(), right[r].data());
+      right[r - 1] = right[r];
+    }
+    while (pairs.size() > 1) {
+      std::vector<PartialTree> next;
+      for (std::size_t r = 0; r < pairs.size(); r += 2) {
+        if (r + 1 < pairs.size()) PartialTree::merge(pairs[r].data(), pairs[r + 1].data());
+        next.push_back(pairs[std::min(r + 1, pairs.size() - 1)]);
+      }
+      pairs = next;
+    }
+    for (std::size_t r = 1; r < ranks.size(); ++r) {
+      PartialTree::merge(swapped[r].data(), swapped[r - 1].data());
+      swapped[r] = swapped[r - 1];
+    }
+    for (PartialTree* t : {&left.back(), &right.front(), &pairs.front(), &swapped.back()}) {
+      double got[2];
+      t->total(got);
+      EXPECT_EQ(got[0], serial[0]);
+      EXPECT_EQ(got[1], serial[1]);
+    }
+  }
+}
+
+TEST(BlockSums, ATreeMissingBlocksIsAnErrorNotAWrongSum) {
+  const std::vector<double> v = spread_values(10 * kBlock);
+  PartialTree t = rank_tree(v, 0, 7);
+  double got[2];
+  EXPECT_THROW(t.total(got), std::logic_error);
+}
+
+TEST(BlockSums, TheWidestRangeOfADeepTreeFitsItsBuffer) {
+  // [1, 1024) of 1025 blocks: two nodes on nearly every level of an 11-level tree.
+  const std::size_t n = 1025 * kBlock;
+  const std::vector<double> v = spread_values(n);
+  double serial[2], got[2];
+  rank_tree(v, 0, 1025).total(serial);
+  std::vector<PartialTree> ranks = {rank_tree(v, 0, 1), rank_tree(v, 1, 1024), rank_tree(v, 1024, 1025)};
+  PartialTree::merge(ranks[0].data(), ranks[1].data());
+  PartialTree::merge(ranks[1].data(), ranks[2].data());
+  ranks[2].total(got);
+  EXPECT_EQ(got[0], serial[0]);
+  EXPECT_EQ(got[1], serial[1]);
 }

@@ -70,9 +70,10 @@ class Domain {
   /// Exact reductions over all ranks, in place (max and min never round).
   virtual void max(double* values, int count) = 0;
   virtual void min(double* values, int count) = 0;
-  /// Every rank's partials in rank order (= global block order): mine holds `count` doubles,
-  /// out receives the concatenation over the ranks, on every rank. Collective.
-  virtual void all_partials(const double* mine, std::size_t count, std::vector<double>& out) = 0;
+  /// Every rank's partial tree (BlockSums.h: the nodes that tile its blocks, a buffer of `doubles`
+  /// doubles, the same length on every rank) merged in rank order into the whole tree, in place on
+  /// every rank. Collective.
+  virtual void combine_partial_trees(double* tree, std::size_t doubles) = 0;
   /// Rank 0 (every rank with everyone) receives items [starts[r], starts[r + 1]) of data (width
   /// doubles each) from rank r, for every r, over its own copy: its array is then complete.
   /// Collective.

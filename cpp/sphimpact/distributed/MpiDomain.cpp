@@ -2,8 +2,8 @@
 // of ranks is a distributed-graph communicator (the family's and the pairs' made once, at the
 // partition; the contact candidates' at each list build); each exchange packs the fields of the
 // particles a neighbour needs into a buffer kept per call site, and one MPI_Neighbor_alltoallv moves
-// them (or its non-blocking form, MPI_Ineighbor_alltoallv, for an exchange begun and ended apart). Reductions are MAX/MIN (exact) or gathers of partial
-// sums that every rank then adds in the same order (BlockSums.h): no MPI arithmetic on doubles.
+// them (or its non-blocking form, MPI_Ineighbor_alltoallv, for an exchange begun and ended apart). Reductions are MAX/MIN (exact) or the merge of the
+// ranks' partial trees (BlockSums.h), which adds in the tree's fixed order: no MPI sum of doubles.
 #include "sphimpact/distributed/MpiDomain.h"
 
 #include <mpi.h>
@@ -12,7 +12,10 @@
 #include <cstring>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
+#include "sphimpact/distributed/BlockSums.h"
 #include "sphimpact/distributed/Partition.h"
 
 namespace sphimpact {
@@ -20,6 +23,15 @@ namespace {
 
 void check(int code, const char* what) {
   if (code != MPI_SUCCESS) throw std::runtime_error(std::string("MPI call failed: ") + what);
+}
+
+// The MPI operation of combine_partial_trees: each of the `count` elements a whole tree buffer.
+void merge_trees(void* in, void* inout, int* count, MPI_Datatype* type) {
+  int bytes = 0;
+  MPI_Type_size(*type, &bytes);
+  const std::size_t doubles = static_cast<std::size_t>(bytes) / sizeof(double);
+  for (int e = 0; e < *count; ++e)
+    distributed::PartialTree::merge(static_cast<const double*>(in) + e * doubles, static_cast<double*>(inout) + e * doubles);
 }
 
 class MpiDomain final : public Domain {
@@ -42,6 +54,8 @@ class MpiDomain final : public Domain {
     if (finalised) return;
     for (Path& path : paths_)
       if (path.graph != MPI_COMM_NULL) MPI_Comm_free(&path.graph);
+    for (auto& [length, type] : tree_types_) MPI_Type_free(&type);
+    if (merge_op_ != MPI_OP_NULL) MPI_Op_free(&merge_op_);
     MPI_Comm_free(&world_);
   }
   int rank() const override { return rank_; }
@@ -58,7 +72,6 @@ class MpiDomain final : public Domain {
     std::vector<std::size_t> cuts = distributed::cost_cuts(cost, ranks_);
     same_on_every_rank(cuts, family);
     cuts_ = cuts;
-    partials_.clear();  // the ranks' blocks changed
     set_route(Route::Family, distributed::ghost_plan(family, cuts, rank_), n);
     check_partners(ids);
   }
@@ -129,29 +142,21 @@ class MpiDomain final : public Domain {
     check(MPI_Allreduce(MPI_IN_PLACE, values, count, MPI_DOUBLE, MPI_MIN, world_), "MPI_Allreduce(MIN)");
   }
 
-  void all_partials(const double* mine, std::size_t count, std::vector<double>& out) override {
-    // A rank's count is K times its blocks for a sum of K partials per block, so each K has its
-    // own count on every rank: the counts of each K are gathered at its first sum only.
-    const int me = static_cast<int>(count);
-    Partials* layout = nullptr;
-    for (Partials& l : partials_)
-      if (l.count == me) layout = &l;
-    if (!layout) {
-      partials_.push_back(Partials{me, std::vector<int>(static_cast<std::size_t>(ranks_)),
-                                   std::vector<int>(static_cast<std::size_t>(ranks_)), 0});
-      layout = &partials_.back();
-      check(MPI_Allgather(&layout->count, 1, MPI_INT, layout->counts.data(), 1, MPI_INT, world_), "MPI_Allgather");
-      int total = 0;
-      for (int r = 0; r < ranks_; ++r) {
-        layout->displs[static_cast<std::size_t>(r)] = total;
-        total += layout->counts[static_cast<std::size_t>(r)];
-      }
-      layout->total = static_cast<std::size_t>(total);
+  void combine_partial_trees(double* tree, std::size_t doubles) override {
+    // One element of a contiguous type of the whole buffer, so that the library never applies the
+    // merge to a piece of it; the operation is declared non-commutative, so the ranks' trees are
+    // merged in rank order (adjacent ranges only), in whatever grouping.
+    if (merge_op_ == MPI_OP_NULL) check(MPI_Op_create(&merge_trees, 0, &merge_op_), "MPI_Op_create");
+    MPI_Datatype* type = nullptr;
+    for (auto& [length, t] : tree_types_)
+      if (length == doubles) type = &t;
+    if (!type) {
+      tree_types_.emplace_back(doubles, MPI_DATATYPE_NULL);
+      type = &tree_types_.back().second;
+      check(MPI_Type_contiguous(static_cast<int>(doubles), MPI_DOUBLE, type), "MPI_Type_contiguous");
+      check(MPI_Type_commit(type), "MPI_Type_commit");
     }
-    out.resize(layout->total);
-    check(MPI_Allgatherv(mine, layout->count, MPI_DOUBLE, out.data(), layout->counts.data(), layout->displs.data(),
-                         MPI_DOUBLE, world_),
-          "MPI_Allgatherv");
+    check(MPI_Allreduce(MPI_IN_PLACE, tree, 1, *type, merge_op_, world_), "MPI_Allreduce(partial trees)");
   }
 
   void gather(double* data, std::size_t width, const std::vector<std::size_t>& starts, bool everyone) override {
@@ -306,13 +311,9 @@ class MpiDomain final : public Domain {
   MPI_Comm world_ = MPI_COMM_NULL;
   int rank_ = 0, ranks_ = 1;
   std::array<Path, static_cast<std::size_t>(Route::Count)> paths_;
-  // all_partials: per count of partials, every rank's count and where it lands.
-  struct Partials {
-    int count;
-    std::vector<int> counts, displs;
-    std::size_t total;
-  };
-  std::vector<Partials> partials_;
+  // combine_partial_trees: the merge operation and a buffer type per buffer length.
+  MPI_Op merge_op_ = MPI_OP_NULL;
+  std::vector<std::pair<std::size_t, MPI_Datatype>> tree_types_;
 };
 
 }  // namespace
