@@ -96,10 +96,9 @@ void expect_predictor_solves_elastic_step(const MaterialParameters& m, const Eos
   L(0, 0) = 300.0; L(1, 1) = -80.0; L(0, 1) = 150.0; L(1, 0) = -40.0;
   const double dt = 2e-6, G = m.shear_modulus();
   const double rho = mp.density * std::exp(-dt * (L(0, 0) + L(1, 1)));
-  const double noise = 8.0 * std::numeric_limits<double>::epsilon() * (eos.dp_drho(rho, mp.internal_energy) * rho + G);
-  const double small_strain_guess = -m.poisson_ratio / (1.0 - m.poisson_ratio) * (L(0, 0) + L(1, 1));
-  const double x = elastic_plane_stress_rate(eos, G, dt, rho, mp.thickness_ratio, mp.internal_energy,
-                                             mp.S(2, 2) - mp.S.trace() / 3.0, L(0, 0) + L(1, 1), small_strain_guess, noise);
+  const double noise = plane_stress_rounding_floor(eos, rho, mp.internal_energy, G);
+  const double x = elastic_plane_stress_rate(eos, G, m.poisson_ratio, dt, rho, mp.thickness_ratio, mp.internal_energy,
+                                             mp.S(2, 2) - mp.S.trace() / 3.0, L(0, 0) + L(1, 1), noise);
   const auto r = material_update(m, eos, 2, PlaneKind::Stress, L, dt, mp);
   EXPECT_EQ(r.d_zz, x);
   EXPECT_LE(std::abs(-r.pressure + mp.S(2, 2)), noise);

@@ -37,18 +37,30 @@ struct MaterialResponse {
   double flow_stress = 0.0;  // Pa, current yield stress (0 for an elastic body)
 };
 
+/// The thickness ratio after a step of out-of-plane strain rate dzz from lz_n (plane strain and 3D,
+/// dzz = 0: no libm call).
+inline double thickness_after(double lz_n, double dt, double dzz) { return dzz == 0.0 ? lz_n : lz_n * std::exp(dt * dzz); }
+
+/// The plane-stress solve's floor on |sigma_zz| (Pa): the rounding of sigma_zz itself, 8 ulps of
+/// the moduli at density rho (kg/m^3) and specific internal energy e (J/kg), shear modulus G (Pa).
+template <class Eos>
+double plane_stress_rounding_floor(const Eos& eos, double rho, double e, double G) {
+  return 8.0 * std::numeric_limits<double>::epsilon() * (eos.dp_drho(rho, e) * rho + G);
+}
+
 /// The out-of-plane strain rate that makes sigma_zz vanish after an elastic plane-stress step:
 /// g(dzz) = S_zz - p is S_zz linear in dzz (the deviatoric rate) and p at the thickness lz_n e^(dt
-/// dzz), solved by Newton on these scalars alone from guess until |g| <= tol. A point that stays
-/// elastic then needs one full update, whose sigma_zz is this g up to rounding; a yielding one
-/// goes on from here.
+/// dzz), solved by Newton on these scalars alone from the small-strain elastic guess
+/// -nu/(1-nu) tr_plane until |g| <= tol. A point that stays elastic then needs one full update,
+/// whose sigma_zz is this g up to rounding; a yielding one goes on from here.
 template <class Eos>
-double elastic_plane_stress_rate(const Eos& eos, double G, double dt, double rho, double lz_n, double energy,
-                                 double szz_start, double tr_plane, double guess, double tol) {
+double elastic_plane_stress_rate(const Eos& eos, double G, double nu, double dt, double rho, double lz_n, double energy,
+                                 double szz_start, double tr_plane, double tol) {
   const double c = 2.0 * G * dt / 3.0;
+  const double guess = -nu / (1.0 - nu) * tr_plane;
   double x = guess;
   for (int it = 0; it < 4; ++it) {
-    const double rho_t = x == 0.0 ? rho / lz_n : rho / (lz_n * std::exp(dt * x));
+    const double rho_t = rho / thickness_after(lz_n, dt, x);
     const double g = szz_start + c * (2.0 * x - tr_plane) - eos.pressure(rho_t, energy);
     if (!(std::abs(g) > tol)) break;
     const double slope = 2.0 * c + eos.dp_drho(rho_t, energy) * dt * rho_t;
@@ -93,7 +105,7 @@ MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, 
     t.S = S0 + dt * (2.0 * G * dev + W * S0 - S0 * W);
     t.S -= t.S.trace() / 3.0 * Eigen::Matrix3d::Identity();  // exactly deviatoric before the return
     t.ret = radial_return(str, G, dt, mp.plastic_strain, mp.plastic_work, t.S);
-    t.lz = dzz == 0.0 ? lz_n : lz_n * std::exp(dt * dzz);  // plane strain and 3D: no libm call
+    t.lz = thickness_after(lz_n, dt, dzz);
     t.p = eos.pressure(rho / t.lz, mp.internal_energy);
     return t;
   };
@@ -107,11 +119,9 @@ MaterialResponse material_update(const MaterialParameters& mat, const Eos& eos, 
     // The tolerance is relative to the stresses, with a floor at the rounding of g itself (a few
     // ulps of the moduli): below that floor the residual is noise, and chasing it took tens of
     // updates per point at small strain rates with no effect on sigma_zz beyond that noise.
-    const double noise = 8.0 * std::numeric_limits<double>::epsilon() * (eos.dp_drho(rho, mp.internal_energy) * rho + G);
-    const double nu = mat.poisson_ratio;
-    double x = -nu / (1.0 - nu) * tr_plane;  // small-strain elastic guess
-    x = elastic_plane_stress_rate(eos, G, dt, rho, lz_n, mp.internal_energy, S0(2, 2) - S0.trace() / 3.0,
-                                  tr_plane, x, noise);
+    const double noise = plane_stress_rounding_floor(eos, rho, mp.internal_energy, G);
+    double x = elastic_plane_stress_rate(eos, G, mat.poisson_ratio, dt, rho, lz_n, mp.internal_energy,
+                                         S0(2, 2) - S0.trace() / 3.0, tr_plane, noise);
     t = update_at(x);
     double g = -t.p + t.S(2, 2);
     double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
