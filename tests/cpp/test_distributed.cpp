@@ -48,7 +48,9 @@ TEST(Partition, CutsFallOnBlockBoundariesAndBalanceTheCost) {
   for (double c : cost) total += c;
   for (std::size_t r = 0; r < 3; ++r) {
     EXPECT_LT(cuts[r], cuts[r + 1]);
-    if (r > 0) EXPECT_EQ(cuts[r] % kBlock, 0u);
+    if (r > 0) {
+      EXPECT_EQ(cuts[r] % kBlock, 0u);
+    }
     double share = 0.0;
     for (std::size_t i = cuts[r]; i < cuts[r + 1]; ++i) share += cost[i];
     EXPECT_LT(std::abs(share - total / 3.0), 3.0 * kBlock) << "rank " << r;  // within one block's cost
