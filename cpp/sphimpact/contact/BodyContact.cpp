@@ -72,7 +72,7 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
       else apply_pairs<false, true>(c, damage, break_length, law, friction, geometry);
     }
   });
-  // Over fixed blocks in block order (distributed/BlockSums.h): the same bits on any threads and ranks.
+  // Over fixed blocks up a fixed tree (distributed/BlockSums.h): the same bits on any threads and ranks.
   const double* const pot = pot_.data();
   sum_.sum(c.domain, N, 1, [pot](std::size_t i, double* s) { s[0] += pot[i]; }, &energy_);
   if (friction.active() && dt > 0.0) {

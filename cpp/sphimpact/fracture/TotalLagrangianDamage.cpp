@@ -143,7 +143,7 @@ bool TotalLagrangian<Dim>::damage(SolverContext<Dim>& c, double dt) {
     }
     bonds_.fracture_power[i] = power;
   }
-  // The cohesive work over fixed blocks in block order (BlockSums.h): the same bits on any ranks.
+  // The cohesive work over fixed blocks up a fixed tree (BlockSums.h): the same bits on any ranks.
   const double* const fp = bonds_.fracture_power.data();
   double power = 0.0;
   fracture_sum_.sum(c.domain, N, 1, [fp](std::size_t i, double* s) { s[0] += fp[i]; }, &power);

@@ -472,7 +472,7 @@ Energies Simulation<Dim>::energies() const {
   Energies e;
   const std::size_t N = c_.p.n;
   const ParticleStore<Dim>& p = c_.p;
-  // Fixed blocks in block order (distributed/BlockSums.h): the same bits on any ranks (collective there).
+  // Fixed blocks up a fixed tree (distributed/BlockSums.h): the same bits on any ranks (collective there).
   double sum[4];
   energy_sum_.sum(c_.domain, N, 4, [&](std::size_t i, double* s) {
     double v2 = 0.0;

@@ -257,7 +257,7 @@ void TotalLagrangian<Dim>::evaluate(SolverContext<Dim>& c, double dt) {
 
 // Work of the hourglass forces, trapezoidal in the force with the half-step velocity (as for the
 // artificial stress of the UL solver): the gathers' per-particle integrands summed serially, in
-// fixed blocks combined in block order (distributed/BlockSums.h), so independent of threads and
+// fixed blocks combined up a fixed tree (distributed/BlockSums.h), so independent of threads and
 // of ranks (each sums its own blocks).
 template <int Dim>
 void TotalLagrangian<Dim>::hourglass_work(SolverContext<Dim>& c, double dt) {
