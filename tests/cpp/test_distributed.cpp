@@ -1,9 +1,13 @@
 // The decomposition's pure parts (distributed/Partition.h, BlockSums.h), without MPI: where the
 // ranks' ranges are cut, who sends whom which particles and which pairs, and the block sums every
-// rank count shares (the fixed tree over the blocks, merged from any cuts).
+// rank count shares (the fixed tree over the blocks, merged from any cuts), and the contact halo
+// (each rank's candidate rows listed among the particles near it, as the serial list has them).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -161,6 +165,105 @@ TEST(Partition, TheForcePassRowsCoverEveryPairOfTheRangeOnceAndOnlyInteriorOnesN
   EXPECT_EQ(rows.interior.size(), b - a - reach);  // the last `reach` rows reach beyond b
   EXPECT_EQ(rows.boundary.size(), 2 * reach);
 }
+
+namespace {
+
+// Two bodies side by side along x, optionally with a far outlier (which widens the serial grid's
+// cells): n points ordered along x, as the storage order's curve keeps ranks compact. group: as the
+// contact build's, every particle its own in the first (fracturing) body, -1 in the second.
+template <int Dim>
+std::vector<double> two_bodies(std::size_t n, std::vector<std::int32_t>& group, bool outlier) {
+  std::mt19937 rng(11 + Dim);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::array<double, Dim>> p(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < Dim; ++c) p[i][c] = c == 0 ? 4.0 * u(rng) : u(rng);
+  if (outlier) p[n / 2][0] = 1e3;
+  std::sort(p.begin(), p.end());
+  std::vector<double> x(Dim * n);
+  group.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int c = 0; c < Dim; ++c) x[c * n + i] = p[i][c];
+    group[i] = p[i][0] < 2.0 ? static_cast<std::int32_t>(i) : -1;
+  }
+  return x;
+}
+
+// Each rank's rows, listed among its halo on the whole run's grid, against the serial list: the
+// same entries in the same order. The ranks' plans are completed as Domain::complete_plan does,
+// each rank's recv from a neighbour being what that neighbour sends it.
+template <int Dim>
+void halo_rows_are_serial(bool outlier) {
+  const std::size_t n = 900;
+  std::vector<std::int32_t> group;
+  const std::vector<double> x = two_bodies<Dim>(n, group, outlier);
+  const double radius = 0.12;
+  NeighbourList serial;
+  build_neighbour_list<Dim>(x.data(), n, radius, group.data(), GroupMode::Different, serial);
+  ASSERT_GT(serial.size(), 0u);
+  const std::vector<std::size_t> cuts = {0, 300, 450, 640, n};
+  const int R = static_cast<int>(cuts.size()) - 1;
+  // The bodies' ranges (the first body is x < 2), and each rank's box of each (empty: none there).
+  const std::size_t k = static_cast<std::size_t>(std::count_if(group.begin(), group.end(), [](std::int32_t g) { return g >= 0; }));
+  const std::size_t bodies[3] = {0, k, n};
+  ASSERT_TRUE(k > 300 && k < 640) << "a rank holds both bodies";
+  std::vector<double> boxes(2 * 2 * Dim * R);
+  std::array<double, Dim> lo, hi, glo, ghi;
+  glo.fill(1e300);
+  ghi.fill(-1e300);
+  for (int r = 0; r < R; ++r)
+    for (std::size_t body = 0; body < 2; ++body) {
+      const std::size_t b0 = std::clamp(bodies[body], cuts[r], cuts[r + 1]);
+      bounding_box<Dim>(x.data(), n, b0, std::clamp(bodies[body + 1], b0, cuts[r + 1]), lo, hi);
+      for (int c = 0; c < Dim; ++c) {
+        boxes[(2 * r + body) * 2 * Dim + c] = lo[c];
+        boxes[(2 * r + body) * 2 * Dim + Dim + c] = hi[c];
+        glo[c] = std::min(glo[c], lo[c]);
+        ghi[c] = std::max(ghi[c], hi[c]);
+      }
+    }
+  std::vector<GhostPlan> plans;
+  for (int r = 0; r < R; ++r) plans.push_back(halo_sends<Dim>(x.data(), n, boxes, 2, cuts[r], cuts[r + 1], r, radius * 1.000001));
+  std::size_t largest_halo = 0;
+  for (int r = 0; r < R; ++r) {
+    SearchScope<Dim> scope;
+    for (std::size_t i = cuts[r]; i < cuts[r + 1]; ++i) scope.points.push_back(static_cast<std::uint32_t>(i));
+    const GhostPlan& mine = plans[static_cast<std::size_t>(r)];
+    std::size_t halo = 0;
+    for (std::size_t m = 0; m < mine.neighbours.size(); ++m) {
+      const GhostPlan& other = plans[static_cast<std::size_t>(mine.neighbours[m])];
+      const auto back = std::find(other.neighbours.begin(), other.neighbours.end(), r);
+      ASSERT_NE(back, other.neighbours.end()) << "rank " << mine.neighbours[m] << " does not name rank " << r;
+      const std::vector<std::uint32_t>& sent = other.send[static_cast<std::size_t>(back - other.neighbours.begin())];
+      scope.points.insert(scope.points.end(), sent.begin(), sent.end());
+      halo += sent.size();
+    }
+    largest_halo = std::max(largest_halo, halo);
+    std::sort(scope.points.begin(), scope.points.end());
+    NeighbourList rows;
+    build_neighbour_rows<Dim>(x.data(), n, cell_grid<Dim>(glo, ghi, radius, n), radius, scope.points.data(),
+                              scope.points.size(), cuts[r], cuts[r + 1], group.data(), GroupMode::Different, rows);
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool own = i >= cuts[r] && i < cuts[r + 1];
+      const std::vector<std::uint32_t> want(serial.index.begin() + static_cast<std::ptrdiff_t>(serial.offset[i]),
+                                            serial.index.begin() + static_cast<std::ptrdiff_t>(serial.offset[i + 1]));
+      const std::vector<std::uint32_t> got(rows.index.begin() + static_cast<std::ptrdiff_t>(rows.offset[i]),
+                                           rows.index.begin() + static_cast<std::ptrdiff_t>(rows.offset[i + 1]));
+      if (own) {
+        EXPECT_EQ(got, want) << "rank " << r << ", row " << i;
+      } else {
+        EXPECT_TRUE(got.empty()) << "rank " << r << " lists row " << i << " it does not own";
+      }
+    }
+  }
+  EXPECT_LT(largest_halo, n / 5);  // the halo is the particles near a rank, not the whole run
+}
+
+}  // namespace
+
+TEST(ContactHalo, EachRanksRowsAmongItsHaloAreTheSerialRowsInTheirOrder2D) { halo_rows_are_serial<2>(false); }
+TEST(ContactHalo, EachRanksRowsAmongItsHaloAreTheSerialRowsInTheirOrder3D) { halo_rows_are_serial<3>(false); }
+TEST(ContactHalo, SoOnTheWidenedCellsOfASpreadRun) { halo_rows_are_serial<2>(true); }
 
 namespace {
 

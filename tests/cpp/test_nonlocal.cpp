@@ -53,7 +53,9 @@ TEST(NonlocalAverage, RowsAreNormalisedWithinTheirBodyAndRadius) {
       const std::size_t j = avg.row_index(i)[e];
       EXPECT_EQ(body[j], 0);
       EXPECT_LT(std::hypot(X[i] - X[j], X[n + i] - X[n + j]), R);
-      if (e > 0) EXPECT_LT(avg.row_index(i)[e - 1], j);  // ascending: one fixed order
+      if (e > 0) {
+        EXPECT_LT(avg.row_index(i)[e - 1], j);  // ascending: one fixed order
+      }
       self = self || j == i;
       total += avg.row_weight(i)[e];
     }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sphimpact/distributed/Domain.h"
 #include "sphimpact/geometry/Geometry.h"
 #include "sphimpact/solver/FieldAccess.h"
 
@@ -13,8 +14,9 @@ using namespace detail;
 
 template <int Dim>
 void BodyContact<Dim>::build(const SolverContext<Dim>& c, double skin,
-                             const std::function<std::size_t(std::size_t, std::size_t)>& bond_of) {
-  if (c.bodies.size() > 1 || c.fracturing()) {
+                             const std::function<std::size_t(std::size_t, std::size_t)>& bond_of,
+                             const SearchScope<Dim>* scope) {
+  if (lists(c)) {
     // Different groups meet: each body is one group, except that in a fracturing body every
     // particle is its own (groups of bodies are negative, of particles their index).
     group_.resize(c.p.n);
@@ -22,8 +24,13 @@ void BodyContact<Dim>::build(const SolverContext<Dim>& c, double skin,
       const int b = c.p.body[i];
       group_[i] = c.bodies[b].material.failure.active() ? static_cast<std::int32_t>(i) : -1 - b;
     }
-    build_neighbour_list<Dim>(c.p.position.data(), c.p.n, law(c).distance + skin, group_.data(), GroupMode::Different,
-                              list_);
+    const double radius = candidate_radius(c, skin);
+    if (scope)
+      build_neighbour_rows<Dim>(c.p.position.data(), c.p.n, scope->grid, radius, scope->points.data(),
+                                scope->points.size(), scope->row_begin, scope->row_end, group_.data(),
+                                GroupMode::Different, list_);
+    else
+      build_neighbour_list<Dim>(c.p.position.data(), c.p.n, radius, group_.data(), GroupMode::Different, list_);
     candidate_bond_.assign(list_.size(), kNoBond);
     for (std::size_t i = 0; i < c.p.n; ++i)
       for (std::size_t q = list_.offset[i]; q < list_.offset[i + 1]; ++q)
@@ -31,6 +38,9 @@ void BodyContact<Dim>::build(const SolverContext<Dim>& c, double skin,
   } else {
     list_ = NeighbourList{std::vector<std::size_t>(c.p.n + 1, 0), {}};
   }
+  double listed = list_.size() > 0 ? 1.0 : 0.0;
+  if (c.domain) c.domain->max(&listed, 1);
+  listed_anywhere_ = listed > 0.0;
 }
 
 template <int Dim>
@@ -58,7 +68,7 @@ void BodyContact<Dim>::apply(SolverContext<Dim>& c, const double* damage, const 
     friction_power_.assign(N, 0.0);
   }
   if (friction.active() && walls_move_ && wall_drag_.size() != N) wall_drag_.assign(N, 0.0);
-  if (list_.size() == 0 && walls_.empty()) return;
+  if (!listed_anywhere_ && walls_.empty()) return;
   PhaseTimer timer(c.times.forces);
   const PenaltyContact law = this->law(c);
   pot_.assign(N, 0.0);

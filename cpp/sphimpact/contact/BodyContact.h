@@ -53,10 +53,17 @@ class BodyContact {
     return Friction{o.contact_friction_static, o.contact_friction_kinetic, o.contact_friction_decay,
                     o.contact_friction_damping};
   }
+  /// Whether these bodies have candidates to list at all (several bodies, or one that fractures).
+  static bool lists(const SolverContext<Dim>& c) { return c.bodies.size() > 1 || c.fracturing(); }
+  /// The candidates' radius, m: the contact distance plus skin.
+  double candidate_radius(const SolverContext<Dim>& c, double skin) const { return law(c).distance + skin; }
   /// Candidates: other bodies' particles within the contact distance plus skin, and a fracturing
   /// body's own (none with one body that does not fracture). bond_of(i, j): the scheme's bond
-  /// index of a same-body pair, or kNoBond (asked once per candidate here, not per step).
-  void build(const SolverContext<Dim>& c, double skin, const std::function<std::size_t(std::size_t, std::size_t)>& bond_of);
+  /// index of a same-body pair, or kNoBond (asked once per candidate here, not per step). scope (on
+  /// ranks): the rank's own rows only, searched among its halo on the whole run's grid, which lists
+  /// them as a serial build does; nullptr: every row, among every particle.
+  void build(const SolverContext<Dim>& c, double skin, const std::function<std::size_t(std::size_t, std::size_t)>& bond_of,
+             const SearchScope<Dim>* scope = nullptr);
   /// Adds the contact forces to force and acceleration and sums the stored contact energy. damage,
   /// break_length: the scheme's per-bond arrays (a bond with D < 1 holds its pair, which is not in
   /// contact; a broken one's contact starts at its length when it broke), or nullptr. With friction,
@@ -129,7 +136,7 @@ class BodyContact {
   // A broken bond's contact spring is at most as stiff as one over this share of the contact distance.
   static constexpr double kStiffestShare = 0.5;
   double energy() const { return energy_; }
-  std::size_t candidates() const { return list_.size(); }
+  std::size_t candidates() const { return list_.size(); }  // on ranks: of the rank's own rows
   const NeighbourList& list() const { return list_; }
 
  private:
@@ -145,6 +152,7 @@ class BodyContact {
   std::size_t push_wall(RigidWall w);
 
   NeighbourList list_;       // pairs of particles of different bodies (or a fracturing one) within r_c + skin
+  bool listed_anywhere_ = false;  // some rank's list has a candidate (every rank then takes the contact pass's sums)
   std::vector<std::int32_t> group_;  // the candidates' grouping: the body, or each particle its own
   std::vector<std::size_t> candidate_bond_;  // per candidate entry its bond, or kNoBond
   double energy_ = 0.0;      // sum of the contact pair potentials, last evaluation

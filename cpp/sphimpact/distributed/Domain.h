@@ -30,8 +30,9 @@ struct GhostPlan {
 };
 
 /// The routes an exchange takes: the bond partners (set by partition), the pairs across a cut
-/// (from their owning rank to the other end's), the contact candidates (set at each list build).
-enum class Route : int { Family = 0, Pairs = 1, Contact = 2, Count };
+/// (from their owning rank to the other end's), the contact candidates (set at each list build),
+/// the contact halo (the particles near a rank's box, whose positions its list build searches).
+enum class Route : int { Family = 0, Pairs = 1, Contact = 2, Halo = 3, Count };
 
 class Domain {
  public:
@@ -55,6 +56,9 @@ class Domain {
   /// Another route's plan over `items` items (the pairs, or the particles again). Collective:
   /// every rank sets the same route at the same point of the run; its buffers are laid out again.
   virtual void set_route(Route route, GhostPlan plan, std::size_t items) = 0;
+  /// A plan whose sends each rank knows only for itself (its neighbours, which must name it too,
+  /// and per neighbour the items it sends), its recv lists filled from what they send. Collective.
+  virtual GhostPlan complete_plan(GhostPlan sends) = 0;
   /// The exchange of a route set by set_route (channel: as exchange's, per route).
   virtual void exchange_route(Route route, int channel, const FieldRef* fields, int count) = 0;
   /// exchange() in two halves, so that work that needs no ghost runs while the data moves: begin

@@ -1,9 +1,11 @@
 // The exchange and reductions of a run spread over MPI ranks (Domain.h): each route's neighbourhood
 // of ranks is a distributed-graph communicator (the family's and the pairs' made once, at the
-// partition; the contact candidates' at each list build); each exchange packs the fields of the
-// particles a neighbour needs into a buffer kept per call site, and one MPI_Neighbor_alltoallv moves
-// them (or its non-blocking form, MPI_Ineighbor_alltoallv, for an exchange begun and ended apart). Reductions are MAX/MIN (exact) or the merge of the
-// ranks' partial trees (BlockSums.h), which adds in the tree's fixed order: no MPI sum of doubles.
+// partition; the contact candidates' and the contact halo's at each list build); each exchange packs
+// the fields of the particles a neighbour needs into a buffer kept per call site, and one
+// MPI_Neighbor_alltoallv moves them (or its non-blocking form, MPI_Ineighbor_alltoallv, for an
+// exchange begun and ended apart). A plan known on its sending side only is completed by the same
+// collective over the item lists. Reductions are MAX/MIN (exact) or the merge of the ranks' partial
+// trees (BlockSums.h), which adds in the tree's fixed order: no MPI sum of doubles.
 #include "sphimpact/distributed/MpiDomain.h"
 
 #include <mpi.h>
@@ -86,6 +88,37 @@ class MpiDomain final : public Domain {
                                          path.plan.neighbours.data(), MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &path.graph),
           "MPI_Dist_graph_create_adjacent");
     for (Channel& ch : path.channels) ch.width = -1;  // laid out again at their next use (capacity kept)
+  }
+
+  GhostPlan complete_plan(GhostPlan plan) override {
+    const int k = static_cast<int>(plan.neighbours.size());
+    MPI_Comm graph = MPI_COMM_NULL;
+    check(MPI_Dist_graph_create_adjacent(world_, k, plan.neighbours.data(), MPI_UNWEIGHTED, k, plan.neighbours.data(),
+                                         MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph),
+          "MPI_Dist_graph_create_adjacent");
+    const std::size_t K = plan.neighbours.size();
+    std::vector<int> sc(K), sd(K), rc(K), rd(K);
+    std::vector<std::uint32_t> send;
+    for (std::size_t m = 0; m < K; ++m) {
+      sd[m] = static_cast<int>(send.size());
+      sc[m] = static_cast<int>(plan.send[m].size());
+      send.insert(send.end(), plan.send[m].begin(), plan.send[m].end());
+    }
+    check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, graph), "MPI_Neighbor_alltoall");
+    int total = 0;
+    for (std::size_t m = 0; m < K; ++m) {
+      rd[m] = total;
+      total += rc[m];
+    }
+    std::vector<std::uint32_t> recv(static_cast<std::size_t>(total));
+    check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_UINT32_T, recv.data(), rc.data(), rd.data(),
+                                 MPI_UINT32_T, graph),
+          "MPI_Neighbor_alltoallv");
+    MPI_Comm_free(&graph);
+    plan.recv.resize(K);
+    for (std::size_t m = 0; m < K; ++m)
+      plan.recv[m].assign(recv.begin() + rd[m], recv.begin() + rd[m] + rc[m]);
+    return plan;
   }
 
   const GhostPlan& plan(Route route) const override { return paths_[static_cast<std::size_t>(route)].plan; }

@@ -78,6 +78,55 @@ inline GhostPlan ghost_plan(const NeighbourList& family, const std::vector<std::
   return plan;
 }
 
+/// The contact halo's sending side for rank `rank` (a GhostPlan whose recv lists its neighbours'
+/// sends fill in, Domain::complete_plan). boxes: every rank's `per_rank` boxes of its own particles'
+/// current positions (lo then hi, 2 Dim values a box; a box with lo > hi holds nothing), rank by
+/// rank. The neighbours are the ranks with a box within `radius` of one of this rank's, and each is
+/// sent this rank's particles in [b, e) within `radius` of one of its boxes (ascending). A particle
+/// within radius of another rank's particle is within radius of that particle's box, so every
+/// candidate pair across a cut has both ends in the other's halo; a point's gap to a box is never
+/// smaller than its own box's, so whoever is sent to is a neighbour.
+template <int Dim>
+GhostPlan halo_sends(const double* x, std::size_t n, const std::vector<double>& boxes, std::size_t per_rank,
+                     std::size_t b, std::size_t e, int rank, double radius) {
+  const std::size_t W = 2 * Dim, R = boxes.size() / (W * per_rank), me = static_cast<std::size_t>(rank);
+  const double r2 = radius * radius;
+  // The squared gap between box [lo, hi] and the box at `box` (infinite to an empty one).
+  auto gap2 = [r2](const double* lo, const double* hi, const double* box) {
+    double d2 = 0.0;
+    for (int c = 0; c < Dim; ++c) {
+      if (box[c] > box[Dim + c]) return r2;
+      const double g = std::max({0.0, box[c] - hi[c], lo[c] - box[Dim + c]});
+      d2 += g * g;
+    }
+    return d2;
+  };
+  GhostPlan plan;
+  for (std::size_t r = 0; r < R; ++r) {
+    if (r == me) continue;
+    const double* theirs = &boxes[r * per_rank * W];
+    bool near = false;
+    for (std::size_t k = 0; k < per_rank && !near; ++k) {
+      const double* mine = &boxes[(me * per_rank + k) * W];
+      if (mine[0] > mine[Dim]) continue;
+      for (std::size_t q = 0; q < per_rank && !near; ++q) near = gap2(mine, mine + Dim, theirs + q * W) < r2;
+    }
+    if (!near) continue;
+    std::vector<std::uint32_t> send;
+    for (std::size_t i = b; i < e; ++i) {
+      double p[Dim];
+      for (int c = 0; c < Dim; ++c) p[c] = x[c * n + i];
+      bool in = false;
+      for (std::size_t q = 0; q < per_rank && !in; ++q) in = gap2(p, p, theirs + q * W) < r2;
+      if (in) send.push_back(static_cast<std::uint32_t>(i));
+    }
+    plan.neighbours.push_back(static_cast<int>(r));
+    plan.send.push_back(std::move(send));
+  }
+  plan.recv.resize(plan.neighbours.size());
+  return plan;
+}
+
 /// The pairs across a cut, numbered u with ends owner[u] < partner[u]: each is owned by its owner's
 /// rank, which decides its changes and sends them to its partner's rank (ascending pair numbers on
 /// both sides). neighbours: the ranks this one exchanges with, in the family plan's order.

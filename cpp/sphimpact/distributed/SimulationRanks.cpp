@@ -1,8 +1,11 @@
 // The driver's side of a run over several ranks (distributed/Domain.h): what it refuses, handing it
-// a domain, the exchange of positions and velocities after the drift, the contact candidates (listed
-// from every rank's positions, their x and v then received from their owners each evaluation), the
-// time step's maxima over ranks, and the gather before output. No MPI here: the domain's
-// implementation has it.
+// a domain, the exchange of positions and velocities after the drift, the contact candidates (each
+// rank's own rows, listed among its halo; their x and v then received from their owners each
+// evaluation), the time step's maxima over ranks, and the gather before output. No MPI here: the
+// domain's implementation has it.
+#include <algorithm>
+#include <array>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -14,6 +17,10 @@
 
 namespace sphimpact {
 using namespace detail;
+
+namespace {
+constexpr double kHaloMargin = 1e-6;  // relative
+}  // namespace
 
 // What a run over several ranks does not take yet, in one line each (checked again at the set-up,
 // after every body was added).
@@ -59,14 +66,58 @@ void Simulation<Dim>::contact_route() {
   domain_->set_route(Route::Contact, distributed::ghost_plan(contact_.list(), domain_->cuts(), domain_->rank()), c_.p.n);
 }
 
+// On ranks each lists its own rows only, among its halo: the particles of other ranks within the
+// candidates' radius of one of its boxes (one per body, of its own particles of that body), whose
+// positions their owners send. The search runs on the whole run's grid (from the ranks' boxes,
+// exact as MIN and MAX are), so the rows are a serial build's.
 template <int Dim>
 void Simulation<Dim>::build_contact(double skin) {
-  if (c_.domain) {  // the candidates from every rank's current positions, the same list on each
-    PhaseTimer timer(c_.times.exchange);
-    for (int a = 0; a < Dim; ++a) c_.domain->gather(c_.p.position.data() + static_cast<std::size_t>(a) * c_.p.n, 1, c_.domain->cuts(), true);
+  if (!c_.domain || !BodyContact<Dim>::lists(c_)) {
+    contact_.build(c_, skin, bond_lookup());
+    if (c_.domain) contact_route();
+    return;
   }
-  contact_.build(c_, skin, bond_lookup());
-  if (c_.domain) contact_route();
+  SearchScope<Dim> scope;
+  {
+    PhaseTimer timer(c_.times.exchange);
+    const std::size_t n = c_.p.n, b = c_.own_begin, e = c_.own_end, R = static_cast<std::size_t>(c_.domain->ranks());
+    const std::size_t K = c_.bodies.size(), W = 2 * Dim, me = static_cast<std::size_t>(c_.domain->rank());
+    const double* x = c_.p.position.data();
+    scope.points.resize(e - b);
+    for (std::size_t i = b; i < e; ++i) scope.points[i - b] = static_cast<std::uint32_t>(i);
+    std::vector<double> boxes(R * K * W);
+    std::array<double, Dim> lo, hi;
+    for (std::size_t k = 0; k < K; ++k) {
+      const std::size_t b0 = std::clamp(c_.bodies[k].begin, b, e), b1 = std::clamp(c_.bodies[k].end, b, e);
+      bounding_box<Dim>(x, n, b0, b1, lo, hi);  // none: lo > hi
+      std::copy(lo.begin(), lo.end(), boxes.begin() + static_cast<std::ptrdiff_t>((me * K + k) * W));
+      std::copy(hi.begin(), hi.end(), boxes.begin() + static_cast<std::ptrdiff_t>((me * K + k) * W + Dim));
+    }
+    std::vector<std::size_t> starts(R + 1);
+    for (std::size_t r = 0; r <= R; ++r) starts[r] = r;
+    c_.domain->gather(boxes.data(), K * W, starts, true);
+    lo.fill(std::numeric_limits<double>::infinity());
+    hi.fill(-std::numeric_limits<double>::infinity());
+    for (std::size_t q = 0; q < R * K; ++q)
+      for (int a = 0; a < Dim; ++a) {
+        lo[a] = std::min(lo[a], boxes[q * W + a]);
+        hi[a] = std::max(hi[a], boxes[q * W + Dim + a]);
+      }
+    const double radius = contact_.candidate_radius(c_, skin);
+    // A margin over the radius, so that rounding in the gaps to a box never drops a candidate.
+    GhostPlan halo = c_.domain->complete_plan(distributed::halo_sends<Dim>(x, n, boxes, K, b, e, c_.domain->rank(),
+                                                                           radius * (1.0 + kHaloMargin)));
+    for (const std::vector<std::uint32_t>& items : halo.recv) scope.points.insert(scope.points.end(), items.begin(), items.end());
+    std::sort(scope.points.begin(), scope.points.end());
+    c_.domain->set_route(Route::Halo, std::move(halo), n);
+    const FieldRef position{c_.p.position.data(), Dim};
+    c_.domain->exchange_route(Route::Halo, 0, &position, 1);
+    scope.grid = cell_grid<Dim>(lo, hi, radius, n);
+    scope.row_begin = b;
+    scope.row_end = e;
+  }
+  contact_.build(c_, skin, bond_lookup(), &scope);
+  contact_route();
 }
 
 template <int Dim>
@@ -103,6 +154,7 @@ void Simulation<Dim>::gather(bool everyone) {
   field(c_.tau_B, Dim * Dim);
   field(c_.visc_factor, 1);
   field(prescribed_power_, 1);
+  field(x_at_build_, Dim);  // each rank's own particles' positions at the last list build
   with_scheme([&](auto& s) {
     if constexpr (std::is_same_v<std::decay_t<decltype(s)>, TotalLagrangian<Dim>>) s.gather(c_, everyone);
   });

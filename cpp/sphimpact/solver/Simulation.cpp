@@ -295,9 +295,10 @@ void Simulation<Dim>::maybe_rebuild() {
   double max2 = 0.0;
   {
     PhaseTimer timer(c_.times.neighbour_search);  // the displacement check is part of the search's cost
-    const std::int64_t N = static_cast<std::int64_t>(c_.p.n);
+    // On ranks its own particles (the others' positions here may be older), then the MAX over ranks.
+    const std::int64_t LO = static_cast<std::int64_t>(c_.owned_begin()), HI = static_cast<std::int64_t>(c_.owned_end());
 #pragma omp parallel for schedule(static) reduction(max : max2)
-    for (std::int64_t i = 0; i < N; ++i) max2 = std::max(max2, displacement2(static_cast<std::size_t>(i)));
+    for (std::int64_t i = LO; i < HI; ++i) max2 = std::max(max2, displacement2(static_cast<std::size_t>(i)));
   }
   rebuild_if_moved(max2);
 }

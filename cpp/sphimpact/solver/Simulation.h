@@ -211,7 +211,7 @@ class Simulation {
   void partition_ranks(const NeighbourList& family);  // at the set-up: cuts, ghosts, the rank's range
   void exchange_motion();            // on ranks: the ghosts' x and v after the drift
   void exchange_contact();           // on ranks: the contact candidates' x and v from their owners
-  void build_contact(double skin);   // the contact candidates (on ranks: of every rank's positions)
+  void build_contact(double skin);   // the contact candidates (on ranks: its own rows, among its halo)
   void contact_route();              // on ranks: the contact ghosts, for the list just built
   void reduce_motion(detail::MotionStats& m) const;  // on ranks: every rank's maxima (exact)
   double graded_dt() const;  // stable_dt of a graded body: each particle's own h
