@@ -38,35 +38,27 @@ class PartialTree {
   /// An empty range of a tree over `blocks` blocks carrying K sums.
   void reset(int K, std::size_t blocks) {
     if (K < 1 || K > kMaxSums) throw std::invalid_argument("PartialTree: 1 to 8 sums at a time");
-    K_ = static_cast<std::size_t>(K);
-    blocks_ = blocks;
-    root_level_ = 0;
-    while ((std::size_t{1} << root_level_) < blocks) ++root_level_;
-    // A range's decomposition has at most two nodes a level; a push holds one more for a moment.
-    buffer_.assign(buffer_doubles(K_, blocks), 0.0);
-    buffer_[0] = static_cast<double>(K_);
+    buffer_.assign(buffer_doubles(static_cast<std::size_t>(K), blocks), 0.0);
+    buffer_[0] = static_cast<double>(K);
     buffer_[1] = static_cast<double>(blocks);
   }
   /// The buffer's length for K sums over `blocks` blocks (the same on every rank).
-  static std::size_t buffer_doubles(std::size_t K, std::size_t blocks) {
-    std::size_t levels = 1;
-    while ((std::size_t{1} << (levels - 1)) < blocks) ++levels;
-    return kHeader + (2 * levels + 2) * (2 + K);
-  }
+  static std::size_t buffer_doubles(std::size_t K, std::size_t blocks) { return capacity(K, root_level(blocks)); }
   /// Block b's K partials, b the block after the last one pushed (or the range's first).
   void push_block(std::size_t b, const double* values) { push(buffer_.data(), 0, b, values); }
   /// The K totals: the root's values (zeros for no blocks). Every block must have been pushed
   /// (or merged in).
   void total(double* out) const {
-    const std::size_t nodes = node_count(buffer_.data());
-    if (blocks_ == 0 && nodes == 0) {
-      std::fill(out, out + K_, 0.0);
+    const double* buf = buffer_.data();
+    const std::size_t K = width(buf) - 2, blocks = static_cast<std::size_t>(buf[1]), nodes = node_count(buf);
+    if (blocks == 0 && nodes == 0) {
+      std::fill(out, out + K, 0.0);
       return;
     }
-    const double* root = node(buffer_.data(), 0);
-    if (nodes != 1 || root[0] != static_cast<double>(root_level_) || root[1] != 0.0)
+    const double* root = node(buf, 0);
+    if (nodes != 1 || root[0] != static_cast<double>(root_level(blocks)) || root[1] != 0.0)
       throw std::logic_error("PartialTree: the block partials did not combine into the tree's root");
-    std::copy(root + 2, root + 2 + K_, out);
+    std::copy(root + 2, root + 2 + K, out);
   }
   double* data() { return buffer_.data(); }
   std::size_t size() const { return buffer_.size(); }
@@ -91,6 +83,14 @@ class PartialTree {
   }
 
  private:
+  // The root's level: the least l with 2^l >= blocks.
+  static std::size_t root_level(std::size_t blocks) {
+    std::size_t l = 0;
+    while ((std::size_t{1} << l) < blocks) ++l;
+    return l;
+  }
+  // A range's decomposition has at most two nodes a level; a push holds one more for a moment.
+  static std::size_t capacity(std::size_t K, std::size_t root) { return kHeader + (2 * root + 4) * (2 + K); }
   static std::size_t node_count(const double* buf) { return static_cast<std::size_t>(buf[2]); }
   static std::size_t width(const double* buf) { return 2 + static_cast<std::size_t>(buf[0]); }
   static const double* node(const double* buf, std::size_t k) { return buf + kHeader + k * width(buf); }
@@ -104,10 +104,9 @@ class PartialTree {
   // the last block becomes its parent as it is (below the root's level).
   static void push(double* buf, int level, std::size_t index, const double* values) {
     const std::size_t K = static_cast<std::size_t>(buf[0]), blocks = static_cast<std::size_t>(buf[1]);
-    std::size_t root = 0;
-    while ((std::size_t{1} << root) < blocks) ++root;
+    const std::size_t root = root_level(blocks);
     std::size_t n = node_count(buf);
-    if (kHeader + (n + 1) * (2 + K) > buffer_doubles(K, blocks))
+    if (kHeader + (n + 1) * (2 + K) > capacity(K, root))
       throw std::logic_error("PartialTree: more nodes than a range's decomposition has");
     double* top = node(buf, n);
     top[0] = level;
@@ -135,8 +134,7 @@ class PartialTree {
     buf[2] = static_cast<double>(n);
   }
 
-  std::size_t K_ = 1, blocks_ = 0, root_level_ = 0;
-  std::vector<double> buffer_;
+  std::vector<double> buffer_;  // the header holds K and the blocks
 };
 
 /// K sums over particles [0, n) of term(i, out) (which adds particle i's K values to out[0..K)),
