@@ -417,11 +417,30 @@ def test_the_halo_is_the_ghosts_fields_once_per_exchange():
     done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
     assert done.returncode == 0, done.stderr
     out = json.loads(done.stdout.strip().splitlines()[-1])
-    assert out["alone"] == {"owned": out["n"], "ghosts": 0, "exchanged_doubles": 0}
+    assert out["alone"] == {"owned": out["n"], "ghosts": 0, "contact_halo": 0, "exchanged_doubles": 0}
     assert sum(before["owned"] for before, _ in out["ranks"]) == out["n"]
     for before, after in out["ranks"]:
         assert 0 < before["ghosts"] < before["owned"]
         assert after["exchanged_doubles"] - before["exchanged_doubles"] == 5 * before["ghosts"] * (2 * 2 + 2 * 4 + 3)
+
+
+def test_the_contact_list_is_built_from_the_particles_near_each_rank_not_the_whole_run():
+    """On ranks each lists its own contact rows among its halo (the other ranks' particles near its
+    own): on the notched strip in self-contact (tests/distributed_runs.py `crack`, 2 ranks), once
+    it has moved enough for a rebuild (the first list is built before the partition), each rank
+    has received some positions at the build, and fewer than half of what the other rank owns.
+    (That the rows are the serial list's is what the bit-for-bit runs above check.)"""
+    script = (f"import sys, json\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nfrom distributed_runs import _crack\n"
+              "sim = _crack(); sim.distribute(MPI.COMM_WORLD); sim.step(150)\n"
+              "got = MPI.COMM_WORLD.gather(sim.halo(), root=0)\n"
+              "if MPI.COMM_WORLD.Get_rank() == 0:\n"
+              "    print(json.dumps({'ranks': got, 'n': sim.n_particles}))\n")
+    done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
+    assert done.returncode == 0, done.stderr
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    for halo in out["ranks"]:
+        others = out["n"] - halo["owned"]
+        assert 0 < halo["contact_halo"] < others / 2, (halo, others)
 
 
 def test_a_sweep_with_two_ranks_per_run_gives_the_serial_sweeps_results(tmp_path):

@@ -40,6 +40,10 @@ void bind_distribution(Class& cls) {
                              })
       .def_property_readonly("ghost_count",
                              [](const S& s) -> std::size_t { return s.domain() && s.domain()->partitioned() ? s.domain()->ghost_count() : 0; })
+      .def_property_readonly("contact_halo_count",
+                             [](const S& s) -> std::size_t {
+                               return s.domain() && s.domain()->partitioned() ? s.domain()->route_count(sphimpact::Route::Halo) : 0;
+                             })
       .def_property_readonly("exchanged_doubles", [](const S& s) -> std::uint64_t {
         return s.domain() ? s.domain()->received_doubles() : 0;
       });

@@ -133,10 +133,13 @@ class RankMethods:
 
     def halo(self) -> dict:
         """This rank's share: ``owned`` particles, ``ghosts`` (the bond partners it receives from
-        other ranks at each exchange) and ``exchanged_doubles`` (received over the run so far; 8 bytes
-        each). A serial run owns every particle and has no ghosts."""
+        other ranks at each exchange), ``contact_halo`` (the other ranks' particles near its own
+        whose positions it received at the last contact-list build; 0 without contact) and
+        ``exchanged_doubles`` (received over the run so far; 8 bytes each). A serial run owns every
+        particle and has no ghosts."""
         c = self._core
-        return {"owned": c.owned_count, "ghosts": c.ghost_count, "exchanged_doubles": c.exchanged_doubles}
+        return {"owned": c.owned_count, "ghosts": c.ghost_count, "contact_halo": c.contact_halo_count,
+                "exchanged_doubles": c.exchanged_doubles}
 
     def gather(self, everyone: bool = True) -> None:
         """On ranks: make this rank's copy of the state complete (every rank's with ``everyone``, else

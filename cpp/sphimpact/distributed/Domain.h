@@ -82,9 +82,11 @@ class Domain {
   /// doubles each) from rank r, for every r, over its own copy: its array is then complete.
   /// Collective.
   virtual void gather(double* data, std::size_t width, const std::vector<std::size_t>& starts, bool everyone) = 0;
-  /// The halo's size: the ghosts this rank receives at each exchange, and the doubles it has
-  /// received over all exchanges so far (for the scaling figures of benchmarks/rank_scaling.py).
-  virtual std::size_t ghost_count() const = 0;
+  /// The halo's size: the ghosts this rank receives at each exchange (route_count: on a route; the
+  /// contact halo's, at the last list build), and the doubles it has received over all exchanges so
+  /// far (for the scaling figures of benchmarks/rank_scaling.py).
+  virtual std::size_t route_count(Route route) const = 0;
+  std::size_t ghost_count() const { return route_count(Route::Family); }
   std::uint64_t received_doubles() const { return received_doubles_; }
 
  protected:

@@ -62,9 +62,9 @@ class MpiDomain final : public Domain {
   }
   int rank() const override { return rank_; }
   int ranks() const override { return ranks_; }
-  std::size_t ghost_count() const override {
+  std::size_t route_count(Route route) const override {
     std::size_t n = 0;
-    for (const std::vector<std::uint32_t>& items : paths_[0].plan.recv) n += items.size();
+    for (const std::vector<std::uint32_t>& items : paths_[static_cast<std::size_t>(route)].plan.recv) n += items.size();
     return n;
   }
 
