@@ -96,28 +96,8 @@ class MpiDomain final : public Domain {
     check(MPI_Dist_graph_create_adjacent(world_, k, plan.neighbours.data(), MPI_UNWEIGHTED, k, plan.neighbours.data(),
                                          MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph),
           "MPI_Dist_graph_create_adjacent");
-    const std::size_t K = plan.neighbours.size();
-    std::vector<int> sc(K), sd(K), rc(K), rd(K);
-    std::vector<std::uint32_t> send;
-    for (std::size_t m = 0; m < K; ++m) {
-      sd[m] = static_cast<int>(send.size());
-      sc[m] = static_cast<int>(plan.send[m].size());
-      send.insert(send.end(), plan.send[m].begin(), plan.send[m].end());
-    }
-    check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, graph), "MPI_Neighbor_alltoall");
-    int total = 0;
-    for (std::size_t m = 0; m < K; ++m) {
-      rd[m] = total;
-      total += rc[m];
-    }
-    std::vector<std::uint32_t> recv(static_cast<std::size_t>(total));
-    check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_UINT32_T, recv.data(), rc.data(), rd.data(),
-                                 MPI_UINT32_T, graph),
-          "MPI_Neighbor_alltoallv");
+    plan.recv = exchange_lists(graph, plan.send, MPI_UINT32_T);
     MPI_Comm_free(&graph);
-    plan.recv.resize(K);
-    for (std::size_t m = 0; m < K; ++m)
-      plan.recv[m].assign(recv.begin() + rd[m], recv.begin() + rd[m] + rc[m]);
     return plan;
   }
 
@@ -294,38 +274,49 @@ class MpiDomain final : public Domain {
                                "must set up the same bodies");
   }
 
+  // Each neighbour of `graph` gets lists[m] (in the graph's neighbour order) and sends its own
+  // list for this rank: the counts first, then the items, in two neighbourhood collectives.
+  template <typename T>
+  static std::vector<std::vector<T>> exchange_lists(MPI_Comm graph, const std::vector<std::vector<T>>& lists,
+                                                    MPI_Datatype type) {
+    const std::size_t k = lists.size();
+    std::vector<int> sc(k), sd(k), rc(k), rd(k);
+    std::vector<T> send;
+    for (std::size_t m = 0; m < k; ++m) {
+      sd[m] = static_cast<int>(send.size());
+      sc[m] = static_cast<int>(lists[m].size());
+      send.insert(send.end(), lists[m].begin(), lists[m].end());
+    }
+    check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, rc.data(), 1, MPI_INT, graph), "MPI_Neighbor_alltoall");
+    int total = 0;
+    for (std::size_t m = 0; m < k; ++m) {
+      rd[m] = total;
+      total += rc[m];
+    }
+    std::vector<T> recv(static_cast<std::size_t>(total));
+    check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), type, recv.data(), rc.data(), rd.data(), type,
+                                 graph),
+          "MPI_Neighbor_alltoallv");
+    std::vector<std::vector<T>> received(k);
+    for (std::size_t m = 0; m < k; ++m) received[m].assign(recv.begin() + rd[m], recv.begin() + rd[m] + rc[m]);
+    return received;
+  }
+
   // Every ghost must come from the rank that owns it: each rank sends the ids of what it will
   // send, and what arrives must be the ids of the bond partners this rank expects, in order.
   void check_partners(const std::int64_t* ids) {
     const GhostPlan& gp = paths_[0].plan;
-    const MPI_Comm graph = paths_[0].graph;
     const std::size_t k = gp.neighbours.size();
-    std::vector<int> sc(k), sd(k), rc(k), rd(k);
-    std::vector<long long> send, recv;
-    for (std::size_t m = 0; m < k; ++m) {
-      sd[m] = static_cast<int>(send.size());
-      for (const std::uint32_t i : gp.send[m]) send.push_back(ids[i]);
-      sc[m] = static_cast<int>(gp.send[m].size());
-    }
-    std::vector<int> expected(k), arriving(k);
-    for (std::size_t m = 0; m < k; ++m) expected[m] = static_cast<int>(gp.recv[m].size());
-    check(MPI_Neighbor_alltoall(sc.data(), 1, MPI_INT, arriving.data(), 1, MPI_INT, graph), "MPI_Neighbor_alltoall");
-    int total = 0;
-    for (std::size_t m = 0; m < k; ++m) {
-      rd[m] = total;
-      rc[m] = arriving[m];
-      total += arriving[m];
-    }
-    recv.assign(static_cast<std::size_t>(total), -1);
-    check(MPI_Neighbor_alltoallv(send.data(), sc.data(), sd.data(), MPI_LONG_LONG, recv.data(), rc.data(), rd.data(),
-                                 MPI_LONG_LONG, graph),
-          "MPI_Neighbor_alltoallv");
+    std::vector<std::vector<long long>> sent(k);
+    for (std::size_t m = 0; m < k; ++m)
+      for (const std::uint32_t i : gp.send[m]) sent[m].push_back(ids[i]);
+    const std::vector<std::vector<long long>> arrived = exchange_lists(paths_[0].graph, sent, MPI_LONG_LONG);
     std::string missing;
     for (std::size_t m = 0; m < k && missing.empty(); ++m) {
-      const std::size_t got = static_cast<std::size_t>(arriving[m]);
+      const std::size_t got = arrived[m].size();
       for (std::size_t t = 0; t < gp.recv[m].size(); ++t) {
         const std::int64_t want = ids[gp.recv[m][t]];
-        if (t >= got || recv[static_cast<std::size_t>(rd[m]) + t] != want) {
+        if (t >= got || arrived[m][t] != want) {
           missing = "the bond partner id " + std::to_string(want) + " did not arrive from its owner, rank " +
                     std::to_string(gp.neighbours[m]);
           break;
