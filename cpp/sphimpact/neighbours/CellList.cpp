@@ -8,6 +8,13 @@
 
 namespace sphimpact {
 
+namespace {
+void check_radius(double radius) {
+  if (!(radius > 0.0) || !std::isfinite(radius))
+    throw std::invalid_argument("neighbour radius must be a finite value > 0");
+}
+}  // namespace
+
 template <int Dim>
 void bounding_box(const double* x, std::size_t n, std::size_t begin, std::size_t end, std::array<double, Dim>& lo,
                   std::array<double, Dim>& hi) {
@@ -26,8 +33,7 @@ void bounding_box(const double* x, std::size_t n, std::size_t begin, std::size_t
 template <int Dim>
 CellGrid<Dim> cell_grid(const std::array<double, Dim>& lo, const std::array<double, Dim>& hi, double radius,
                         std::size_t n) {
-  if (!(radius > 0.0) || !std::isfinite(radius))
-    throw std::invalid_argument("neighbour radius must be a finite value > 0");
+  check_radius(radius);
   CellGrid<Dim> g{lo, radius, {}};
   for (;;) {
     std::int64_t total = 1;
@@ -47,8 +53,7 @@ template <int Dim>
 void search(const double* x, std::size_t n, const CellGrid<Dim>& grid, double radius, bool all,
             const std::uint32_t* points, std::size_t count, std::size_t row_begin, std::size_t row_end,
             const std::int32_t* group, GroupMode mode, NeighbourList& out) {
-  if (!(radius > 0.0) || !std::isfinite(radius))
-    throw std::invalid_argument("neighbour radius must be a finite value > 0");
+  check_radius(radius);
   out.offset.assign(n + 1, 0);
   out.index.clear();
   const std::size_t m = all ? n : count;
@@ -167,8 +172,7 @@ void build_neighbour_rows(const double* x, std::size_t n, const CellGrid<Dim>& g
 template <int Dim>
 void build_neighbour_list(const double* x, std::size_t n, double radius, const std::int32_t* group,
                           GroupMode mode, NeighbourList& out) {
-  if (!(radius > 0.0) || !std::isfinite(radius))
-    throw std::invalid_argument("neighbour radius must be a finite value > 0");
+  check_radius(radius);
   if (n == 0) {
     out.offset.assign(1, 0);
     out.index.clear();
