@@ -91,11 +91,11 @@ GhostPlan halo_sends(const double* x, std::size_t n, const std::vector<double>& 
                      std::size_t b, std::size_t e, int rank, double radius) {
   const std::size_t W = 2 * Dim, R = boxes.size() / (W * per_rank), me = static_cast<std::size_t>(rank);
   const double r2 = radius * radius;
-  // The squared gap between box [lo, hi] and the box at `box` (infinite to an empty one).
+  // The squared gap between box [lo, hi] and the box at `box`; r2 (never near) if either is empty.
   auto gap2 = [r2](const double* lo, const double* hi, const double* box) {
     double d2 = 0.0;
     for (int c = 0; c < Dim; ++c) {
-      if (box[c] > box[Dim + c]) return r2;
+      if (box[c] > box[Dim + c] || lo[c] > hi[c]) return r2;
       const double g = std::max({0.0, box[c] - hi[c], lo[c] - box[Dim + c]});
       d2 += g * g;
     }
@@ -108,7 +108,6 @@ GhostPlan halo_sends(const double* x, std::size_t n, const std::vector<double>& 
     bool near = false;
     for (std::size_t k = 0; k < per_rank && !near; ++k) {
       const double* mine = &boxes[(me * per_rank + k) * W];
-      if (mine[0] > mine[Dim]) continue;
       for (std::size_t q = 0; q < per_rank && !near; ++q) near = gap2(mine, mine + Dim, theirs + q * W) < r2;
     }
     if (!near) continue;
