@@ -403,23 +403,32 @@ def test_a_rigid_wall_and_the_body_force_are_refused_in_one_line():
     assert done.stdout.count("ranks > 1: the body force (gravity_*) is not distributed yet") == 2
 
 
+def _reports_on_two_ranks(factory: str, body: str) -> dict:
+    """Run `body` on 2 ranks after importing `factory` from tests/distributed_runs.py: lines that
+    leave a distributed `sim` and a JSON-able `report`. Returns {'ranks': every rank's report,
+    'n': the run's particle count}."""
+    script = (f"import sys, json\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nfrom distributed_runs import {factory}\n"
+              + body +
+              "got = MPI.COMM_WORLD.gather(report, root=0)\n"
+              "if MPI.COMM_WORLD.Get_rank() == 0:\n"
+              "    print(json.dumps({'ranks': got, 'n': sim.n_particles}))\n")
+    done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def test_the_halo_is_the_ghosts_fields_once_per_exchange():
     """halo(): the ranks own every particle once; each step a rank receives, per ghost, x and v
     after the drift and the force pass's inputs (P B0, F, rho, c, flow stress: 2 Dim + 2 Dim^2 + 3
     doubles), and a serial run owns everything with no ghosts."""
-    script = (f"import sys, json\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nfrom distributed_runs import _plate\n"
-              "s = _plate(); alone = s.halo()\n"
-              "sim = _plate(); sim.distribute(MPI.COMM_WORLD); sim.step(2)\n"
-              "before = sim.halo(); sim.step(5); after = sim.halo()\n"
-              "got = MPI.COMM_WORLD.gather([before, after], root=0)\n"
-              "if MPI.COMM_WORLD.Get_rank() == 0:\n"
-              "    print(json.dumps({'alone': alone, 'ranks': got, 'n': sim.n_particles}))\n")
-    done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
-    assert done.returncode == 0, done.stderr
-    out = json.loads(done.stdout.strip().splitlines()[-1])
-    assert out["alone"] == {"owned": out["n"], "ghosts": 0, "contact_halo": 0, "exchanged_doubles": 0}
-    assert sum(before["owned"] for before, _ in out["ranks"]) == out["n"]
-    for before, after in out["ranks"]:
+    out = _reports_on_two_ranks("_plate", "alone = _plate().halo()\n"
+                                "sim = _plate(); sim.distribute(MPI.COMM_WORLD); sim.step(2)\n"
+                                "before = sim.halo(); sim.step(5)\n"
+                                "report = {'alone': alone, 'before': before, 'after': sim.halo()}\n")
+    assert out["ranks"][0]["alone"] == {"owned": out["n"], "ghosts": 0, "contact_halo": 0, "exchanged_doubles": 0}
+    assert sum(r["before"]["owned"] for r in out["ranks"]) == out["n"]
+    for r in out["ranks"]:
+        before, after = r["before"], r["after"]
         assert 0 < before["ghosts"] < before["owned"]
         assert after["exchanged_doubles"] - before["exchanged_doubles"] == 5 * before["ghosts"] * (2 * 2 + 2 * 4 + 3)
 
@@ -430,14 +439,8 @@ def test_the_contact_list_is_built_from_the_particles_near_each_rank_not_the_who
     it has moved enough for a rebuild (the first list is built before the partition), each rank
     has received some positions at the build, and fewer than half of what the other rank owns.
     (That the rows are the serial list's is what the bit-for-bit runs above check.)"""
-    script = (f"import sys, json\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nfrom distributed_runs import _crack\n"
-              "sim = _crack(); sim.distribute(MPI.COMM_WORLD); sim.step(150)\n"
-              "got = MPI.COMM_WORLD.gather(sim.halo(), root=0)\n"
-              "if MPI.COMM_WORLD.Get_rank() == 0:\n"
-              "    print(json.dumps({'ranks': got, 'n': sim.n_particles}))\n")
-    done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
-    assert done.returncode == 0, done.stderr
-    out = json.loads(done.stdout.strip().splitlines()[-1])
+    out = _reports_on_two_ranks("_crack", "sim = _crack(); sim.distribute(MPI.COMM_WORLD); sim.step(150)\n"
+                                "report = sim.halo()\n")
     for halo in out["ranks"]:
         others = out["n"] - halo["owned"]
         assert 0 < halo["contact_halo"] < others / 2, (halo, others)
