@@ -135,7 +135,7 @@ def main(argv=None) -> int:
         return 0
     sim.step((args.steps or steps) - sim.step_count)
     energies = sim.energies()  # collective on ranks
-    sim.gather(everyone=False)
+    sim._core.gather_for_checkpoint()  # rank 0's state complete, as a checkpoint gathers it
     if sim.rank != 0:
         return 0
     arrays = {f"field/{f}": np.asarray(sim.get(f)) for f in sim._core.field_names}

@@ -29,6 +29,9 @@ void bind_distribution(Class& cls) {
           "before the first step, with the same bodies on every rank.")
       .def("gather", &S::gather, pybind11::arg("everyone"),
            "Make rank 0's arrays (every rank's with everyone) complete: collective; nothing in a serial run.")
+      .def("gather_for_checkpoint", &S::gather_for_checkpoint,
+           "gather(False) and the positions at the last contact-list build, before rank 0 saves the state: "
+           "collective; nothing in a serial run.")
       .def_property_readonly("distributed", &S::distributed)
       .def_property_readonly("rank", &S::rank)
       .def_property_readonly("ranks", &S::ranks)

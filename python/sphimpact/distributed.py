@@ -149,6 +149,6 @@ class RankMethods:
 
     def _write_on_root(self, path: str, run: dict | None) -> None:
         """The checkpoint file, from rank 0 only, of the state gathered there (collective): a serial run's."""
-        self._core.gather(False)
+        self._core.gather_for_checkpoint()
         if self._core.rank == 0:
             _checkpoint.write(path, self._core.save_state(), self.dim, run)

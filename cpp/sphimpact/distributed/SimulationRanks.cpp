@@ -80,29 +80,12 @@ void Simulation<Dim>::build_contact(double skin) {
   SearchScope<Dim> scope;
   {
     PhaseTimer timer(c_.times.exchange);
-    const std::size_t n = c_.p.n, b = c_.own_begin, e = c_.own_end, R = static_cast<std::size_t>(c_.domain->ranks());
-    const std::size_t K = c_.bodies.size(), W = 2 * Dim, me = static_cast<std::size_t>(c_.domain->rank());
+    const std::size_t n = c_.p.n, b = c_.own_begin, e = c_.own_end, K = c_.bodies.size();
     const double* x = c_.p.position.data();
     scope.points.resize(e - b);
     for (std::size_t i = b; i < e; ++i) scope.points[i - b] = static_cast<std::uint32_t>(i);
-    std::vector<double> boxes(R * K * W);
     std::array<double, Dim> lo, hi;
-    for (std::size_t k = 0; k < K; ++k) {
-      const std::size_t b0 = std::clamp(c_.bodies[k].begin, b, e), b1 = std::clamp(c_.bodies[k].end, b, e);
-      bounding_box<Dim>(x, n, b0, b1, lo, hi);  // none: lo > hi
-      std::copy(lo.begin(), lo.end(), boxes.begin() + static_cast<std::ptrdiff_t>((me * K + k) * W));
-      std::copy(hi.begin(), hi.end(), boxes.begin() + static_cast<std::ptrdiff_t>((me * K + k) * W + Dim));
-    }
-    std::vector<std::size_t> starts(R + 1);
-    for (std::size_t r = 0; r <= R; ++r) starts[r] = r;
-    c_.domain->gather(boxes.data(), K * W, starts, true);
-    lo.fill(std::numeric_limits<double>::infinity());
-    hi.fill(-std::numeric_limits<double>::infinity());
-    for (std::size_t q = 0; q < R * K; ++q)
-      for (int a = 0; a < Dim; ++a) {
-        lo[a] = std::min(lo[a], boxes[q * W + a]);
-        hi[a] = std::max(hi[a], boxes[q * W + Dim + a]);
-      }
+    const std::vector<double> boxes = rank_body_boxes(lo, hi);
     const double radius = contact_.candidate_radius(c_, skin);
     // A margin over the radius, so that rounding in the gaps to a box never drops a candidate.
     GhostPlan halo = c_.domain->complete_plan(distributed::halo_sends<Dim>(x, n, boxes, K, b, e, c_.domain->rank(),
@@ -118,6 +101,30 @@ void Simulation<Dim>::build_contact(double skin) {
   }
   contact_.build(c_, skin, bond_lookup(), &scope);
   contact_route();
+}
+
+template <int Dim>
+std::vector<double> Simulation<Dim>::rank_body_boxes(std::array<double, Dim>& lo, std::array<double, Dim>& hi) const {
+  const std::size_t n = c_.p.n, b = c_.own_begin, e = c_.own_end, R = static_cast<std::size_t>(c_.domain->ranks());
+  const std::size_t K = c_.bodies.size(), W = 2 * Dim, me = static_cast<std::size_t>(c_.domain->rank());
+  std::vector<double> boxes(R * K * W);
+  for (std::size_t k = 0; k < K; ++k) {
+    const std::size_t b0 = std::clamp(c_.bodies[k].begin, b, e), b1 = std::clamp(c_.bodies[k].end, b, e);
+    bounding_box<Dim>(c_.p.position.data(), n, b0, b1, lo, hi);  // none: lo > hi
+    std::copy(lo.begin(), lo.end(), boxes.begin() + static_cast<std::ptrdiff_t>((me * K + k) * W));
+    std::copy(hi.begin(), hi.end(), boxes.begin() + static_cast<std::ptrdiff_t>((me * K + k) * W + Dim));
+  }
+  std::vector<std::size_t> starts(R + 1);
+  for (std::size_t r = 0; r <= R; ++r) starts[r] = r;
+  c_.domain->gather(boxes.data(), K * W, starts, true);
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  for (std::size_t q = 0; q < R * K; ++q)
+    for (int a = 0; a < Dim; ++a) {
+      lo[a] = std::min(lo[a], boxes[q * W + a]);
+      hi[a] = std::max(hi[a], boxes[q * W + Dim + a]);
+    }
+  return boxes;
 }
 
 template <int Dim>
@@ -154,10 +161,20 @@ void Simulation<Dim>::gather(bool everyone) {
   field(c_.tau_B, Dim * Dim);
   field(c_.visc_factor, 1);
   field(prescribed_power_, 1);
-  field(x_at_build_, Dim);  // each rank's own particles' positions at the last list build
   with_scheme([&](auto& s) {
     if constexpr (std::is_same_v<std::decay_t<decltype(s)>, TotalLagrangian<Dim>>) s.gather(c_, everyone);
   });
+}
+
+// The positions at the last list build are read only by the rank that moved them (maybe_rebuild
+// takes its own range), so they travel with a checkpoint only, not with every output.
+template <int Dim>
+void Simulation<Dim>::gather_for_checkpoint() {
+  if (!c_.domain) return;
+  gather(false);
+  if (x_at_build_.size() != static_cast<std::size_t>(Dim) * c_.p.n) return;
+  for (int a = 0; a < Dim; ++a)
+    c_.domain->gather(x_at_build_.data() + static_cast<std::size_t>(a) * c_.p.n, 1, c_.domain->cuts(), false);
 }
 
 template void Simulation<2>::check_distributable() const;
@@ -170,6 +187,8 @@ template void Simulation<2>::contact_route();
 template void Simulation<3>::contact_route();
 template void Simulation<2>::build_contact(double);
 template void Simulation<3>::build_contact(double);
+template std::vector<double> Simulation<2>::rank_body_boxes(std::array<double, 2>&, std::array<double, 2>&) const;
+template std::vector<double> Simulation<3>::rank_body_boxes(std::array<double, 3>&, std::array<double, 3>&) const;
 template void Simulation<2>::exchange_contact();
 template void Simulation<3>::exchange_contact();
 template void Simulation<2>::exchange_motion();
@@ -178,5 +197,7 @@ template void Simulation<2>::reduce_motion(MotionStats&) const;
 template void Simulation<3>::reduce_motion(MotionStats&) const;
 template void Simulation<2>::gather(bool);
 template void Simulation<3>::gather(bool);
+template void Simulation<2>::gather_for_checkpoint();
+template void Simulation<3>::gather_for_checkpoint();
 
 }  // namespace sphimpact

@@ -173,6 +173,9 @@ class Simulation {
   /// and pairs, so that what it writes equals a serial run's, and what every rank reads of the
   /// state at an output time is the same. Collective; nothing in a serial run.
   void gather(bool everyone);
+  /// gather(false) and what only a checkpoint holds besides (the positions at the last contact-list
+  /// build), before rank 0 saves the state. Collective; nothing in a serial run.
+  void gather_for_checkpoint();
 
   /// A simulation made from a saved state alone (options, bodies and materials from it).
   static std::unique_ptr<Simulation> from_state(const SolverState& s);
@@ -213,6 +216,9 @@ class Simulation {
   void exchange_contact();           // on ranks: the contact candidates' x and v from their owners
   void build_contact(double skin);   // the contact candidates (on ranks: its own rows, among its halo)
   void contact_route();              // on ranks: the contact ghosts, for the list just built
+  // On ranks: every rank's box of its own particles of each body (rank-major, 2 Dim doubles each),
+  // and the whole run's box around them in lo, hi.
+  std::vector<double> rank_body_boxes(std::array<double, Dim>& lo, std::array<double, Dim>& hi) const;
   void reduce_motion(detail::MotionStats& m) const;  // on ranks: every rank's maxima (exact)
   double graded_dt() const;  // stable_dt of a graded body: each particle's own h
   // The diagnoses' words: "simulation unstable at step n, t = ... s", and a particle with its
