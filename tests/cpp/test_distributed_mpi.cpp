@@ -6,6 +6,9 @@
 #include <mpi.h>
 
 #include <cmath>
+#include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "sphimpact/distributed/MpiDomain.h"
@@ -107,6 +110,41 @@ TEST(DistributedMpi, ASerialCheckpointContinuesOnTheRanks) {
   EXPECT_EQ(sb.count("run/steps"), 150);
   for (const auto& [key, values] : sa.reals) EXPECT_TRUE(sb.reals.at(key) == values) << key;
   for (const auto& [key, values] : sa.integers) EXPECT_TRUE(sb.integers.at(key) == values) << key;
+}
+
+// A route whose two sides disagree is an error on every rank at set_route, not a hang in its first
+// exchange: a rank expecting more than its neighbour sends, and a rank naming a neighbour that
+// does not name it.
+TEST(DistributedMpi, ARouteWhoseSidesDisagreeIsAnErrorOnEveryRank) {
+  int rank = 0, size = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+  ASSERT_EQ(size, 2);
+  std::shared_ptr<Domain> domain = mpi_domain(MPI_Comm_c2f(MPI_COMM_WORLD));
+  GhostPlan agreeing;
+  agreeing.neighbours = {1 - rank};
+  agreeing.send = {{0, 1}};
+  agreeing.recv = {{2, 3}};
+  EXPECT_NO_THROW(domain->set_route(Route::Contact, agreeing, 4));
+  GhostPlan short_by_one = agreeing;
+  short_by_one.recv = {{2, 3, 4}};
+  try {
+    domain->set_route(Route::Contact, short_by_one, 5);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the contact route's plans disagree: rank " + std::to_string(1 - rank) +
+                                         " sends 2 items, this rank expects 3 items"),
+              std::string::npos)
+        << e.what();
+  }
+  GhostPlan one_sided;
+  if (rank == 0) one_sided = agreeing;
+  try {
+    domain->set_route(Route::Halo, one_sided, 4);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("the contact halo route's plans disagree"), std::string::npos) << e.what();
+  }
 }
 
 int main(int argc, char** argv) {

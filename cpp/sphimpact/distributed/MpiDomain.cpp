@@ -4,8 +4,9 @@
 // the fields of the particles a neighbour needs into a buffer kept per call site, and one
 // MPI_Neighbor_alltoallv moves them (or its non-blocking form, MPI_Ineighbor_alltoallv, for an
 // exchange begun and ended apart). A plan known on its sending side only is completed by the same
-// collective over the item lists. Reductions are MAX/MIN (exact) or the merge of the ranks' partial
-// trees (BlockSums.h), which adds in the tree's fixed order: no MPI sum of doubles.
+// collective over the item lists; a plan whose two sides disagree is refused when it is set.
+// Reductions are MAX/MIN (exact) or the merge of the ranks' partial trees (BlockSums.h), which adds
+// in the tree's fixed order: no MPI sum of doubles.
 #include "sphimpact/distributed/MpiDomain.h"
 
 #include <mpi.h>
@@ -79,6 +80,7 @@ class MpiDomain final : public Domain {
   }
 
   void set_route(Route route, GhostPlan plan, std::size_t items) override {
+    check_sides_agree(route, plan);
     Path& path = paths_[static_cast<std::size_t>(route)];
     path.plan = std::move(plan);
     path.items = items;
@@ -300,6 +302,31 @@ class MpiDomain final : public Domain {
     std::vector<std::vector<T>> received(k);
     for (std::size_t m = 0; m < k; ++m) received[m].assign(recv.begin() + rd[m], recv.begin() + rd[m] + rc[m]);
     return received;
+  }
+
+  // Both sides of each exchange of a route must agree (each names the other, one sends what the
+  // other expects), or its neighbourhood collectives would hang or truncate: one all-to-all of
+  // counts over every rank makes a disagreement an error naming the ranks, on every rank.
+  void check_sides_agree(Route route, const GhostPlan& plan) {
+    static const char* const names[] = {"family", "pairs", "contact", "contact halo"};
+    const std::size_t R = static_cast<std::size_t>(ranks_);
+    std::vector<long long> sends(R, -1), arriving(R, -1), expected(R, -1);  // -1: not a neighbour
+    for (std::size_t m = 0; m < plan.neighbours.size(); ++m) {
+      const std::size_t r = static_cast<std::size_t>(plan.neighbours[m]);
+      sends[r] = static_cast<long long>(plan.send[m].size());
+      expected[r] = static_cast<long long>(plan.recv[m].size());
+    }
+    check(MPI_Alltoall(sends.data(), 1, MPI_LONG_LONG, arriving.data(), 1, MPI_LONG_LONG, world_), "MPI_Alltoall");
+    std::string problem;
+    auto count = [](long long c) { return c < 0 ? std::string("nothing (not a neighbour)") : std::to_string(c) + " items"; };
+    for (std::size_t r = 0; r < R && problem.empty(); ++r)
+      if (arriving[r] != expected[r])
+        problem = "rank " + std::to_string(r) + " sends " + count(arriving[r]) + ", this rank expects " + count(expected[r]);
+    int bad = problem.empty() ? 0 : 1;
+    check(MPI_Allreduce(MPI_IN_PLACE, &bad, 1, MPI_INT, MPI_MAX, world_), "MPI_Allreduce");
+    const std::string where = "rank " + std::to_string(rank_) + ": the " + names[static_cast<int>(route)] + " route's plans disagree: ";
+    if (!problem.empty()) throw std::runtime_error(where + problem);
+    if (bad) throw std::runtime_error(where + "another rank's do not match what it receives");
   }
 
   // Every ghost must come from the rank that owns it: each rank sends the ids of what it will
