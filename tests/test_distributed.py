@@ -435,15 +435,17 @@ def test_the_halo_is_the_ghosts_fields_once_per_exchange():
 
 def test_the_contact_list_is_built_from_the_particles_near_each_rank_not_the_whole_run():
     """On ranks each lists its own contact rows among its halo (the other ranks' particles near its
-    own): on the notched strip in self-contact (tests/distributed_runs.py `crack`, 2 ranks), once
-    it has moved enough for a rebuild (the first list is built before the partition), each rank
-    has received some positions at the build, and fewer than half of what the other rank owns.
-    (That the rows are the serial list's is what the bit-for-bit runs above check.)"""
-    out = _reports_on_two_ranks("_crack", "sim = _crack(); sim.distribute(MPI.COMM_WORLD); sim.step(150)\n"
-                                "report = sim.halo()\n")
-    for halo in out["ranks"]:
-        others = out["n"] - halo["owned"]
-        assert 0 < halo["contact_halo"] < others / 2, (halo, others)
+    own): on the notched strip in self-contact (tests/distributed_runs.py `crack`, 2 ranks), from
+    the list made again right after the partition (first step) and at a later rebuild (step 150),
+    each rank has received some positions at the build, and fewer than half of what the other rank
+    owns. (That the rows are the serial list's is what the bit-for-bit runs above check.)"""
+    out = _reports_on_two_ranks("_crack", "sim = _crack(); sim.distribute(MPI.COMM_WORLD); sim.step(1)\n"
+                                "first = sim.halo(); sim.step(149)\n"
+                                "report = {'first': first, 'later': sim.halo()}\n")
+    for r in out["ranks"]:
+        for halo in (r["first"], r["later"]):
+            others = out["n"] - halo["owned"]
+            assert 0 < halo["contact_halo"] < others / 2, (halo, others)
 
 
 def test_a_sweep_with_two_ranks_per_run_gives_the_serial_sweeps_results(tmp_path):

@@ -55,11 +55,12 @@ void Simulation<Dim>::partition_ranks(const NeighbourList& family) {
   with_scheme([&](auto& s) {
     if constexpr (std::is_same_v<std::decay_t<decltype(s)>, TotalLagrangian<Dim>>) s.partitioned(c_);
   });
-  if (keeps_current_list()) contact_route();
+  // The contact route is set by the list build that follows (evaluate's at the set-up, load_state's
+  // or the next rebuild after a resume).
 }
 
-// Each rank's contact candidates owned elsewhere are its contact ghosts: the list is the same on
-// every rank and symmetric, so the family's plan applies to it as it is.
+// Each rank's contact candidates owned elsewhere are its contact ghosts: the candidates are
+// symmetric (i lists j where j lists i), so the family's plan applies to the rank's own rows as it is.
 template <int Dim>
 void Simulation<Dim>::contact_route() {
   if (contact_.list().offset.size() != c_.p.n + 1) return;  // not listed yet (a resumed run): set at its build

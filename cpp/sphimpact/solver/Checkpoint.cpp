@@ -283,8 +283,7 @@ void Simulation<Dim>::load_state(const SolverState& s) {
     if (!x_at_build_.empty()) detail::restore(c_.p.position, x_at_build_);
     const double radius = c_.support_radius();
     with_scheme([&](auto& sc) { sc.rebuild_saved_lists(c_, factors_, radius * (1.0 + c_.opt.skin_factor)); });
-    contact_.build(c_, c_.opt.skin_factor * radius, bond_lookup());
-    if (c_.domain) contact_route();  // every rank read the whole state: the same list, its ghosts now
+    build_contact(c_.opt.skin_factor * radius);  // on ranks: each its own rows, among its halo
     detail::restore(c_.p.position, now);
   }
   // The set-up and the list's expansion above write derived outputs (B0, per-particle damage, the

@@ -339,12 +339,17 @@ void Simulation<Dim>::prescribed_power(double& power_old, double& power_new) {
 template <int Dim>
 void Simulation<Dim>::evaluate(double dt) {
   with_scheme([&](auto& s) {
-    // The contact candidates were listed before the bonds existed: list them again with them.
     const bool set_up_now = s.prepare(c_, factors_);
-    if (set_up_now && s.bonds().fracturing())
-      contact_.build(c_, c_.opt.skin_factor * c_.support_radius(), bond_lookup());
+    bool partitioned_now = false;
     if constexpr (std::is_same_v<std::decay_t<decltype(s)>, TotalLagrangian<Dim>>)
-      if (set_up_now && domain_) partition_ranks(s.pairs().list());  // on the fixed reference family
+      if (set_up_now && domain_) {
+        partition_ranks(s.pairs().list());  // on the fixed reference family
+        partitioned_now = true;
+      }
+    // The contact candidates were listed before the bonds existed, and on ranks before the
+    // partition (every row on every rank): list them again, with the bonds, each rank its own rows.
+    if (set_up_now && (s.bonds().fracturing() || (partitioned_now && keeps_current_list())))
+      build_contact(c_.opt.skin_factor * c_.support_radius());
     s.evaluate(c_, dt);
   });
   apply_contact(dt);
