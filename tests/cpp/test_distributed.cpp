@@ -190,7 +190,7 @@ std::vector<double> two_bodies(std::size_t n, std::vector<std::int32_t>& group, 
 }
 
 // Each rank's rows, listed among its halo on the whole run's grid, against the serial list: the
-// same entries in the same order. The ranks' plans are completed as Domain::complete_plan does,
+// same entries in the same order. The ranks' plans are completed as Domain::set_route_from_sends does,
 // each rank's recv from a neighbour being what that neighbour sends it.
 template <int Dim>
 void halo_rows_are_serial(bool outlier) {

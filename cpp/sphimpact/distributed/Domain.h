@@ -56,9 +56,10 @@ class Domain {
   /// Another route's plan over `items` items (the pairs, or the particles again). Collective:
   /// every rank sets the same route at the same point of the run; its buffers are laid out again.
   virtual void set_route(Route route, GhostPlan plan, std::size_t items) = 0;
-  /// A plan whose sends each rank knows only for itself (its neighbours, which must name it too,
-  /// and per neighbour the items it sends), its recv lists filled from what they send. Collective.
-  virtual GhostPlan complete_plan(GhostPlan sends) = 0;
+  /// set_route for a plan whose sends each rank knows only for itself (its neighbours, which must
+  /// name it too, and per neighbour the items it sends): its recv lists are filled from what they
+  /// send (plan(route) then has them). Collective.
+  virtual void set_route_from_sends(Route route, GhostPlan sends, std::size_t items) = 0;
   /// The exchange of a route set by set_route (channel: as exchange's, per route).
   virtual void exchange_route(Route route, int channel, const FieldRef* fields, int count) = 0;
   /// exchange() in two halves, so that work that needs no ghost runs while the data moves: begin

@@ -4,7 +4,7 @@
 // the fields of the particles a neighbour needs into a buffer kept per call site, and one
 // MPI_Neighbor_alltoallv moves them (or its non-blocking form, MPI_Ineighbor_alltoallv, for an
 // exchange begun and ended apart). A plan known on its sending side only is completed by the same
-// collective over the item lists; a plan whose two sides disagree is refused when it is set.
+// collective over the item lists; any other plan whose two sides disagree is refused when it is set.
 // Reductions are MAX/MIN (exact) or the merge of the ranks' partial trees (BlockSums.h), which adds
 // in the tree's fixed order: no MPI sum of doubles.
 #include "sphimpact/distributed/MpiDomain.h"
@@ -81,26 +81,14 @@ class MpiDomain final : public Domain {
 
   void set_route(Route route, GhostPlan plan, std::size_t items) override {
     check_sides_agree(route, plan);
-    Path& path = paths_[static_cast<std::size_t>(route)];
-    path.plan = std::move(plan);
-    path.items = items;
-    const int k = static_cast<int>(path.plan.neighbours.size());
-    if (path.graph != MPI_COMM_NULL) MPI_Comm_free(&path.graph);
-    check(MPI_Dist_graph_create_adjacent(world_, k, path.plan.neighbours.data(), MPI_UNWEIGHTED, k,
-                                         path.plan.neighbours.data(), MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &path.graph),
-          "MPI_Dist_graph_create_adjacent");
-    for (Channel& ch : path.channels) ch.width = -1;  // laid out again at their next use (capacity kept)
+    install(paths_[static_cast<std::size_t>(route)], std::move(plan), items);
   }
 
-  GhostPlan complete_plan(GhostPlan plan) override {
-    const int k = static_cast<int>(plan.neighbours.size());
-    MPI_Comm graph = MPI_COMM_NULL;
-    check(MPI_Dist_graph_create_adjacent(world_, k, plan.neighbours.data(), MPI_UNWEIGHTED, k, plan.neighbours.data(),
-                                         MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &graph),
-          "MPI_Dist_graph_create_adjacent");
-    plan.recv = exchange_lists(graph, plan.send, MPI_UINT32_T);
-    MPI_Comm_free(&graph);
-    return plan;
+  // The recv lists come from the neighbours' sends, so the two sides agree by construction.
+  void set_route_from_sends(Route route, GhostPlan plan, std::size_t items) override {
+    Path& path = paths_[static_cast<std::size_t>(route)];
+    install(path, std::move(plan), items);
+    path.plan.recv = exchange_lists(path.graph, path.plan.send, MPI_UINT32_T);
   }
 
   const GhostPlan& plan(Route route) const override { return paths_[static_cast<std::size_t>(route)].plan; }
@@ -274,6 +262,18 @@ class MpiDomain final : public Domain {
       throw std::runtime_error("rank " + std::to_string(rank_) +
                                ": the ranks hold different runs (particles or bonds differ from rank 0's); every rank "
                                "must set up the same bodies");
+  }
+
+  // A route's plan and its neighbourhood communicator; its buffers are laid out at their next use.
+  void install(Path& path, GhostPlan plan, std::size_t items) {
+    path.plan = std::move(plan);
+    path.items = items;
+    const int k = static_cast<int>(path.plan.neighbours.size());
+    if (path.graph != MPI_COMM_NULL) MPI_Comm_free(&path.graph);
+    check(MPI_Dist_graph_create_adjacent(world_, k, path.plan.neighbours.data(), MPI_UNWEIGHTED, k,
+                                         path.plan.neighbours.data(), MPI_UNWEIGHTED, MPI_INFO_NULL, 0, &path.graph),
+          "MPI_Dist_graph_create_adjacent");
+    for (Channel& ch : path.channels) ch.width = -1;  // (capacity kept)
   }
 
   // Each neighbour of `graph` gets lists[m] (in the graph's neighbour order) and sends its own

@@ -79,7 +79,7 @@ inline GhostPlan ghost_plan(const NeighbourList& family, const std::vector<std::
 }
 
 /// The contact halo's sending side for rank `rank` (a GhostPlan whose recv lists its neighbours'
-/// sends fill in, Domain::complete_plan). boxes: every rank's `per_rank` boxes of its own particles'
+/// sends fill in, Domain::set_route_from_sends). boxes: every rank's `per_rank` boxes of its own particles'
 /// current positions (lo then hi, 2 Dim values a box; a box with lo > hi holds nothing), rank by
 /// rank. The neighbours are the ranks with a box within `radius` of one of this rank's, and each is
 /// sent this rank's particles in [b, e) within `radius` of one of its boxes (ascending). A particle

@@ -89,11 +89,11 @@ void Simulation<Dim>::build_contact(double skin) {
     const std::vector<double> boxes = rank_body_boxes(lo, hi);
     const double radius = contact_.candidate_radius(c_, skin);
     // A margin over the radius, so that rounding in the gaps to a box never drops a candidate.
-    GhostPlan halo = c_.domain->complete_plan(distributed::halo_sends<Dim>(x, n, boxes, K, b, e, c_.domain->rank(),
-                                                                           radius * (1.0 + kHaloMargin)));
-    for (const std::vector<std::uint32_t>& items : halo.recv) scope.points.insert(scope.points.end(), items.begin(), items.end());
+    c_.domain->set_route_from_sends(
+        Route::Halo, distributed::halo_sends<Dim>(x, n, boxes, K, b, e, c_.domain->rank(), radius * (1.0 + kHaloMargin)), n);
+    for (const std::vector<std::uint32_t>& items : c_.domain->plan(Route::Halo).recv)
+      scope.points.insert(scope.points.end(), items.begin(), items.end());
     std::sort(scope.points.begin(), scope.points.end());
-    c_.domain->set_route(Route::Halo, std::move(halo), n);
     const FieldRef position{c_.p.position.data(), Dim};
     c_.domain->exchange_route(Route::Halo, 0, &position, 1);
     scope.grid = cell_grid<Dim>(lo, hi, radius, n);
