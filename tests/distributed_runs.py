@@ -1,4 +1,4 @@
-"""Small total-Lagrangian runs for the tests of one run over several ranks (test_distributed.py):
+"""Small runs for the tests of one run over several ranks (test_distributed.py):
 
     python tests/distributed_runs.py RUN OUT.npz                       # serial: the reference
     mpirun -n K python -m mpi4py tests/distributed_runs.py RUN OUT.npz --distribute
@@ -103,10 +103,38 @@ def _crack(nonlocal_radius=0.0):  # a strip with three notches pulled apart unti
     return sim
 
 
+def _plate_ul():  # the jittered square, updated-Lagrangian (artificial stress, XSPH): lists rebuilt,
+    # particles re-sorted and the ranges cut again as they move
+    dx = 0.01
+    sim = si.Simulation(dim=2, spacing=dx, formulation="updated", as_epsilon=0.3, xsph=True, xsph_epsilon=0.5)
+    rng = np.random.default_rng(8)
+    x = si.lattice.rectangle(0, 0.5, 0, 0.5, dx)
+    x = x + 0.1 * dx * rng.uniform(-1, 1, x.shape)
+    rubber = si.ElasticMaterial(density=1000.0, youngs_modulus=2e6, poisson_ratio=0.3975)
+    v = 2.0 * rng.standard_normal(x.shape)
+    v[:, 0] += 3.0 * np.sin(x[:, 1] / 0.5 * np.pi)  # a shear flow: the neighbourhoods change
+    sim.add_body("b", x, rubber, velocities=v)
+    return sim
+
+
+def _blocks_ul():  # two plastic blocks, updated-Lagrangian, one striking the other: contact between bodies
+    dx = 0.002
+    sim = si.Simulation(dim=2, spacing=dx, formulation="updated", plane="strain", viscosity_switch="balsara")
+    alu = si.J2Material(density=2700.0, youngs_modulus=70e9, poisson_ratio=0.33, yield_stress=1e8)
+    a = si.lattice.rectangle(0, 0.04, 0, 0.02, dx)
+    b = si.lattice.rectangle(0.01, 0.03, 0.0205, 0.0305, dx)
+    sim.add_body("target", a, alu)
+    v = np.zeros_like(b)
+    v[:, 1] = -300.0
+    sim.add_body("striker", b, alu, velocities=v)
+    return sim
+
+
 # name: (set-up, steps)
 RUNS = {"plate": (_plate, 150), "strip": (_strip, 150), "parkes": (_parkes, 200), "block3d": (_block3d, 40),
         "cylinder": (_cylinder, 150), "graded": (_graded, 150), "crack": (_crack, 300),
-        "crack-nonlocal": (lambda: _crack(nonlocal_radius=1.25e-3), 300)}  # within the family's 1.3e-3 m
+        "crack-nonlocal": (lambda: _crack(nonlocal_radius=1.25e-3), 300),  # within the family's 1.3e-3 m
+        "plate-ul": (_plate_ul, 200), "blocks-ul": (_blocks_ul, 300)}
 
 
 def main(argv=None) -> int:

@@ -28,7 +28,9 @@ template <int Dim>
 void Simulation<Dim>::check_distributable() const {
   if (!domain_ || domain_->ranks() < 1) return;
   auto refuse = [](const std::string& what) { throw std::invalid_argument("ranks > 1: " + what + " is not distributed yet"); };
-  if (!c_.total_lagrangian()) refuse("the updated-Lagrangian scheme (formulation='updated')");
+  if (!c_.total_lagrangian() && c_.fracturing()) refuse("a failure criterion with the updated-Lagrangian scheme");
+  if (!c_.total_lagrangian() && c_.opt.contact_friction_static > 0.0)
+    refuse("contact friction with the updated-Lagrangian scheme");
   if (!contact_.walls().empty()) refuse("contact with rigid walls");
   if (c_.opt.has_gravity()) refuse("the body force (gravity_*)");
   if (has_prescribed_) refuse("a body with prescribed-velocity particles");
@@ -138,8 +140,12 @@ void Simulation<Dim>::exchange_contact() {
 template <int Dim>
 void Simulation<Dim>::exchange_motion() {
   PhaseTimer timer(c_.times.exchange);
-  FieldRef fields[] = {{c_.p.position.data(), Dim}, {c_.p.velocity.data(), Dim}};
-  c_.domain->exchange(0, fields, 2);
+  FieldRef fields[3] = {{c_.p.position.data(), Dim}, {c_.p.velocity.data(), Dim}};
+  int count = 2;
+  with_scheme([&](auto& s) {  // updated-Lagrangian: the step's volumes, stored by the opening kick
+    if constexpr (std::decay_t<decltype(s)>::kStepVolumes) fields[count++] = {s.volumes(), 1};
+  });
+  c_.domain->exchange(0, fields, count);
 }
 
 template <int Dim>
@@ -160,11 +166,10 @@ void Simulation<Dim>::gather(bool everyone) {
   };
   c_.p.for_each_field([&](const char*, std::vector<double>& f, int components) { field(f, components); });
   field(c_.tau_B, Dim * Dim);
+  field(c_.art_stress, Dim * Dim);  // updated-Lagrangian (empty otherwise)
   field(c_.visc_factor, 1);
   field(prescribed_power_, 1);
-  with_scheme([&](auto& s) {
-    if constexpr (std::is_same_v<std::decay_t<decltype(s)>, TotalLagrangian<Dim>>) s.gather(c_, everyone);
-  });
+  with_scheme([&](auto& s) { s.gather(c_, everyone); });
 }
 
 // The positions at the last list build are read only by the rank that moved them (maybe_rebuild

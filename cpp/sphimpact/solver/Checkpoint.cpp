@@ -282,7 +282,12 @@ void Simulation<Dim>::load_state(const SolverState& s) {
     const std::vector<double> now = c_.p.position;
     if (!x_at_build_.empty()) detail::restore(c_.p.position, x_at_build_);
     const double radius = c_.support_radius();
-    with_scheme([&](auto& sc) { sc.rebuild_saved_lists(c_, factors_, radius * (1.0 + c_.opt.skin_factor)); });
+    with_scheme([&](auto& sc) {
+      sc.rebuild_saved_lists(c_, factors_, radius * (1.0 + c_.opt.skin_factor));
+      // Updated-Lagrangian: cut on this list, as the run cut its ranges at that build.
+      if constexpr (std::decay_t<decltype(sc)>::kReordersAtRebuild)
+        if (domain_) partition_ranks(*sc.current_list());
+    });
     build_contact(c_.opt.skin_factor * radius);  // on ranks: each its own rows, among its halo
     detail::restore(c_.p.position, now);
   }

@@ -273,10 +273,19 @@ void Simulation<Dim>::rebuild_neighbours() {
   // the bonds). Total-Lagrangian: the reference list holds indices for the whole run (the order was
   // fixed once, in refresh() before its set-up), and its sums need no current-configuration list:
   // only the contact list below.
+  // On ranks the re-sort moves particles from one rank's range to another's: every rank first
+  // gathers the whole state, sorts it as a serial run would, lists every row, and the ranges are
+  // cut again on the new list (its rows' sizes the cost, its pairs across the cuts the ghosts).
   with_scheme([&](auto& s) {
-    if constexpr (std::decay_t<decltype(s)>::kReordersAtRebuild) reorder_particles();
+    constexpr bool kReorders = std::decay_t<decltype(s)>::kReordersAtRebuild;
+    if constexpr (kReorders) {
+      if (c_.domain) gather(true);
+      reorder_particles();
+    }
     s.build_lists(c_, factors_, radius * (1.0 + c_.opt.skin_factor));
     if (const NeighbourList* list = s.current_list()) check_neighbour_counts(*list, "SPH", radius * (1.0 + c_.opt.skin_factor));
+    if constexpr (kReorders)
+      if (domain_) partition_ranks(*s.current_list());
   });
   // Contact candidates: other bodies within r_c plus the same skin (rebuilt on the same trigger).
   build_contact(c_.opt.skin_factor * radius);
@@ -422,11 +431,13 @@ void Simulation<Dim>::advance(double dt) {
     else if (check) rebuild_if_moved(max2);
     evaluate(dt);
     // Closing kick, measuring on the way what the next time step needs (as measure_motion does).
+    // Over the rank's range as it is now: an updated-Lagrangian rebuild above cuts the ranges again.
     double smax = 0.0, amax = 0.0, over = 0.0;
     bool finite = true;
     const double limit = c_.opt.speed_limit;
+    const std::int64_t LO1 = static_cast<std::int64_t>(c_.owned_begin()), HI1 = static_cast<std::int64_t>(c_.owned_end());
 #pragma omp parallel for schedule(static) reduction(max : smax, amax, over) reduction(&& : finite)
-    for (std::int64_t ii = LO; ii < HI; ++ii) {
+    for (std::int64_t ii = LO1; ii < HI1; ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       kick_point(c_.p, i, half);
       measure_point(c_.p, i, limit, smax, amax, over, finite);

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "sphimpact/distributed/Domain.h"
 #include "sphimpact/solver/FieldAccess.h"
 #include "sphimpact/solver/MaterialPass.h"
 #include "sphimpact/parallel/ThreadRange.h"
@@ -16,13 +17,42 @@ template <int Dim>
 void UpdatedLagrangian<Dim>::evaluate(SolverContext<Dim>& c, double dt) {
   with_kernel<Dim>(c.opt.kernel, [&](auto k) {
     fallbacks_ = rates(c, k, dt);
+    if (c.domain) exchange_inputs(c);
     forces(c, k, dt);
   });
   // Work of the artificial stress, a numerical force that derives from no stored energy: tracked
   // apart from the internal energy, trapezoidal in the force (the kicks use a^n and a^{n+1}) with
   // the half-step velocity, 0.5 dt sum v . (f_old + f_new). The force pass forms each particle's
-  // integrand; summed here in a fixed order (fixed_order_sum), so thread-independent.
-  if (c.opt.as_epsilon > 0.0 && dt > 0.0) as_work_ += 0.5 * dt * fixed_order_sum(as_power_.data(), as_power_.size());
+  // integrand; summed here over fixed blocks (BlockSums.h), so the same on any threads and ranks.
+  if (c.opt.as_epsilon > 0.0 && dt > 0.0) {
+    const double* const power = as_power_.data();
+    double total = 0.0;
+    as_sum_.sum(c.domain, as_power_.size(), 1, [power](std::size_t i, double* s) { s[0] += power[i]; }, &total);
+    as_work_ += 0.5 * dt * total;
+  }
+}
+
+// A rank's ghosts: what pass 2 reads of a neighbour owned elsewhere, once pass 1 has written it
+// there (its position, velocity and volume came with the drift's exchange).
+template <int Dim>
+void UpdatedLagrangian<Dim>::exchange_inputs(SolverContext<Dim>& c) {
+  PhaseTimer timer(c.times.exchange);
+  ParticleStore<Dim>& p = c.p;
+  FieldRef fields[5] = {{c.tau_B.data(), Dim * Dim}, {p.density.data(), 1}, {p.sound_speed.data(), 1}};
+  int count = 3;
+  if (c.opt.as_epsilon > 0.0) fields[count++] = {c.art_stress.data(), Dim * Dim};
+  if (!c.visc_factor.empty()) fields[count++] = {c.visc_factor.data(), 1};
+  c.domain->exchange(kInputChannel, fields, count);
+}
+
+template <int Dim>
+void UpdatedLagrangian<Dim>::gather(SolverContext<Dim>& c, bool everyone) {
+  if (!c.domain) return;
+  const std::vector<std::size_t>& cuts = c.domain->cuts();
+  const std::size_t N = c.p.n;
+  for (int a = 0; a < Dim; ++a) c.domain->gather(art_force_.data() + static_cast<std::size_t>(a) * N, 1, cuts, everyone);
+  c.domain->gather(as_power_.data(), 1, cuts, everyone);
+  c.domain->gather(volume_.data(), 1, cuts, everyone);
 }
 
 // Pass 1, fused with the material update (MaterialPass.h): per particle the kernel-correction
@@ -97,8 +127,8 @@ void UpdatedLagrangian<Dim>::forces(SolverContext<Dim>& c, const K& kernel, doub
   const double inv_wdx = 1.0 / kernel.W(opt.spacing, h);
   const double nexp = opt.as_exponent;
   PhaseTimer timer(c.times.forces);
-  // Each particle gathers its own force: shared out with stealing (ThreadRange.h).
-  c.particle_loop.reset(0, N, max_threads());
+  // Each particle gathers its own force (on ranks its own particles): shared out with stealing (ThreadRange.h).
+  c.particle_loop.reset(c.owned_begin(), c.owned_end(), max_threads());
 #pragma omp parallel
   c.particle_loop.run(SolverContext<Dim>::kStealChunk, [&](std::size_t i0, std::size_t i1) {
     for (std::size_t i = i0; i < i1; ++i) {

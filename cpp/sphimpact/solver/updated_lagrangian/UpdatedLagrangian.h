@@ -30,6 +30,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "sphimpact/distributed/BlockSums.h"
 #include "sphimpact/neighbours/CellList.h"
 #include "sphimpact/fracture/Bonds.h"
 #include "sphimpact/fracture/PairFactors.h"
@@ -110,6 +111,11 @@ class UpdatedLagrangian {
   }
   // Particle i's volume at the start of the step, m / rho.
   void store_volume(const SolverContext<Dim>& c, std::size_t i) { volume_[i] = c.p.mass[i] / c.p.density[i]; }
+  /// The step's volumes (per particle): on ranks the ghosts' travel with their positions.
+  double* volumes() { return volume_.data(); }
+  /// On ranks: each rank's particles of the carried state into rank 0's arrays (everyone: into
+  /// every rank's), as Simulation::gather does for the particle fields.
+  void gather(SolverContext<Dim>& c, bool everyone);
   /// Pass 1 with the material update, pass 2, and the artificial stress's work of one evaluation.
   void evaluate(SolverContext<Dim>& c, double dt);
 
@@ -149,6 +155,8 @@ class UpdatedLagrangian {
  private:
   template <class K> std::size_t rates(SolverContext<Dim>& c, const K& kernel, double dt);   // pass 1 + material update
   template <class K> void forces(SolverContext<Dim>& c, const K& kernel, double dt);  // pass 2
+  void exchange_inputs(SolverContext<Dim>& c);  // on ranks: what pass 2 reads of the ghosts, from pass 1
+  static constexpr int kInputChannel = 1;       // its exchange's buffers (0: the drift's)
 
   void damage_outputs(SolverContext<Dim>& c);  // per particle: largest D and broken bonds
   void set_bond(std::size_t q, std::size_t b, double d);  // D of bond b (entry q of its owner) into both entries
@@ -171,6 +179,7 @@ class UpdatedLagrangian {
   std::vector<double> as_power_;   // per particle: its artificial-stress work integrand (force pass)
   std::vector<double> volume_;     // per particle: m / rho at the start of the step (both passes)
   double as_work_ = 0.0;
+  distributed::BlockReduction as_sum_;  // the artificial stress's power summed over blocks
   std::size_t fallbacks_ = 0;
 };
 
