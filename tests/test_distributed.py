@@ -226,6 +226,18 @@ def test_mpirun_sphimpact_run_writes_the_serial_runs_results(serial_parkes, tmp_
     assert_same_run(serial_parkes, tmp_path / "ranks")
 
 
+def test_mpirun_an_updated_lagrangian_case_writes_the_serial_runs_results(tmp_path):
+    """The clamped plate, updated-Lagrangian with artificial stress and XSPH, on two ranks: its
+    lists rebuilt and its particles re-sorted as it bends, results.h5 and the figures the serial run's."""
+    args = ["run", "oscillating-plate", "--set", "formulation=updated", "--set", "gradient_order=1", "--set", "dx=0.004",
+            "--set", "t_end=0.02", "--set", "frames=2", "--set", "xsph=true", "--quiet"]
+    done = sphimpact(*args, "--out", str(tmp_path / "serial"))
+    assert done.returncode == 0, done.stderr
+    done = mpirun(2, 1, [sys.executable, "-m", "sphimpact", *args, "--out", str(tmp_path / "ranks")])
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert_same_run(tmp_path / "serial", tmp_path / "ranks")
+
+
 def test_ranks_n_starts_mpirun_itself_with_progress_and_messages_from_rank_0(serial_parkes, tmp_path):
     """`sphimpact run parkes --ranks 2`: mpirun started by sphimpact, the serial run's results; one
     progress line per tenth and one closing message (rank 0's)."""
