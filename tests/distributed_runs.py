@@ -117,14 +117,17 @@ def _plate_ul():  # the jittered square, updated-Lagrangian (artificial stress, 
     return sim
 
 
-def _blocks_ul():  # two plastic blocks, updated-Lagrangian, one striking the other: contact between bodies
+def _blocks(formulation="updated", friction=0.0):  # two plastic blocks, one striking the other off-centre:
+    # contact between bodies (with friction: its force carried from step to step, per particle)
     dx = 0.002
-    sim = si.Simulation(dim=2, spacing=dx, formulation="updated", plane="strain", viscosity_switch="balsara")
+    sim = si.Simulation(dim=2, spacing=dx, formulation=formulation, plane="strain", viscosity_switch="balsara",
+                        contact_friction_static=friction, contact_friction_kinetic=0.5 * friction)
     alu = si.J2Material(density=2700.0, youngs_modulus=70e9, poisson_ratio=0.33, yield_stress=1e8)
     a = si.lattice.rectangle(0, 0.04, 0, 0.02, dx)
     b = si.lattice.rectangle(0.01, 0.03, 0.0205, 0.0305, dx)
     sim.add_body("target", a, alu)
     v = np.zeros_like(b)
+    v[:, 0] = 100.0 if friction > 0.0 else 0.0  # sliding along the face
     v[:, 1] = -300.0
     sim.add_body("striker", b, alu, velocities=v)
     return sim
@@ -134,7 +137,9 @@ def _blocks_ul():  # two plastic blocks, updated-Lagrangian, one striking the ot
 RUNS = {"plate": (_plate, 150), "strip": (_strip, 150), "parkes": (_parkes, 200), "block3d": (_block3d, 40),
         "cylinder": (_cylinder, 150), "graded": (_graded, 150), "crack": (_crack, 300),
         "crack-nonlocal": (lambda: _crack(nonlocal_radius=1.25e-3), 300),  # within the family's 1.3e-3 m
-        "plate-ul": (_plate_ul, 200), "blocks-ul": (_blocks_ul, 300)}
+        "plate-ul": (_plate_ul, 200), "blocks-ul": (_blocks, 300),
+        "blocks-ul-friction": (lambda: _blocks(friction=0.3), 300),
+        "blocks-friction": (lambda: _blocks("total", friction=0.3), 300)}
 
 
 def main(argv=None) -> int:

@@ -96,7 +96,7 @@ def test_every_array_equals_the_serial_run(run, ranks, threads, serial, tmp_path
     assert differing(serial(run), out) == []
 
 
-@pytest.mark.parametrize("run", ["strip", "block3d", "cylinder", "graded", "blocks-ul"])
+@pytest.mark.parametrize("run", ["strip", "block3d", "cylinder", "graded", "blocks-ul", "blocks-ul-friction"])
 def test_yielding_springs_3d_axisymmetric_and_graded_on_three_ranks_equal_the_serial_run(run, serial, tmp_path):
     """The plastic strip's hourglass springs slip (per-pair state written by both ranks of a pair
     across a cut); the 3D block's Morton order puts many ghosts on each rank; a body of revolution
@@ -355,7 +355,8 @@ def _script(ranks: int, args: list[str]) -> subprocess.CompletedProcess:
 
 # (run, ranks writing the checkpoint, ranks resuming from it; 1: serially, without MPI)
 RESUMES = [("plate", 3, 2), ("plate", 3, 1), ("plate", 1, 2), ("strip", 3, 2), ("parkes", 2, 3), ("crack", 3, 2),
-           ("crack", 2, 1), ("plate-ul", 3, 2), ("blocks-ul", 2, 3)]
+           ("crack", 2, 1), ("plate-ul", 3, 2), ("blocks-ul", 2, 3), ("blocks-friction", 2, 3),
+           ("blocks-ul-friction", 3, 2)]
 
 
 @pytest.mark.parametrize("run,written,resumed", RESUMES, ids=[f"{r}-{w}to{n}" for r, w, n in RESUMES])
@@ -414,21 +415,17 @@ def test_a_rigid_wall_and_the_body_force_are_refused_in_one_line():
     assert done.stdout.count("ranks > 1: the body force (gravity_*) is not distributed yet") == 2
 
 
-def test_the_updated_lagrangian_scheme_with_a_failure_criterion_or_friction_is_refused_in_one_line():
+def test_the_updated_lagrangian_scheme_with_a_failure_criterion_is_refused_in_one_line():
     script = (f"import sys\nsys.path.insert(0, {HERE!r})\nfrom mpi4py import MPI\nimport sphimpact as si\n"
               "from sphimpact import fracture as fr\n"
-              "x = si.lattice.rectangle(0, 0.1, 0, 0.1, 0.01)\n"
               "crit = fr.FailureCriterion('principal_stress', failure_stress=3e8, fracture_energy=2e2)\n"
-              "for kw, mat in (({}, si.ElasticMaterial(7850.0, 2e11, 0.3, failure=crit)),\n"
-              "                ({'contact_friction_static': 0.2}, si.ElasticMaterial(7850.0, 2e11, 0.3))):\n"
-              "    sim = si.Simulation(dim=2, spacing=0.01, formulation='updated', **kw)\n"
-              "    sim.add_body('b', x, mat)\n"
-              "    try:\n        sim.distribute(MPI.COMM_WORLD)\n        sim.step(1)\n    except ValueError as e:\n"
-              "        sys.stdout.write(f'refused: {e}\\n')\n")
+              "sim = si.Simulation(dim=2, spacing=0.01, formulation='updated')\n"
+              "sim.add_body('b', si.lattice.rectangle(0, 0.1, 0, 0.1, 0.01), si.ElasticMaterial(7850.0, 2e11, 0.3, failure=crit))\n"
+              "try:\n    sim.distribute(MPI.COMM_WORLD)\nexcept ValueError as e:\n"
+              "    sys.stdout.write(f'refused: {e}\\n')\n")
     done = mpirun(2, 1, [sys.executable, "-m", "mpi4py", "-c", script])
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("ranks > 1: a failure criterion with the updated-Lagrangian scheme is not distributed yet") == 2
-    assert done.stdout.count("ranks > 1: contact friction with the updated-Lagrangian scheme is not distributed yet") == 2
 
 
 def _reports_on_two_ranks(factory: str, body: str) -> dict:

@@ -19,7 +19,7 @@ Fracture and contact between bodies are distributed too: each pair's state has o
 which ships its changes to the other end's rank; contact candidates come from every rank's
 positions. The updated-Lagrangian scheme re-sorts its particles at each list rebuild: every rank then
 gathers the whole state and the ranges are cut again. Not distributed yet (refused in one line): a
-failure criterion or contact friction with the updated-Lagrangian scheme, rigid walls,
+failure criterion with the updated-Lagrangian scheme, rigid walls,
 a failure criterion's nonlocal_radius wider than the kernel support, the body force,
 prescribed-velocity particles.
 """

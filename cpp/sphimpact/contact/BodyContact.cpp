@@ -243,6 +243,12 @@ std::size_t BodyContact<Dim>::add_polyline(const SolverContext<Dim>& c, const st
 }
 
 template <int Dim>
+void BodyContact<Dim>::gather(Domain& d, std::size_t n, bool everyone) {
+  if (friction_force_.size() != static_cast<std::size_t>(Dim) * n) return;  // no friction (or not evaluated yet)
+  for (int a = 0; a < Dim; ++a) d.gather(friction_force_.data() + static_cast<std::size_t>(a) * n, 1, d.cuts(), everyone);
+}
+
+template <int Dim>
 void BodyContact<Dim>::permute(const ParticleStore<Dim>& p, const std::vector<std::uint32_t>& order) {
   std::vector<double> tmp;
   p.permute_field(friction_force_, Dim, order, tmp);

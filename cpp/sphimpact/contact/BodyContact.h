@@ -121,6 +121,9 @@ class BodyContact {
   double friction_work() const { return friction_work_; }
   /// The per-particle friction force of the last evaluation (component-major; empty without friction).
   const std::vector<double>& friction_force() const { return friction_force_; }
+  /// On ranks: each rank's particles of the carried friction force into rank 0's array (everyone:
+  /// into every rank's), as Simulation::gather does for the particle fields; n particles in all.
+  void gather(Domain& d, std::size_t n, bool everyone);
   /// Per particle: the moving walls' friction force on it dotted with their velocities (W), last
   /// evaluation (empty unless a wall moves and there is friction).
   const std::vector<double>& wall_drag() const { return wall_drag_; }

@@ -29,8 +29,6 @@ void Simulation<Dim>::check_distributable() const {
   if (!domain_ || domain_->ranks() < 1) return;
   auto refuse = [](const std::string& what) { throw std::invalid_argument("ranks > 1: " + what + " is not distributed yet"); };
   if (!c_.total_lagrangian() && c_.fracturing()) refuse("a failure criterion with the updated-Lagrangian scheme");
-  if (!c_.total_lagrangian() && c_.opt.contact_friction_static > 0.0)
-    refuse("contact friction with the updated-Lagrangian scheme");
   if (!contact_.walls().empty()) refuse("contact with rigid walls");
   if (c_.opt.has_gravity()) refuse("the body force (gravity_*)");
   if (has_prescribed_) refuse("a body with prescribed-velocity particles");
@@ -169,6 +167,7 @@ void Simulation<Dim>::gather(bool everyone) {
   field(c_.art_stress, Dim * Dim);  // updated-Lagrangian (empty otherwise)
   field(c_.visc_factor, 1);
   field(prescribed_power_, 1);
+  contact_.gather(*c_.domain, N, everyone);
   with_scheme([&](auto& s) { s.gather(c_, everyone); });
 }
 
